@@ -1,0 +1,47 @@
+//! Command-line definitions. Each subcommand lives in its own file with its `Args` and `run`;
+//! they turn arguments into the library's config structs and print what the library returns.
+
+mod config_cmd;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Check a railway bogie vibration model against a measurement campaign.
+///
+/// bogieval reads recordings of four vertical accelerometers (axle-boxes 1 and 2, bogie frame
+/// above each axle) with GPS speed, cuts them into 20 s constant-speed sequences, band-passes
+/// each to the track wavelengths 3-120 m at its speed and takes the RMS; it simulates the
+/// 6-DOF bogie-track model of the reference paper on ORE B176 / UIC 518 track irregularities
+/// at the same speeds and reports how far measurement and simulation are apart.
+///
+/// Exit codes: 0 pass, 1 validation failed, 2 bad input or usage.
+#[derive(Debug, Parser)]
+#[command(name = "bogieval", version, about, long_about, propagate_version = true)]
+pub struct Cli {
+    /// Configuration file (TOML). Keys left out take the defaults printed by `bogieval config`.
+    #[arg(long, global = true, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print the full default configuration, with a comment on every key.
+    Config(config_cmd::Args),
+}
+
+/// Run the chosen subcommand.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    let config = cli.config.as_deref();
+    match cli.command {
+        Command::Config(a) => config_cmd::run(a, config),
+    }
+}
+
+/// Load the config named by `--config`, or the defaults.
+pub fn load_config(path: Option<&std::path::Path>) -> anyhow::Result<bogieval::Config> {
+    Ok(bogieval::Config::load_or_default(path)?)
+}
