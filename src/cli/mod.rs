@@ -17,7 +17,13 @@ use std::process::ExitCode;
 ///
 /// Exit codes: 0 pass, 1 validation failed, 2 bad input or usage.
 #[derive(Debug, Parser)]
-#[command(name = "bogieval", version, about, long_about, propagate_version = true)]
+#[command(
+    name = "bogieval",
+    version,
+    about,
+    long_about,
+    propagate_version = true
+)]
 pub struct Cli {
     /// Configuration file (TOML). Keys left out take the defaults printed by `bogieval config`.
     #[arg(long, global = true, value_name = "FILE")]

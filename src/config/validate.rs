@@ -57,11 +57,7 @@ fn ordered(key_lo: &str, lo: f64, key_hi: &str, hi: f64) -> Result<(), ConfigErr
     if lo < hi {
         Ok(())
     } else {
-        Err(invalid(
-            key_lo,
-            lo,
-            &format!("less than `{key_hi}` = {hi}"),
-        ))
+        Err(invalid(key_lo, lo, &format!("less than `{key_hi}` = {hi}")))
     }
 }
 
@@ -73,12 +69,24 @@ impl Config {
         positive("vehicle.wheelset_mass_kg", v.wheelset_mass_kg)?;
         positive("vehicle.rail_mass_kg", v.rail_mass_kg)?;
         positive("vehicle.wheelbase_m", v.wheelbase_m)?;
-        positive("vehicle.bogie_pitch_inertia_kg_m2", v.bogie_pitch_inertia_kg_m2)?;
-        positive("vehicle.suspension_stiffness_n_per_m", v.suspension_stiffness_n_per_m)?;
-        non_negative("vehicle.suspension_damping_n_s_per_m", v.suspension_damping_n_s_per_m)?;
+        positive(
+            "vehicle.bogie_pitch_inertia_kg_m2",
+            v.bogie_pitch_inertia_kg_m2,
+        )?;
+        positive(
+            "vehicle.suspension_stiffness_n_per_m",
+            v.suspension_stiffness_n_per_m,
+        )?;
+        non_negative(
+            "vehicle.suspension_damping_n_s_per_m",
+            v.suspension_damping_n_s_per_m,
+        )?;
         positive("vehicle.rail_stiffness_n_per_m", v.rail_stiffness_n_per_m)?;
         non_negative("vehicle.rail_damping_n_s_per_m", v.rail_damping_n_s_per_m)?;
-        positive("vehicle.contact_stiffness_n_per_m", v.contact_stiffness_n_per_m)?;
+        positive(
+            "vehicle.contact_stiffness_n_per_m",
+            v.contact_stiffness_n_per_m,
+        )?;
 
         let t = &self.track;
         positive("track.omega_c_rad_per_m", t.omega_c_rad_per_m)?;
@@ -119,7 +127,11 @@ impl Config {
         }
         positive("track.vehicle_top_speed_kmh", t.vehicle_top_speed_kmh)?;
         if t.quality_table.is_empty() {
-            return Err(invalid("track.quality_table", "[]", "at least one speed class"));
+            return Err(invalid(
+                "track.quality_table",
+                "[]",
+                "at least one speed class",
+            ));
         }
         let mut prev = 0.0;
         for (i, row) in t.quality_table.iter().enumerate() {
@@ -157,7 +169,10 @@ impl Config {
             ));
         }
 
-        finite("channels.gps_time_offset_s", self.channels.gps_time_offset_s)?;
+        finite(
+            "channels.gps_time_offset_s",
+            self.channels.gps_time_offset_s,
+        )?;
         for (key, name) in [
             ("channels.axle1_topic", &self.channels.axle1_topic),
             ("channels.axle2_topic", &self.channels.axle2_topic),
@@ -187,9 +202,12 @@ impl Config {
         positive("segmentation.flat_line_s", g.flat_line_s)?;
 
         let f = &self.filter;
-        if f.kind == FilterKind::Butterworth && (f.order == 0 || f.order % 2 != 0 || f.order > 16)
-        {
-            return Err(invalid("filter.order", f.order, "an even order from 2 to 16"));
+        if f.kind == FilterKind::Butterworth && (f.order == 0 || f.order % 2 != 0 || f.order > 16) {
+            return Err(invalid(
+                "filter.order",
+                f.order,
+                "an even order from 2 to 16",
+            ));
         }
         positive("filter.wavelength_min_m", f.wavelength_min_m)?;
         positive("filter.wavelength_max_m", f.wavelength_max_m)?;
@@ -203,7 +221,11 @@ impl Config {
 
         let c = &self.comparison;
         if c.qualities.is_empty() {
-            return Err(invalid("comparison.qualities", "[]", "at least one of \"QN1\", \"QN2\""));
+            return Err(invalid(
+                "comparison.qualities",
+                "[]",
+                "at least one of \"QN1\", \"QN2\"",
+            ));
         }
         if !c.qualities.contains(&c.reference_quality) {
             return Err(invalid(
@@ -242,7 +264,10 @@ pub(crate) fn explain_toml_error(e: &toml::de::Error, text: &str) -> String {
             {
                 out = format!("unknown key `{unknown}`; did you mean `{best}`?");
             } else {
-                out = format!("unknown key `{unknown}`; known keys here: {}", known.join(", "));
+                out = format!(
+                    "unknown key `{unknown}`; known keys here: {}",
+                    known.join(", ")
+                );
             }
         }
     }
@@ -276,25 +301,36 @@ mod tests {
     use super::*;
 
     fn err(text: &str) -> String {
-        Config::from_toml_str(text, "t.toml").unwrap_err().to_string()
+        Config::from_toml_str(text, "t.toml")
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
     fn negative_mass_names_key_and_value() {
         let e = err("[vehicle]\nbogie_mass_kg = -5.0\n");
-        assert!(e.contains("vehicle.bogie_mass_kg") && e.contains("-5"), "{e}");
+        assert!(
+            e.contains("vehicle.bogie_mass_kg") && e.contains("-5"),
+            "{e}"
+        );
     }
 
     #[test]
     fn nan_is_refused() {
         let e = err("[vehicle]\nrail_stiffness_n_per_m = nan\n");
-        assert!(e.contains("vehicle.rail_stiffness_n_per_m") && e.contains("NaN"), "{e}");
+        assert!(
+            e.contains("vehicle.rail_stiffness_n_per_m") && e.contains("NaN"),
+            "{e}"
+        );
     }
 
     #[test]
     fn wavelength_order_is_checked() {
         let e = err("[track]\nwavelength_min_m = 120.0\nwavelength_max_m = 3.0\n");
-        assert!(e.contains("track.wavelength_min_m") && e.contains("less than"), "{e}");
+        assert!(
+            e.contains("track.wavelength_min_m") && e.contains("less than"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -306,7 +342,10 @@ mod tests {
     #[test]
     fn unknown_key_suggests_nearest() {
         let e = err("[vehicle]\nbogie_mas_kg = 2700.0\n");
-        assert!(e.contains("bogie_mas_kg") && e.contains("did you mean `bogie_mass_kg`"), "{e}");
+        assert!(
+            e.contains("bogie_mas_kg") && e.contains("did you mean `bogie_mass_kg`"),
+            "{e}"
+        );
     }
 
     #[test]
