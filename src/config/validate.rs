@@ -202,7 +202,9 @@ impl Config {
         positive("segmentation.flat_line_s", g.flat_line_s)?;
 
         let f = &self.filter;
-        if f.kind == FilterKind::Butterworth && (f.order == 0 || f.order % 2 != 0 || f.order > 16) {
+        if f.kind == FilterKind::Butterworth
+            && (f.order == 0 || !f.order.is_multiple_of(2) || f.order > 16)
+        {
             return Err(invalid(
                 "filter.order",
                 f.order,
@@ -254,22 +256,22 @@ impl Config {
 pub(crate) fn explain_toml_error(e: &toml::de::Error, text: &str) -> String {
     let msg = e.message().to_string();
     let mut out = msg.clone();
-    if let Some(rest) = msg.strip_prefix("unknown field `") {
-        if let Some((unknown, tail)) = rest.split_once('`') {
-            let known: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
-            if let Some(best) = known
-                .iter()
-                .min_by_key(|k| edit_distance(unknown, k))
-                .filter(|k| edit_distance(unknown, k) <= unknown.len().max(3) / 2)
-            {
-                out = format!("unknown key `{unknown}`; did you mean `{best}`?");
-            } else {
-                out = format!(
-                    "unknown key `{unknown}`; known keys here: {}",
-                    known.join(", ")
-                );
-            }
-        }
+    if let Some((unknown, tail)) = msg
+        .strip_prefix("unknown field `")
+        .and_then(|rest| rest.split_once('`'))
+    {
+        let known: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
+        out = match known
+            .iter()
+            .min_by_key(|k| edit_distance(unknown, k))
+            .filter(|k| edit_distance(unknown, k) <= unknown.len().max(3) / 2)
+        {
+            Some(best) => format!("unknown key `{unknown}`; did you mean `{best}`?"),
+            None => format!(
+                "unknown key `{unknown}`; known keys here: {}",
+                known.join(", ")
+            ),
+        };
     }
     if let Some(span) = e.span() {
         let start = span.start.min(text.len());
