@@ -3,6 +3,24 @@
 //! The band for a run at speed V is the band of track wavelengths the model synthesises,
 //! seen at that speed: f = V / lambda, so [V / lambda_max, V / lambda_min]
 //! (0.27-10.83 Hz at 117 km/h for 3-120 m).
+//!
+//! Conventions: frequencies in Hz, sample rates in Hz, accelerations in whatever unit the
+//! input has (m/s^2 in bogieval). [`BandPass`] (module [`filter`]) is the zero-phase measurement
+//! filter; its `power_gain` is |F|^2 of the complete forward-backward filter, the factor on a
+//! power spectrum. [`rms`] is taken about zero. [`psd::welch`] gives a one-sided density whose
+//! integral over 0..fs/2 is the variance (see [`psd`]).
+
+mod butterworth;
+mod error;
+pub mod filter;
+pub mod psd;
+mod rms;
+
+pub use butterworth::section_qs;
+pub use error::SignalError;
+pub use filter::{BandPass, DEFAULT_DESIGN_RATE_HZ, check_band};
+pub use psd::{Psd, welch};
+pub use rms::{rms, rms_f32};
 
 use serde::{Deserialize, Serialize};
 

@@ -1,0 +1,224 @@
+//! The measurement band-pass: Butterworth (default) or FFT brick-wall, zero phase.
+//!
+//! Butterworth: an order-n high-pass at the band's low edge cascaded with an order-n low-pass
+//! at its high edge (n = `filter.order`, 4 by default: four biquad sections in all), run
+//! forward and then backward. The backward pass cancels the phase and squares the amplitude
+//! response, so at each band edge the complete filter has amplitude |H|^2 = 1/2 (-6 dB) and
+//! power gain |H|^4 = 1/4.
+//!
+//! Edges: before filtering, the signal's mean is removed (the high-pass would remove it anyway;
+//! doing it first keeps an offset's start-up step out) and the signal is extended at each end by
+//! its odd reflection (2 x[0] - x[k]) over one period of the low edge (at most n - 1 samples),
+//! so it starts and ends without a step. Both are linear operations, so the filter is linear.
+//! The pipeline also gives every sequence `filter.margin_s` of real data on each side.
+//!
+//! Sample rate: [`BandFilter::power_gain`] has no sample-rate argument, so a [`BandPass`] is
+//! designed at a *design rate* (2048 Hz unless built with [`BandPass::with_design_rate`]) and
+//! `power_gain` is the exact digital response at that rate. [`BandPass::power_gain_at`] gives it
+//! at any other rate. [`BandFilter::apply`] redesigns the sections for the rate it is given when
+//! that differs from the design rate.
+//!
+//! FFT brick-wall: the whole signal is transformed (real FFT), every bin outside
+//! [lo, hi] is zeroed, and it is transformed back. Power gain 1 inside the band, 0 outside.
+//! It treats the signal as periodic, so its edges need the margins even more.
+
+use super::butterworth::{cascade_gain_sq, check_order, filtfilt, sections};
+use super::{Band, BandFilter, SignalError};
+use crate::config::{FilterConfig, FilterKind};
+use biquad::Coefficients;
+use realfft::RealFftPlanner;
+use rustfft::num_complex::Complex;
+
+/// Sample rate a [`BandPass`] is designed at unless told otherwise, Hz (the paper's logger).
+pub const DEFAULT_DESIGN_RATE_HZ: f64 = 2048.0;
+
+/// Check a band against a sample rate: finite, 0 < lo < hi < fs/2.
+pub fn check_band(band: Band, sample_rate_hz: f64) -> Result<(), SignalError> {
+    if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+        return Err(SignalError::BadSampleRate { sample_rate_hz });
+    }
+    let Band { lo_hz, hi_hz } = band;
+    if !(lo_hz.is_finite() && hi_hz.is_finite() && lo_hz > 0.0 && lo_hz < hi_hz) {
+        return Err(SignalError::BadBand { lo_hz, hi_hz });
+    }
+    let nyquist_hz = 0.5 * sample_rate_hz;
+    if hi_hz >= nyquist_hz {
+        return Err(SignalError::BandOutsideNyquist {
+            lo_hz,
+            hi_hz,
+            sample_rate_hz,
+            nyquist_hz,
+        });
+    }
+    Ok(())
+}
+
+/// The measurement band-pass filter for one band (see the module docs).
+#[derive(Debug, Clone)]
+pub struct BandPass {
+    band: Band,
+    kind: FilterKind,
+    order: usize,
+    design_rate_hz: f64,
+    /// High-pass sections then low-pass sections at the design rate (empty for FFT).
+    sections: Vec<Coefficients<f64>>,
+}
+
+impl BandPass {
+    /// The filter `cfg` describes (kind, order) for `band`, designed at
+    /// [`DEFAULT_DESIGN_RATE_HZ`].
+    pub fn new(band: Band, cfg: &FilterConfig) -> Result<BandPass, SignalError> {
+        BandPass::with_design_rate(band, cfg, DEFAULT_DESIGN_RATE_HZ)
+    }
+
+    /// The filter `cfg` describes for `band`, designed at `design_rate_hz` (the rate
+    /// [`BandFilter::power_gain`] refers to and the rate `apply` needs no redesign for).
+    pub fn with_design_rate(
+        band: Band,
+        cfg: &FilterConfig,
+        design_rate_hz: f64,
+    ) -> Result<BandPass, SignalError> {
+        check_band(band, design_rate_hz)?;
+        let sections = match cfg.kind {
+            FilterKind::Butterworth => {
+                check_order(cfg.order)?;
+                design(band, cfg.order, design_rate_hz)
+            }
+            FilterKind::Fft => Vec::new(),
+        };
+        Ok(BandPass {
+            band,
+            kind: cfg.kind,
+            order: cfg.order,
+            design_rate_hz,
+            sections,
+        })
+    }
+
+    /// The rate the filter was designed at, Hz.
+    pub fn design_rate_hz(&self) -> f64 {
+        self.design_rate_hz
+    }
+
+    /// Butterworth or FFT.
+    pub fn kind(&self) -> FilterKind {
+        self.kind
+    }
+
+    /// Power gain of the complete zero-phase filter at `f_hz` when run at `sample_rate_hz`.
+    pub fn power_gain_at(&self, f_hz: f64, sample_rate_hz: f64) -> Result<f64, SignalError> {
+        check_band(self.band, sample_rate_hz)?;
+        Ok(match self.kind {
+            FilterKind::Fft => self.brick_wall_gain(f_hz),
+            FilterKind::Butterworth if sample_rate_hz == self.design_rate_hz => {
+                cascade_gain_sq(&self.sections, f_hz, sample_rate_hz).powi(2)
+            }
+            FilterKind::Butterworth => {
+                let s = design(self.band, self.order, sample_rate_hz);
+                cascade_gain_sq(&s, f_hz, sample_rate_hz).powi(2)
+            }
+        })
+    }
+
+    /// Filter `x`, sampled at `sample_rate_hz`, in place with zero phase; an error when the band
+    /// does not fit that rate (then `x` is left as it was).
+    pub fn try_apply(&self, x: &mut [f64], sample_rate_hz: f64) -> Result<(), SignalError> {
+        check_band(self.band, sample_rate_hz)?;
+        if x.is_empty() {
+            return Ok(());
+        }
+        match self.kind {
+            FilterKind::Fft => brick_wall(self.band, x, sample_rate_hz),
+            FilterKind::Butterworth => {
+                let redesigned;
+                let s = if sample_rate_hz == self.design_rate_hz {
+                    &self.sections
+                } else {
+                    redesigned = design(self.band, self.order, sample_rate_hz);
+                    &redesigned
+                };
+                let pad = ((sample_rate_hz / self.band.lo_hz).ceil() as usize).min(x.len() - 1);
+                let mut ext = odd_extension(x, pad);
+                filtfilt(s, &mut ext);
+                x.copy_from_slice(&ext[pad..pad + x.len()]);
+            }
+        }
+        Ok(())
+    }
+
+    fn brick_wall_gain(&self, f_hz: f64) -> f64 {
+        let f = f_hz.abs();
+        if f >= self.band.lo_hz && f <= self.band.hi_hz {
+            1.0
+        } else {
+            0.0
+        }
+    }
+}
+
+impl BandFilter for BandPass {
+    fn band(&self) -> Band {
+        self.band
+    }
+
+    /// Power gain at the design rate ([`BandPass::design_rate_hz`]).
+    fn power_gain(&self, f_hz: f64) -> f64 {
+        match self.kind {
+            FilterKind::Fft => self.brick_wall_gain(f_hz),
+            FilterKind::Butterworth => {
+                cascade_gain_sq(&self.sections, f_hz, self.design_rate_hz).powi(2)
+            }
+        }
+    }
+
+    /// As [`BandPass::try_apply`]; when the band does not fit `sample_rate_hz` the output is
+    /// all NaN, so no RMS computed from it can pass for a number (call `try_apply` to get the
+    /// error instead).
+    fn apply(&self, x: &mut [f64], sample_rate_hz: f64) {
+        if self.try_apply(x, sample_rate_hz).is_err() {
+            x.fill(f64::NAN);
+        }
+    }
+}
+
+/// High-pass sections at the low edge followed by low-pass sections at the high edge.
+fn design(band: Band, order: usize, fs: f64) -> Vec<Coefficients<f64>> {
+    let mut s = sections(true, order, band.lo_hz, fs);
+    s.extend(sections(false, order, band.hi_hz, fs));
+    s
+}
+
+/// `x` minus its mean, extended by `pad` samples of odd reflection at each end.
+fn odd_extension(x: &[f64], pad: usize) -> Vec<f64> {
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let (first, last) = (x[0] - mean, x[n - 1] - mean);
+    let mut ext = Vec::with_capacity(n + 2 * pad);
+    ext.extend((1..=pad).rev().map(|k| 2.0 * first - (x[k] - mean)));
+    ext.extend(x.iter().map(|v| v - mean));
+    ext.extend((1..=pad).map(|k| 2.0 * last - (x[n - 1 - k] - mean)));
+    ext
+}
+
+/// Zero every FFT bin of `x` outside the band (a periodic, ideal band-pass).
+fn brick_wall(band: Band, x: &mut [f64], fs: f64) {
+    let n = x.len();
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fwd = planner.plan_fft_forward(n);
+    let inv = planner.plan_fft_inverse(n);
+    let mut spec = fwd.make_output_vec();
+    fwd.process(x, &mut spec)
+        .expect("buffers sized by the planner");
+    let df = fs / n as f64;
+    for (k, c) in spec.iter_mut().enumerate() {
+        let f = k as f64 * df;
+        if f < band.lo_hz || f > band.hi_hz {
+            *c = Complex::new(0.0, 0.0);
+        }
+    }
+    // The DC bin is always zeroed (lo > 0); the Nyquist bin of an even length too (hi < fs/2).
+    inv.process(&mut spec, x)
+        .expect("buffers sized by the planner, DC and Nyquist bins real");
+    let scale = 1.0 / n as f64;
+    x.iter_mut().for_each(|v| *v *= scale);
+}

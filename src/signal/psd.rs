@@ -1,0 +1,136 @@
+//! Power spectral density by Welch's method.
+//!
+//! Convention: one-sided density in (unit)^2/Hz, so that the variance of the signal equals
+//! the sum of `density * df` over all bins (df = fs / nfft), i.e. the integral of the one-sided
+//! PSD over 0..fs/2. Each segment has its mean removed and is weighted by a periodic Hann
+//! window; the estimate is scaled by 1 / (fs * sum w^2), the bins other than DC and Nyquist are
+//! doubled to fold the negative frequencies in, and segments are averaged. This is the
+//! convention of scipy's `welch(..., scaling="density", detrend="constant")`.
+
+use super::SignalError;
+use realfft::RealFftPlanner;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// A one-sided power spectral density.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Psd {
+    /// Bin frequencies, Hz, from 0 in steps of fs / nfft.
+    pub freqs_hz: Vec<f64>,
+    /// One-sided density at each bin, (unit)^2/Hz.
+    pub density: Vec<f64>,
+}
+
+impl Psd {
+    /// Bin spacing, Hz (0 for fewer than two bins).
+    pub fn df_hz(&self) -> f64 {
+        match self.freqs_hz.as_slice() {
+            [a, b, ..] => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// The variance in `lo_hz..=hi_hz`: the sum of density * df over the bins inside.
+    pub fn band_power(&self, lo_hz: f64, hi_hz: f64) -> f64 {
+        let df = self.df_hz();
+        self.freqs_hz
+            .iter()
+            .zip(&self.density)
+            .filter(|(f, _)| **f >= lo_hz && **f <= hi_hz)
+            .map(|(_, d)| d * df)
+            .sum()
+    }
+
+    /// The same spectrum without the bins above `max_hz` (keeps reports small).
+    pub fn truncated(mut self, max_hz: f64) -> Psd {
+        let keep = self.freqs_hz.partition_point(|f| *f <= max_hz);
+        self.freqs_hz.truncate(keep);
+        self.density.truncate(keep);
+        self
+    }
+}
+
+/// Welch PSD of `x` sampled at `fs_hz`: segments of `nfft` samples overlapping by the
+/// fraction `overlap` (0.5 is usual), see the module docs for the scaling.
+pub fn welch(x: &[f64], fs_hz: f64, nfft: usize, overlap: f64) -> Result<Psd, SignalError> {
+    if !(fs_hz.is_finite() && fs_hz > 0.0) {
+        return Err(SignalError::BadSampleRate {
+            sample_rate_hz: fs_hz,
+        });
+    }
+    if nfft < 2 || x.len() < nfft || !(0.0..1.0).contains(&overlap) {
+        return Err(SignalError::BadWelch {
+            len: x.len(),
+            nfft,
+            overlap,
+        });
+    }
+    let step = (nfft - (overlap * nfft as f64).round() as usize).max(1);
+    let window: Vec<f64> = (0..nfft)
+        .map(|k| 0.5 - 0.5 * (2.0 * PI * k as f64 / nfft as f64).cos())
+        .collect();
+    let w2: f64 = window.iter().map(|w| w * w).sum();
+    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+    let mut buf = fft.make_input_vec();
+    let mut spec = fft.make_output_vec();
+    let mut acc = vec![0.0; spec.len()];
+    let mut segments = 0usize;
+    let mut start = 0;
+    while start + nfft <= x.len() {
+        let seg = &x[start..start + nfft];
+        let mean = seg.iter().sum::<f64>() / nfft as f64;
+        for ((b, v), w) in buf.iter_mut().zip(seg).zip(&window) {
+            *b = (v - mean) * w;
+        }
+        fft.process(&mut buf, &mut spec)
+            .expect("buffers sized by the planner");
+        for (a, c) in acc.iter_mut().zip(&spec) {
+            *a += c.norm_sqr();
+        }
+        segments += 1;
+        start += step;
+    }
+    let scale = 1.0 / (segments as f64 * fs_hz * w2);
+    let nyquist_bin = (nfft % 2 == 0).then_some(nfft / 2);
+    let density = acc
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let one_sided = if k == 0 || Some(k) == nyquist_bin {
+                1.0
+            } else {
+                2.0
+            };
+            a * scale * one_sided
+        })
+        .collect();
+    let df = fs_hz / nfft as f64;
+    let freqs_hz = (0..acc.len()).map(|k| k as f64 * df).collect();
+    Ok(Psd { freqs_hz, density })
+}
+
+/// The bin-by-bin mean of spectra on one frequency grid (e.g. a group's sequences); `None`
+/// for no spectra.
+pub fn average<'a>(psds: impl IntoIterator<Item = &'a Psd>) -> Result<Option<Psd>, SignalError> {
+    let mut it = psds.into_iter();
+    let Some(first) = it.next() else {
+        return Ok(None);
+    };
+    let mut sum = first.density.clone();
+    let mut n = 1usize;
+    for p in it {
+        if p.freqs_hz.len() != first.freqs_hz.len() || p.df_hz() != first.df_hz() {
+            return Err(SignalError::PsdGridMismatch {
+                a: first.freqs_hz.len(),
+                b: p.freqs_hz.len(),
+            });
+        }
+        sum.iter_mut().zip(&p.density).for_each(|(s, d)| *s += d);
+        n += 1;
+    }
+    sum.iter_mut().for_each(|s| *s /= n as f64);
+    Ok(Some(Psd {
+        freqs_hz: first.freqs_hz.clone(),
+        density: sum,
+    }))
+}
