@@ -13,6 +13,7 @@
 pub mod channel;
 pub mod config;
 pub mod recording;
+pub mod segment;
 pub mod signal;
 
 pub use channel::{CHANNELS, Channel, PerChannel};
