@@ -12,6 +12,7 @@
 
 pub mod channel;
 pub mod config;
+pub mod pipeline;
 pub mod recording;
 pub mod segment;
 pub mod signal;

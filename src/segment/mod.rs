@@ -25,7 +25,7 @@ pub use speed::{SpeedPiece, SpeedTrack};
 use crate::channel::CHANNELS;
 use crate::config::Config;
 use crate::recording::Recording;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
 /// Candidate windows are tried this often along a piece of the speed track, s (a search
@@ -33,7 +33,7 @@ use std::ops::Range;
 pub const SCAN_STEP_S: f64 = 0.1;
 
 /// One constant-speed sequence.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sequence {
     /// 1-based number, in time order (as reports number them).
     pub index: usize,
@@ -53,7 +53,7 @@ pub struct Sequence {
 }
 
 /// Why a stretch was not used.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RejectKind {
     /// No speed there (no GPS, or a GPS gap).
@@ -67,7 +67,7 @@ pub enum RejectKind {
 }
 
 /// A stretch of the recording not used for a sequence, and why.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Rejected {
     /// Start, s.
     pub t_start_s: f64,

@@ -12,11 +12,11 @@
 
 use crate::config::SegmentationConfig;
 use crate::recording::SpeedSample;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
 /// One stretch of continuous speed: GPS samples no more than `max_gps_gap_s` apart.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SpeedPiece {
     /// Time of the piece's first GPS sample, s.
     pub t_start_s: f64,
@@ -25,7 +25,7 @@ pub struct SpeedPiece {
 }
 
 /// What became of the GPS samples (for the report), and the samples that were kept.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct SpeedTrack {
     /// GPS samples in the recording.
     pub samples_in: usize,
