@@ -12,6 +12,7 @@
 
 pub mod channel;
 pub mod config;
+pub mod model;
 pub mod recording;
 pub mod signal;
 
