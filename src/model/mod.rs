@@ -9,7 +9,9 @@
 
 mod error;
 pub mod grid;
+pub mod system;
 pub mod track;
 
 pub use error::ModelError;
+pub use system::BogieSystem;
 pub use track::{Component, Track, TrackSpec};
