@@ -8,10 +8,12 @@
 //! where the name says `_mm`. Accelerations are vertical, positive upwards, m/s^2.
 
 mod error;
+pub mod freq;
 pub mod grid;
 pub mod system;
 pub mod track;
 
 pub use error::ModelError;
+pub use freq::FreqResponse;
 pub use system::BogieSystem;
 pub use track::{Component, Track, TrackSpec};
