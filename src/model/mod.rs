@@ -8,6 +8,7 @@
 //! where the name says `_mm`. Accelerations are vertical, positive upwards, m/s^2.
 
 mod error;
+pub mod exact;
 pub mod freq;
 pub mod grid;
 pub mod system;
