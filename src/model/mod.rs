@@ -1,20 +1,30 @@
 //! The physics core: the paper's bogie-track model (eqs. 7-12) driven by synthesised track
 //! irregularities (eqs. 1-6), with three solvers kept in agreement.
 //!
-//! - [`track`]: ORE B176 / UIC 518 track synthesis (`TrackSpec`, `Track`).
-//! - [`system`]: M, C, K, G and the state-space form (`BogieSystem`).
+//! - [`track`]: ORE B176 / UIC 518 track synthesis (`TrackSpec`, `Track`), FFT evaluation
+//!   ([`grid`]).
+//! - [`system`]: M, C, K, G and the state-space form (`BogieSystem`), stability check.
+//! - [`freq`]: steady-state response per component (the fast path for RMS).
+//! - [`exact`]: exact discretisation (the fast path for time series); [`rk4`]: the paper's
+//!   Runge-Kutta, the reference.
+//! - [`simulate`]: realisations in parallel, statistics, and the expected response PSD.
 //!
 //! Units: SI (m, s, kg, N, rad), speeds in km/h where the name says `_kmh`, irregularity in mm
-//! where the name says `_mm`. Accelerations are vertical, positive upwards, m/s^2.
+//! where the name says `_mm`. Accelerations are vertical, positive upwards, m/s^2, in the
+//! channel order axle1, axle2, frame1, frame2. Time `t = 0` is when axle 1 passes `x = 0`.
 
 mod error;
 pub mod exact;
 pub mod freq;
 pub mod grid;
+pub mod rk4;
+pub mod simulate;
 pub mod system;
 pub mod track;
 
 pub use error::ModelError;
+pub use exact::simulate_series;
 pub use freq::FreqResponse;
+pub use simulate::{RunSeries, SimRequest, SimStats, response_psd, simulate, simulate_run};
 pub use system::BogieSystem;
 pub use track::{Component, Track, TrackSpec};
