@@ -1,0 +1,452 @@
+//! Puts the samples of one channel on a uniform time grid, whatever layout delivered them.
+//!
+//! A channel starts at the time of its first sample (`start_ns`, on the file's clock, ns) and
+//! sample `i` sits at `start_ns + i / rate_hz`. A block (or a single sample) is placed by its
+//! time: within half a sample of the next free slot it is contiguous; later, the slots between
+//! are filled with NaN and flagged ("block gap"); earlier but after the previous block's start,
+//! the overlapping part of the new block is discarded and the stretch flagged; at or before the
+//! previous block's start it is an error (non-monotonic time). A gap longer than
+//! [`MAX_GAP_S`] is an error: the two sides are not one recording.
+//!
+//! Values that are NaN or infinite in the file are stored as NaN and flagged.
+//!
+//! One-sample layouts (MCAP `{"value"}`, CSV rows) carry no rate: the first
+//! [`RATE_PROBE_SAMPLES`] are buffered, the rate is taken from their spacing (the median
+//! interval, then the span), snapped to a whole number of Hz when within 1e-4 of it (loggers
+//! run at whole rates; times written with few decimals blur the estimate), and otherwise refined
+//! from the growing span as the data comes in.
+
+use crate::channel::{CHANNELS, Channel, PerChannel};
+use crate::recording::Flag;
+
+/// Longest gap inside one recording, s (1 h).
+pub const MAX_GAP_S: f64 = 3600.0;
+
+/// Samples buffered before a one-sample layout's rate is fixed.
+pub const RATE_PROBE_SAMPLES: usize = 64;
+
+/// What went wrong placing a sample; the caller adds file, channel and time context.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum GridError {
+    RateMismatch {
+        t_ns: i128,
+        found_hz: f64,
+        expected_hz: f64,
+    },
+    NonMonotonic {
+        t_ns: i128,
+        prev_ns: i128,
+    },
+    GapTooLong {
+        t_ns: i128,
+        gap_s: f64,
+    },
+    OffGrid {
+        t_ns: i128,
+        offset: f64,
+        rate_hz: f64,
+    },
+    TooFewSamples {
+        found: usize,
+    },
+}
+
+/// A flagged stretch in sample indices of one channel, `[start, end)`.
+#[derive(Debug, Clone, PartialEq)]
+struct GridFlag {
+    start: usize,
+    end: usize,
+    kind: FlagKind,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum FlagKind {
+    Gap,
+    Overlap,
+    NonFinite,
+}
+
+/// One channel being assembled.
+#[derive(Debug, Default)]
+pub(crate) struct ChannelGrid {
+    pub values: Vec<f32>,
+    /// Sample rate, Hz; 0 while unknown.
+    rate_hz: f64,
+    /// The rate came from the data's own field or was snapped; no refinement.
+    rate_fixed: bool,
+    start_ns: i128,
+    last_t_ns: Option<i128>,
+    pending: Vec<(i128, f32)>,
+    flags: Vec<GridFlag>,
+    /// Samples discarded because blocks overlapped (reported).
+    pub overlap_discarded: usize,
+}
+
+impl ChannelGrid {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Whether any sample arrived.
+    pub fn has_data(&self) -> bool {
+        !self.values.is_empty() || !self.pending.is_empty()
+    }
+
+    /// Add a block of samples, the first at `t0_ns`, spaced `1 / rate_hz`.
+    pub fn push_block(
+        &mut self,
+        t0_ns: i128,
+        rate_hz: f64,
+        values: &[f32],
+    ) -> Result<(), GridError> {
+        if values.is_empty() {
+            return Ok(());
+        }
+        if self.rate_hz == 0.0 && self.values.is_empty() {
+            self.rate_hz = rate_hz;
+            self.rate_fixed = true;
+            self.start_ns = t0_ns;
+            self.last_t_ns = Some(t0_ns);
+            self.append(values);
+            return Ok(());
+        }
+        if (rate_hz - self.rate_hz).abs() > 1e-9 * self.rate_hz {
+            return Err(GridError::RateMismatch {
+                t_ns: t0_ns,
+                found_hz: rate_hz,
+                expected_hz: self.rate_hz,
+            });
+        }
+        if let Some(prev) = self.last_t_ns
+            && t0_ns <= prev
+        {
+            return Err(GridError::NonMonotonic {
+                t_ns: t0_ns,
+                prev_ns: prev,
+            });
+        }
+        self.last_t_ns = Some(t0_ns);
+        let d = self.slot(t0_ns) - self.values.len() as f64;
+        self.place(t0_ns, d, values)
+    }
+
+    /// Add one sample at `t_ns` (one-sample layouts).
+    pub fn push_point(&mut self, t_ns: i128, value: f32) -> Result<(), GridError> {
+        if let Some(prev) = self.last_t_ns
+            && t_ns <= prev
+        {
+            return Err(GridError::NonMonotonic {
+                t_ns,
+                prev_ns: prev,
+            });
+        }
+        self.last_t_ns = Some(t_ns);
+        if self.rate_hz == 0.0 {
+            self.pending.push((t_ns, value));
+            if self.pending.len() >= RATE_PROBE_SAMPLES {
+                self.settle()?;
+            }
+            return Ok(());
+        }
+        self.place_point(t_ns, value)
+    }
+
+    fn place_point(&mut self, t_ns: i128, value: f32) -> Result<(), GridError> {
+        let pos = self.slot(t_ns);
+        let off = pos - pos.round();
+        if off.abs() > 0.2 {
+            return Err(GridError::OffGrid {
+                t_ns,
+                offset: off,
+                rate_hz: self.rate_hz,
+            });
+        }
+        let d = pos - self.values.len() as f64;
+        self.place(t_ns, d, &[value])?;
+        let idx = self.values.len() - 1;
+        if !self.rate_fixed && idx >= 1024 && idx.is_multiple_of(1024) && t_ns > self.start_ns {
+            self.rate_hz = idx as f64 * 1e9 / (t_ns - self.start_ns) as f64;
+        }
+        Ok(())
+    }
+
+    /// Fix the rate of a one-sample layout from the buffered samples, then place them.
+    fn settle(&mut self) -> Result<(), GridError> {
+        let pending = std::mem::take(&mut self.pending);
+        let n = pending.len();
+        if n < 2 {
+            return Err(GridError::TooFewSamples { found: n });
+        }
+        let mut diffs: Vec<i128> = pending.windows(2).map(|w| w[1].0 - w[0].0).collect();
+        diffs.sort_unstable();
+        let dt_med = diffs[diffs.len() / 2] as f64;
+        let (t_first, t_last) = (pending[0].0, pending[n - 1].0);
+        let k_last = ((t_last - t_first) as f64 / dt_med).round();
+        let mut rate = k_last * 1e9 / (t_last - t_first) as f64;
+        let snapped = rate.round();
+        self.rate_fixed = false;
+        if snapped > 0.0 && (rate - snapped).abs() <= 1e-4 * rate {
+            rate = snapped;
+            self.rate_fixed = true;
+        }
+        self.rate_hz = rate;
+        self.start_ns = t_first;
+        for (t, v) in pending {
+            self.place_point(t, v)?;
+        }
+        Ok(())
+    }
+
+    /// Position of `t_ns` on the grid, in samples from the start.
+    fn slot(&self, t_ns: i128) -> f64 {
+        (t_ns - self.start_ns) as f64 * self.rate_hz / 1e9
+    }
+
+    fn place(&mut self, t_ns: i128, d: f64, mut values: &[f32]) -> Result<(), GridError> {
+        let len = self.values.len();
+        if d >= 0.5 {
+            let k = d.round() as usize;
+            let gap_s = k as f64 / self.rate_hz;
+            if gap_s > MAX_GAP_S {
+                return Err(GridError::GapTooLong { t_ns, gap_s });
+            }
+            self.values.resize(len + k, f32::NAN);
+            self.flags.push(GridFlag {
+                start: len,
+                end: len + k,
+                kind: FlagKind::Gap,
+            });
+        } else if d <= -0.5 {
+            let k = ((-d).round() as usize).min(len);
+            let skip = k.min(values.len());
+            self.flags.push(GridFlag {
+                start: len - k,
+                end: len,
+                kind: FlagKind::Overlap,
+            });
+            self.overlap_discarded += skip;
+            values = &values[skip..];
+        }
+        self.append(values);
+        Ok(())
+    }
+
+    fn append(&mut self, values: &[f32]) {
+        let from = self.values.len();
+        self.values.extend_from_slice(values);
+        if values.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        let merge = (self.rate_hz / 10.0).max(1.0) as usize;
+        for i in from..self.values.len() {
+            if self.values[i].is_finite() {
+                continue;
+            }
+            self.values[i] = f32::NAN;
+            match self.flags.last_mut() {
+                Some(f) if f.kind == FlagKind::NonFinite && i <= f.end + merge => f.end = i + 1,
+                _ => self.flags.push(GridFlag {
+                    start: i,
+                    end: i + 1,
+                    kind: FlagKind::NonFinite,
+                }),
+            }
+        }
+    }
+
+    /// Settle a one-sample layout that ended before the probe filled.
+    pub fn finish(&mut self) -> Result<(), GridError> {
+        if self.rate_hz == 0.0 && !self.pending.is_empty() {
+            self.settle()?;
+        }
+        Ok(())
+    }
+
+    pub fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
+
+    pub fn start_ns(&self) -> i128 {
+        self.start_ns
+    }
+}
+
+/// The four channels put on one grid.
+#[derive(Debug)]
+pub(crate) struct Assembled {
+    pub accel: PerChannel<Vec<f32>>,
+    pub rate_hz: f64,
+    /// File-clock time of sample 0, ns.
+    pub t0_ns: i128,
+    pub flags: Vec<Flag>,
+    pub warnings: Vec<String>,
+}
+
+/// Why the channels could not share one grid.
+#[derive(Debug)]
+pub(crate) enum AssembleError {
+    Grid(Channel, GridError),
+    RateMismatch {
+        channel: Channel,
+        found_hz: f64,
+        expected_hz: f64,
+        t_ns: i128,
+    },
+}
+
+/// Align the four channels on the earliest start, NaN-filling (and flagging) a channel that
+/// started later, and trim all to the shortest, with a warning.
+pub(crate) fn assemble(grids: PerChannel<ChannelGrid>) -> Result<Assembled, AssembleError> {
+    let mut grids = grids;
+    for c in CHANNELS {
+        grids
+            .get_mut(c)
+            .finish()
+            .map_err(|e| AssembleError::Grid(c, e))?;
+    }
+    let rate = grids.axle1.rate_hz();
+    for c in CHANNELS {
+        let g = grids.get(c);
+        if (g.rate_hz() - rate).abs() > 1e-6 * rate {
+            return Err(AssembleError::RateMismatch {
+                channel: c,
+                found_hz: g.rate_hz(),
+                expected_hz: rate,
+                t_ns: g.start_ns(),
+            });
+        }
+    }
+    let t0 = CHANNELS
+        .iter()
+        .map(|&c| grids.get(c).start_ns())
+        .min()
+        .unwrap_or(0);
+    let mut flags = Vec::new();
+    let mut warnings = Vec::new();
+    let mut accel: PerChannel<Vec<f32>> = PerChannel::default();
+    for c in CHANNELS {
+        let g = grids.get_mut(c);
+        let lead = ((g.start_ns - t0) as f64 * rate / 1e9).round() as usize;
+        let mut values = std::mem::take(&mut g.values);
+        if lead > 0 {
+            values.splice(0..0, std::iter::repeat_n(f32::NAN, lead));
+            flags.push(Flag {
+                t_start_s: 0.0,
+                t_end_s: lead as f64 / rate,
+                channel: Some(c),
+                reason: format!(
+                    "channel `{c}` starts {:.3} s after the first channel",
+                    lead as f64 / rate
+                ),
+            });
+        }
+        if g.overlap_discarded > 0 {
+            warnings.push(format!(
+                "channel `{c}`: {} sample(s) delivered twice by overlapping blocks; the later copies were discarded and the stretches flagged",
+                g.overlap_discarded
+            ));
+        }
+        for f in &g.flags {
+            let (s, e) = ((f.start + lead) as f64 / rate, (f.end + lead) as f64 / rate);
+            let n = f.end - f.start;
+            let reason = match f.kind {
+                FlagKind::Gap => {
+                    format!("block gap of {:.3} s ({n} samples missing) in `{c}`", e - s)
+                }
+                FlagKind::Overlap => format!(
+                    "block overlap of {:.3} s ({n} samples delivered twice) in `{c}`",
+                    e - s
+                ),
+                FlagKind::NonFinite => format!("non-finite values (NaN/Inf) in `{c}`"),
+            };
+            flags.push(Flag {
+                t_start_s: s,
+                t_end_s: e,
+                channel: Some(c),
+                reason,
+            });
+        }
+        *accel.get_mut(c) = values;
+    }
+    let common = CHANNELS
+        .iter()
+        .map(|&c| accel.get(c).len())
+        .min()
+        .unwrap_or(0);
+    for c in CHANNELS {
+        let v = accel.get_mut(c);
+        if v.len() > common {
+            let extra = v.len() - common;
+            warnings.push(format!(
+                "channels of different length at the end: `{c}` trimmed by {extra} sample(s) ({:.3} s) to the common length of {common} samples ({:.3} s)",
+                extra as f64 / rate,
+                common as f64 / rate
+            ));
+            v.truncate(common);
+        }
+    }
+    flags.retain(|f| f.t_start_s < common as f64 / rate);
+    for f in &mut flags {
+        f.t_end_s = f.t_end_s.min(common as f64 / rate);
+    }
+    flags.sort_by(|a, b| a.t_start_s.total_cmp(&b.t_start_s));
+    Ok(Assembled {
+        accel,
+        rate_hz: rate,
+        t0_ns: t0,
+        flags,
+        warnings,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const NS: i128 = 1_000_000_000;
+
+    #[test]
+    fn contiguous_blocks_and_gap() {
+        let mut g = ChannelGrid::new();
+        g.push_block(0, 100.0, &[1.0; 10]).unwrap();
+        g.push_block(NS / 10, 100.0, &[2.0; 10]).unwrap();
+        // 2 s gap
+        g.push_block(NS / 5 + 2 * NS, 100.0, &[3.0; 10]).unwrap();
+        assert_eq!(g.values.len(), 230);
+        assert!(g.values[20..220].iter().all(|v| v.is_nan()));
+        assert_eq!(g.values[220], 3.0);
+        assert_eq!(g.flags.len(), 1);
+    }
+
+    #[test]
+    fn overlap_discards_later_copy() {
+        let mut g = ChannelGrid::new();
+        g.push_block(0, 100.0, &[1.0; 10]).unwrap();
+        g.push_block(NS / 20, 100.0, &[2.0; 10]).unwrap();
+        assert_eq!(g.values.len(), 15);
+        assert_eq!(g.overlap_discarded, 5);
+        assert_eq!(g.flags[0].kind, FlagKind::Overlap);
+    }
+
+    #[test]
+    fn points_snap_rate() {
+        let mut g = ChannelGrid::new();
+        for i in 0..300i128 {
+            g.push_point(i * NS / 2048, i as f32).unwrap();
+        }
+        g.finish().unwrap();
+        assert_eq!(g.rate_hz(), 2048.0);
+        assert_eq!(g.values.len(), 300);
+        assert_eq!(g.values[299], 299.0);
+    }
+
+    #[test]
+    fn backwards_point_is_error() {
+        let mut g = ChannelGrid::new();
+        g.push_point(10, 1.0).unwrap();
+        assert!(matches!(
+            g.push_point(10, 1.0),
+            Err(GridError::NonMonotonic { .. })
+        ));
+    }
+}

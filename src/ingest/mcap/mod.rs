@@ -1,0 +1,24 @@
+//! MCAP recordings: the default layout of DESIGN section 2, read and written.
+//!
+//! Topics come from `channels.*_topic`. Acceleration messages are JSON blocks
+//! `{"t0_ns", "rate_hz", "values"}` (schema `bogie.AccelBlock`, schema encoding `jsonschema`,
+//! message encoding `json`, `log_time = t0_ns`) or one sample `{"value"}` timed by `log_time`.
+//! Speed messages are `{"speed_kmh"}` or `{"speed_mps"}` timed by `log_time`.
+//!
+//! Time base: `Recording::t0_abs_ns` is the earliest first-sample time over the four channels
+//! (log_time clock, ns); every time in the recording is in s from it.
+
+mod read;
+mod write;
+
+pub use read::read;
+pub use write::{McapCompression, McapWriteOptions, SpeedUnit, write};
+
+/// Schema name of an acceleration block topic.
+pub const ACCEL_SCHEMA: &str = "bogie.AccelBlock";
+/// Schema name of the speed topic.
+pub const SPEED_SCHEMA: &str = "bogie.Speed";
+/// Schema encoding of our topics.
+pub const SCHEMA_ENCODING: &str = "jsonschema";
+/// Message encoding of our topics.
+pub const MESSAGE_ENCODING: &str = "json";

@@ -1,0 +1,557 @@
+//! Streaming MCAP reader.
+//!
+//! The file is fed to mcap's sans-io `LinearReader` from the caller's (memory-mapped) bytes, so
+//! it works without a summary or index and stops cleanly at the first damage: everything before
+//! it is kept, `Recording::damage` says where (byte offset) and up to which time, and a warning
+//! says the same; `strict` turns that into an error. Chunk CRCs are checked before a chunk's
+//! messages are used.
+//!
+//! Memory stays at the f32 channels plus two batches of raw payloads: acceleration payloads are
+//! copied into a batch of about [`BATCH_BYTES`]; while one batch is parsed in parallel (rayon),
+//! the next is decompressed and filled, then the parsed blocks are placed on the channels in
+//! file order.
+
+use super::{ACCEL_SCHEMA, MESSAGE_ENCODING, SCHEMA_ENCODING, SPEED_SCHEMA};
+use crate::channel::{CHANNELS, Channel, PerChannel};
+use crate::config::ChannelsConfig;
+use crate::ingest::IngestError;
+use crate::ingest::grid::{AssembleError, ChannelGrid, GridError, MAX_GAP_S, assemble};
+use crate::ingest::json::parse_accel;
+use crate::recording::{Damage, Recording, SpeedSample};
+use mcap::records::Record;
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use rayon::prelude::*;
+use std::collections::{BTreeSet, HashMap};
+
+/// Payload bytes collected before a batch is parsed.
+pub const BATCH_BYTES: usize = 4 << 20;
+
+/// Largest record (or decompressed chunk) accepted, bytes: guards against absurd lengths in a
+/// damaged file.
+const RECORD_LIMIT: usize = 512 << 20;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Role {
+    Accel(Channel),
+    Speed,
+    Other,
+}
+
+struct ChanInfo {
+    role: Role,
+}
+
+/// Raw acceleration payloads waiting to be parsed, in file order.
+#[derive(Default)]
+struct Batch {
+    data: Vec<u8>,
+    /// (channel index, log_time, start, end) into `data`.
+    items: Vec<(u8, u64, usize, usize)>,
+}
+
+impl Batch {
+    fn clear(&mut self) {
+        self.data.clear();
+        self.items.clear();
+    }
+}
+
+/// A parsed acceleration message.
+struct Parsed {
+    t0_ns: u64,
+    rate_hz: Option<f64>,
+    values: Vec<f32>,
+    point: Option<f32>,
+}
+
+/// Everything the record loop keeps between batches.
+struct Stream<'a> {
+    bytes: &'a [u8],
+    source: &'a str,
+    cfg: &'a ChannelsConfig,
+    reader: LinearReader,
+    fed: usize,
+    done: bool,
+    past_data_end: bool,
+    schemas: HashMap<u16, (String, String)>,
+    channels: HashMap<u16, ChanInfo>,
+    topics: BTreeSet<String>,
+    seen: [bool; 4],
+    speed: Vec<(u64, f64)>,
+    first_accel_ns: Option<u64>,
+    damage: Option<(u64, String)>,
+    error: Option<IngestError>,
+    warnings: Vec<String>,
+}
+
+impl Stream<'_> {
+    fn rel_s(&self, t_ns: u64) -> f64 {
+        let base = self.first_accel_ns.unwrap_or(t_ns);
+        (t_ns as f64 - base as f64) / 1e9
+    }
+
+    fn topic_of(&self, c: Channel) -> &str {
+        topic(self.cfg, c)
+    }
+
+    /// Read records until the batch holds [`BATCH_BYTES`] or the file ends.
+    fn fill(&mut self, batch: &mut Batch) {
+        while !self.done && batch.data.len() < BATCH_BYTES {
+            let ev = match self.reader.next_event() {
+                None => {
+                    self.done = true;
+                    break;
+                }
+                Some(ev) => ev,
+            };
+            match ev {
+                Err(e) => {
+                    self.damage = Some((self.fed as u64, e.to_string()));
+                    self.done = true;
+                }
+                Ok(LinearReadEvent::ReadRequest(n)) => {
+                    let m = n.min(self.bytes.len() - self.fed);
+                    let buf = self.reader.insert(m);
+                    buf.copy_from_slice(&self.bytes[self.fed..self.fed + m]);
+                    self.reader.notify_read(m);
+                    self.fed += m;
+                }
+                Ok(LinearReadEvent::Record { opcode, data }) => {
+                    let rec = match mcap::parse_record(opcode, data) {
+                        Ok(r) => r,
+                        Err(e) => {
+                            self.damage = Some((self.fed as u64, e.to_string()));
+                            self.done = true;
+                            break;
+                        }
+                    };
+                    match rec {
+                        Record::Schema { header, .. } => {
+                            self.schemas
+                                .insert(header.id, (header.name, header.encoding));
+                        }
+                        Record::Channel(ch) => {
+                            let role = role_of(self.cfg, &ch.topic);
+                            self.topics.insert(ch.topic.clone());
+                            if let Err(e) = self.check_channel(role, &ch) {
+                                self.error = Some(e);
+                                self.done = true;
+                                break;
+                            }
+                            self.channels.insert(ch.id, ChanInfo { role });
+                        }
+                        Record::Message { header, data } if !self.past_data_end => {
+                            let role = match self.channels.get(&header.channel_id) {
+                                Some(ci) => ci.role,
+                                None => {
+                                    self.damage = Some((
+                                        self.fed as u64,
+                                        format!(
+                                            "message {} refers to channel id {} that no channel record defined",
+                                            header.sequence, header.channel_id
+                                        ),
+                                    ));
+                                    self.done = true;
+                                    break;
+                                }
+                            };
+                            match role {
+                                Role::Accel(c) => {
+                                    self.seen[c.index()] = true;
+                                    self.first_accel_ns.get_or_insert(header.log_time);
+                                    let start = batch.data.len();
+                                    batch.data.extend_from_slice(&data);
+                                    batch.items.push((
+                                        c.index() as u8,
+                                        header.log_time,
+                                        start,
+                                        batch.data.len(),
+                                    ));
+                                }
+                                Role::Speed => match parse_speed(&data) {
+                                    Ok(v) => self.speed.push((header.log_time, v)),
+                                    Err((found, expected)) => {
+                                        self.error = Some(IngestError::Message {
+                                            file: self.source.to_string(),
+                                            topic: self.cfg.speed_topic.clone(),
+                                            t_s: self.rel_s(header.log_time),
+                                            found,
+                                            expected,
+                                        });
+                                        self.done = true;
+                                        break;
+                                    }
+                                },
+                                Role::Other => {}
+                            }
+                        }
+                        Record::DataEnd(_) => self.past_data_end = true,
+                        _ => {}
+                    }
+                }
+            }
+        }
+    }
+
+    fn check_channel(
+        &mut self,
+        role: Role,
+        ch: &mcap::records::Channel,
+    ) -> Result<(), IngestError> {
+        if role == Role::Other {
+            return Ok(());
+        }
+        let schema_err = |what: &str, found: &str, expected: &str| IngestError::Schema {
+            file: self.source.to_string(),
+            topic: ch.topic.clone(),
+            what: what.to_string(),
+            found: found.to_string(),
+            expected: expected.to_string(),
+        };
+        if ch.message_encoding != MESSAGE_ENCODING {
+            return Err(schema_err(
+                "message encoding",
+                &ch.message_encoding,
+                MESSAGE_ENCODING,
+            ));
+        }
+        if ch.schema_id != 0 {
+            let Some((name, enc)) = self.schemas.get(&ch.schema_id).cloned() else {
+                return Err(schema_err(
+                    "schema id",
+                    &ch.schema_id.to_string(),
+                    "a schema record defined before the channel",
+                ));
+            };
+            if enc != SCHEMA_ENCODING {
+                return Err(schema_err("schema encoding", &enc, SCHEMA_ENCODING));
+            }
+            let want = if role == Role::Speed {
+                SPEED_SCHEMA
+            } else {
+                ACCEL_SCHEMA
+            };
+            if name != want {
+                self.warnings.push(format!(
+                    "{}: topic `{}` has schema `{name}`, expected `{want}`; read as the default layout",
+                    self.source, ch.topic
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn topic(cfg: &ChannelsConfig, c: Channel) -> &str {
+    match c {
+        Channel::Axle1 => &cfg.axle1_topic,
+        Channel::Axle2 => &cfg.axle2_topic,
+        Channel::Frame1 => &cfg.frame1_topic,
+        Channel::Frame2 => &cfg.frame2_topic,
+    }
+}
+
+fn role_of(cfg: &ChannelsConfig, t: &str) -> Role {
+    for c in CHANNELS {
+        if topic(cfg, c) == t {
+            return Role::Accel(c);
+        }
+    }
+    if cfg.speed_topic == t {
+        Role::Speed
+    } else {
+        Role::Other
+    }
+}
+
+/// `{"speed_kmh": v}` or `{"speed_mps": v}` -> km/h.
+fn parse_speed(data: &[u8]) -> Result<f64, (String, String)> {
+    let expected =
+        || "a JSON object {\"speed_kmh\": number} or {\"speed_mps\": number}".to_string();
+    let v: serde_json::Value = serde_json::from_slice(data)
+        .map_err(|e| (format!("payload is not valid JSON ({e})"), expected()))?;
+    if let Some(x) = v.get("speed_kmh") {
+        return x
+            .as_f64()
+            .ok_or_else(|| (format!("`speed_kmh` is {x}"), "a number".into()));
+    }
+    if let Some(x) = v.get("speed_mps") {
+        return x
+            .as_f64()
+            .map(|m| m * 3.6)
+            .ok_or_else(|| (format!("`speed_mps` is {x}"), "a number".into()));
+    }
+    Err((format!("payload {v} has neither field"), expected()))
+}
+
+fn parse_batch(batch: &Batch, scale: f64) -> Vec<Result<Parsed, (String, String)>> {
+    batch
+        .items
+        .par_iter()
+        .with_min_len(16)
+        .map(|&(_, log_time, s, e)| {
+            let mut values = Vec::new();
+            let h = parse_accel(&batch.data[s..e], scale, &mut values)?;
+            if h.has_values {
+                let rate = h.rate_hz.ok_or_else(|| {
+                    (
+                        "a block without `rate_hz`".to_string(),
+                        "`rate_hz` (Hz) with every block".to_string(),
+                    )
+                })?;
+                if !(rate.is_finite() && rate > 0.0) {
+                    return Err((
+                        format!("`rate_hz` is {rate}"),
+                        "a positive sample rate in Hz".into(),
+                    ));
+                }
+                Ok(Parsed {
+                    t0_ns: h.t0_ns.unwrap_or(log_time),
+                    rate_hz: Some(rate),
+                    values,
+                    point: None,
+                })
+            } else if let Some(v) = h.value {
+                Ok(Parsed {
+                    t0_ns: log_time,
+                    rate_hz: None,
+                    values,
+                    point: Some(v as f32),
+                })
+            } else {
+                Err((
+                    "a message with neither `values` nor `value`".into(),
+                    "a block {\"t0_ns\",\"rate_hz\",\"values\"} or one sample {\"value\"}".into(),
+                ))
+            }
+        })
+        .collect()
+}
+
+/// Read a recording from the bytes of an MCAP file (memory-map the file with memmap2).
+/// `source` names the file in messages.
+pub fn read(
+    bytes: &[u8],
+    source: &str,
+    cfg: &ChannelsConfig,
+    strict: bool,
+) -> Result<Recording, IngestError> {
+    let scale = cfg.accel_unit.to_mps2();
+    let mut st = Stream {
+        bytes,
+        source,
+        cfg,
+        reader: LinearReader::new_with_options(
+            LinearReaderOptions::default()
+                .with_prevalidate_chunk_crcs(true)
+                .with_record_length_limit(RECORD_LIMIT),
+        ),
+        fed: 0,
+        done: false,
+        past_data_end: false,
+        schemas: HashMap::new(),
+        channels: HashMap::new(),
+        topics: BTreeSet::new(),
+        seen: [false; 4],
+        speed: Vec::new(),
+        first_accel_ns: None,
+        damage: None,
+        error: None,
+        warnings: Vec::new(),
+    };
+    let mut grids: PerChannel<ChannelGrid> = PerChannel::from_fn(|_| ChannelGrid::new());
+    let mut cur = Batch::default();
+    let mut next = Batch::default();
+    st.fill(&mut cur);
+    while !cur.items.is_empty() {
+        let (parsed, ()) = rayon::join(|| parse_batch(&cur, scale), || st.fill(&mut next));
+        for (r, &(ci, log_time, _, _)) in parsed.into_iter().zip(&cur.items) {
+            let c = CHANNELS[ci as usize];
+            let p = r.map_err(|(found, expected)| IngestError::Message {
+                file: source.to_string(),
+                topic: topic(cfg, c).to_string(),
+                t_s: st.rel_s(log_time),
+                found,
+                expected,
+            })?;
+            let g = grids.get_mut(c);
+            let res = match (p.point, p.rate_hz) {
+                (Some(v), _) => g.push_point(p.t0_ns as i128, v),
+                (None, Some(rate)) => g.push_block(p.t0_ns as i128, rate, &p.values),
+                (None, None) => Ok(()),
+            };
+            res.map_err(|e| grid_error(source, c, e, st.first_accel_ns.unwrap_or(0) as i128))?;
+        }
+        std::mem::swap(&mut cur, &mut next);
+        next.clear();
+    }
+    if let Some(e) = st.error.take() {
+        return Err(e);
+    }
+    let damage_note = st
+        .damage
+        .as_ref()
+        .map(|(off, m)| format!(" (the file is damaged at byte {off}: {m})"))
+        .unwrap_or_default();
+    if let Some((off, m)) = &st.damage
+        && *off <= 8
+        && !st.seen.iter().any(|&s| s)
+    {
+        return Err(IngestError::format(
+            source,
+            format!("not a readable MCAP file: {m}"),
+        ));
+    }
+    let expected_topics = CHANNELS.map(|c| format!("`{}`", topic(cfg, c))).join(", ");
+    let present = if st.topics.is_empty() {
+        "none".to_string()
+    } else {
+        st.topics
+            .iter()
+            .map(|t| format!("`{t}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if !CHANNELS
+        .iter()
+        .any(|&c| st.channels.values().any(|ci| ci.role == Role::Accel(c)))
+    {
+        return Err(IngestError::NoChannels {
+            file: source.to_string(),
+            present: format!("{present}{damage_note}"),
+            expected: expected_topics,
+        });
+    }
+    for c in CHANNELS {
+        let defined = st.channels.values().any(|ci| ci.role == Role::Accel(c));
+        if !grids.get(c).has_data() {
+            return Err(IngestError::MissingChannel {
+                file: source.to_string(),
+                channel: c.name().to_string(),
+                source_name: format!("topic `{}`", st.topic_of(c)),
+                problem: if defined {
+                    format!("has no samples{damage_note}")
+                } else {
+                    format!("not found{damage_note}")
+                },
+                present: format!("topics {present}"),
+            });
+        }
+    }
+    let base = st.first_accel_ns.unwrap_or(0) as i128;
+    let asm = assemble(grids).map_err(|e| match e {
+        AssembleError::Grid(c, g) => grid_error(source, c, g, base),
+        AssembleError::RateMismatch {
+            channel,
+            found_hz,
+            expected_hz,
+            t_ns,
+        } => IngestError::RateMismatch {
+            file: source.to_string(),
+            channel: channel.name().to_string(),
+            t_s: (t_ns - base) as f64 / 1e9,
+            found_hz,
+            expected_hz,
+            basis: "the rate of `axle1`; the four channels must share one rate".into(),
+        },
+    })?;
+    let t0 = asm.t0_ns;
+    let mut speed: Vec<SpeedSample> = st
+        .speed
+        .iter()
+        .map(|&(t, v)| SpeedSample {
+            t_s: (t as i128 - t0) as f64 / 1e9,
+            speed_kmh: v,
+        })
+        .collect();
+    if speed.windows(2).any(|w| w[1].t_s < w[0].t_s) {
+        speed.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+        st.warnings.push(format!(
+            "{source}: speed messages on `{}` were not in time order; sorted",
+            cfg.speed_topic
+        ));
+    }
+    let mut warnings = st.warnings;
+    warnings.extend(asm.warnings.into_iter().map(|w| format!("{source}: {w}")));
+    let rate = asm.rate_hz;
+    let len = asm.accel.axle1.len();
+    let mut rec = Recording {
+        source: source.to_string(),
+        sample_rate_hz: rate,
+        t0_abs_ns: t0.max(0) as u64,
+        accel: asm.accel,
+        speed,
+        flags: asm.flags,
+        warnings,
+        damage: None,
+    };
+    if let Some((off, message)) = st.damage {
+        let last_good_t_s = len as f64 / rate;
+        if strict {
+            return Err(IngestError::Damaged {
+                file: source.to_string(),
+                byte_offset: off,
+                last_good_t_s,
+                message,
+            });
+        }
+        rec.warnings.push(format!(
+            "{source}: damaged or cut short at byte {off} ({message}); read up to t = {last_good_t_s:.3} s, anything after is lost"
+        ));
+        rec.damage = Some(Damage {
+            byte_offset: off,
+            last_good_t_s,
+            message,
+        });
+    }
+    Ok(rec)
+}
+
+fn grid_error(source: &str, c: Channel, e: GridError, base_ns: i128) -> IngestError {
+    let s = |t: i128| (t - base_ns) as f64 / 1e9;
+    let file = source.to_string();
+    let channel = c.name().to_string();
+    match e {
+        GridError::RateMismatch {
+            t_ns,
+            found_hz,
+            expected_hz,
+        } => IngestError::RateMismatch {
+            file,
+            channel,
+            t_s: s(t_ns),
+            found_hz,
+            expected_hz,
+            basis: "the rate of its first block".into(),
+        },
+        GridError::NonMonotonic { t_ns, prev_ns } => IngestError::NonMonotonic {
+            file,
+            channel,
+            t_s: s(t_ns),
+            prev_t_s: s(prev_ns),
+        },
+        GridError::GapTooLong { t_ns, gap_s } => IngestError::GapTooLong {
+            file,
+            channel,
+            t_s: s(t_ns),
+            gap_s,
+            limit_s: MAX_GAP_S,
+        },
+        GridError::OffGrid {
+            t_ns,
+            offset,
+            rate_hz,
+        } => IngestError::OffGrid {
+            file,
+            channel,
+            t_s: s(t_ns),
+            offset,
+            rate_hz,
+        },
+        GridError::TooFewSamples { found } => IngestError::TooFewSamples {
+            file,
+            channel,
+            found,
+        },
+    }
+}

@@ -1,0 +1,120 @@
+//! Reading recordings into [`Recording`] and writing them (MCAP, CSV), plus separate GPS files
+//! (CSV `time_s, speed_kmh` or NMEA 0183).
+//!
+//! Conventions (see `recording` for the time base): accelerations are converted to m/s^2
+//! (`channels.accel_unit = "g"` multiplies by 9.80665) and stored as f32; speeds are km/h
+//! (`speed_mps` and NMEA knots are converted). Every time in a [`Recording`] is s from its first
+//! acceleration sample, on a uniform grid; block gaps are NaN-filled and listed in `flags`;
+//! gaps longer than [`grid::MAX_GAP_S`] are errors. Nothing is dropped silently: a discarded
+//! overlap, a trimmed channel end or skipped GPS sentences come with a warning.
+//!
+//! A separate GPS file's times, plus `channels.gps_time_offset_s`, are put on the recording's
+//! time base: a GPS CSV's `time_s` is taken as s from the recording's first sample; NMEA times
+//! are UTC, so with an MCAP recording (absolute `log_time`, ns since the Unix epoch) they are
+//! aligned by subtracting the recording's start, and with a CSV recording (relative time only)
+//! the first fix is taken as the recording's start, with a warning saying so.
+
+pub mod csv;
+mod error;
+pub mod gps;
+pub(crate) mod grid;
+pub mod json;
+pub mod mcap;
+pub mod nmea;
+
+pub use error::IngestError;
+pub use grid::MAX_GAP_S;
+
+use crate::config::Config;
+use crate::recording::Recording;
+use std::path::{Path, PathBuf};
+
+/// Options for [`read_recording`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReadOptions {
+    /// Refuse a damaged or cut-short MCAP file instead of reading it up to the damage.
+    pub strict: bool,
+    /// A separate GPS file (CSV `time_s, speed_kmh` or NMEA) whose speeds replace the
+    /// recording's own.
+    pub gps: Option<PathBuf>,
+}
+
+/// The formats [`read_recording`] tells apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Mcap,
+    Csv,
+}
+
+/// Pick the format by content (the MCAP magic) and then by extension.
+pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
+    if head.starts_with(::mcap::MAGIC) {
+        return Some(Format::Mcap);
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("mcap") => Some(Format::Mcap),
+        Some("csv" | "txt" | "tsv") => Some(Format::Csv),
+        _ => None,
+    }
+}
+
+/// Read a recording from a file, merging a separate GPS file when `opts.gps` names one.
+pub fn read_recording(
+    path: &Path,
+    cfg: &Config,
+    opts: &ReadOptions,
+) -> Result<Recording, IngestError> {
+    let source = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|e| IngestError::io(&source, e))?;
+    let meta = file.metadata().map_err(|e| IngestError::io(&source, e))?;
+    if meta.is_dir() {
+        return Err(IngestError::io(&source, "is a directory"));
+    }
+    let mut head = [0u8; 8];
+    let head_len = {
+        use std::io::Read;
+        let mut f = &file;
+        let mut n = 0;
+        while n < head.len() {
+            match f.read(&mut head[n..]) {
+                Ok(0) => break,
+                Ok(k) => n += k,
+                Err(e) => return Err(IngestError::io(&source, e)),
+            }
+        }
+        n
+    };
+    let format = detect_format(path, &head[..head_len]).ok_or_else(|| {
+        IngestError::format(
+            &source,
+            "unknown format: expected an MCAP file (magic bytes) or a .csv/.txt/.tsv file",
+        )
+    })?;
+    let mut rec = match format {
+        Format::Mcap => {
+            if meta.len() == 0 {
+                return Err(IngestError::format(
+                    &source,
+                    "empty file, expected MCAP data",
+                ));
+            }
+            // Safety: the map is read-only and lives only for this call; a file truncated by
+            // another process while mapped is the documented risk of memmap2.
+            let map =
+                unsafe { memmap2::Mmap::map(&file) }.map_err(|e| IngestError::io(&source, e))?;
+            mcap::read(&map, &source, &cfg.channels, opts.strict)?
+        }
+        Format::Csv => {
+            let f = std::fs::File::open(path).map_err(|e| IngestError::io(&source, e))?;
+            csv::read(f, &source, &cfg.channels)?
+        }
+    };
+    if let Some(gps_path) = &opts.gps {
+        gps::merge_into(&mut rec, gps_path, cfg)?;
+    }
+    Ok(rec)
+}
