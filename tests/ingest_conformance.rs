@@ -1,0 +1,74 @@
+//! The MCAP project's conformance suite (`../shared/mcap-conformance/`): every record layout a
+//! writer may produce. None holds our channels, so each file must give the clean "no
+//! acceleration channels" answer naming the topics present (or a clean format error), never a
+//! panic or a success.
+
+use bogieval::Config;
+use bogieval::ingest::{IngestError, ReadOptions, read_recording};
+use std::path::{Path, PathBuf};
+
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            walk(&p, out);
+        } else if p.extension().is_some_and(|x| x == "mcap") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_conformance_file_gets_a_clean_answer() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/mcap-conformance");
+    if !root.is_dir() {
+        println!(
+            "skipped: {} not found (the shared MCAP conformance suite)",
+            root.display()
+        );
+        return;
+    }
+    let mut files = Vec::new();
+    walk(&root, &mut files);
+    files.sort();
+    assert!(files.len() >= 400, "found only {} files", files.len());
+    let cfg = Config::default();
+    let (mut no_channels, mut format) = (0, 0);
+    for f in &files {
+        let name = f.display().to_string();
+        for strict in [false, true] {
+            let r = std::panic::catch_unwind(|| {
+                read_recording(f, &cfg, &ReadOptions { strict, gps: None })
+            });
+            let r = r.unwrap_or_else(|_| panic!("{name}: panicked"));
+            match r {
+                Ok(_) => panic!("{name}: read as a recording though it has none of our channels"),
+                Err(e @ IngestError::NoChannels { .. }) => {
+                    let m = e.to_string();
+                    assert!(
+                        m.starts_with(&format!(
+                            "no acceleration channels found in {name}: topics present are "
+                        )),
+                        "{m}"
+                    );
+                    assert!(m.contains("expected `/accel/axle1`"), "{m}");
+                    if !strict {
+                        no_channels += 1;
+                    }
+                }
+                Err(e @ IngestError::Format { .. }) => {
+                    assert!(e.to_string().starts_with(&name), "{e}");
+                    if !strict {
+                        format += 1;
+                    }
+                }
+                Err(e) => panic!("{name}: unexpected kind of error: {e}"),
+            }
+        }
+    }
+    println!(
+        "{} files: {no_channels} without our channels, {format} format errors",
+        files.len()
+    );
+    assert_eq!(no_channels + format, files.len());
+}
