@@ -1,0 +1,190 @@
+//! CSV recordings: the accepted variants and every refused one, with the words of the message.
+
+use bogieval::config::AccelUnit;
+use bogieval::ingest::csv as icsv;
+use bogieval::ingest::{IngestError, ReadOptions, read_recording};
+use bogieval::{Config, Recording};
+
+fn read(text: &str) -> Result<Recording, IngestError> {
+    icsv::read(text.as_bytes(), "rec.csv", &Config::default().channels)
+}
+
+fn err(text: &str) -> String {
+    let e = read(text).unwrap_err().to_string();
+    assert!(e.starts_with("rec.csv"), "{e}");
+    e
+}
+
+/// `n` rows at 100 Hz with the given delimiter; speed every 10th row.
+fn rows(n: usize, d: &str) -> String {
+    let mut s = format!("time_s{d}axle1{d}axle2{d}frame1{d}frame2{d}speed_kmh\n");
+    for i in 0..n {
+        let sp = if i % 10 == 0 {
+            format!("{}", 50 + i)
+        } else {
+            String::new()
+        };
+        s.push_str(&format!(
+            "{}{d}{}{d}{}{d}{}{d}{}{d}{sp}\n",
+            i as f64 / 100.0,
+            i,
+            -(i as f64),
+            0.5,
+            1.25
+        ));
+    }
+    s
+}
+
+#[test]
+fn comma_semicolon_tab_are_detected() {
+    for d in [",", ";", "\t"] {
+        let rec = read(&rows(50, d)).unwrap();
+        assert_eq!(rec.len(), 50);
+        assert_eq!(rec.sample_rate_hz, 100.0);
+        assert_eq!(rec.accel.axle1[49], 49.0);
+        assert_eq!(rec.accel.axle2[49], -49.0);
+        assert_eq!(rec.speed.len(), 5);
+        assert_eq!((rec.speed[2].t_s, rec.speed[2].speed_kmh), (0.2, 70.0));
+    }
+}
+
+#[test]
+fn decimal_comma_with_semicolon() {
+    let text = rows(30, ";").replace("0.5", "0,5").replace("1.25", "1,25");
+    let text = text.replace(";0.2;", ";0,2;");
+    let rec = read(&text).unwrap();
+    assert_eq!(rec.accel.frame1[3], 0.5);
+    assert_eq!(rec.accel.frame2[3], 1.25);
+}
+
+#[test]
+fn decimal_comma_with_comma_delimiter_is_refused() {
+    let text = "time_s,axle1,axle2,frame1,frame2\n0,0,1,5,2,3\n";
+    let e = err(text);
+    assert!(
+        e.contains("line 2: 6 cells; a decimal comma with the `,` delimiter is ambiguous"),
+        "{e}"
+    );
+}
+
+#[test]
+fn bom_crlf_and_comments_are_accepted() {
+    let text = format!(
+        "\u{feff}# logger 7\r\n{}",
+        rows(20, ",")
+            .replace('\n', "\r\n")
+            .replacen("\r\n", "\r\n# mid comment\r\n", 3)
+    );
+    let rec = read(&text).unwrap();
+    assert_eq!(rec.len(), 20);
+    assert_eq!(rec.accel.frame2[19], 1.25);
+}
+
+#[test]
+fn missing_column() {
+    let e = err("time_s,axle1,axle2,frame1\n0,1,2,3\n");
+    assert!(e.contains("channel `frame2` (column `frame2`) not found in the header on line 1; present are columns `time_s`, `axle1`, `axle2`, `frame1`"), "{e}");
+}
+
+#[test]
+fn non_numeric_cell_names_line_and_column() {
+    let text = rows(10, ",").replace("\n0.05,5,", "\n0.05,five,");
+    let e = err(&text);
+    assert!(
+        e.contains("line 7, column 2 (`axle1`): `five` is not a number, expected a number"),
+        "{e}"
+    );
+}
+
+#[test]
+fn time_backwards_and_duplicated() {
+    let text = rows(10, ",").replace("\n0.05,", "\n0.03,");
+    let e = err(&text);
+    assert!(
+        e.contains(
+            "line 7, column 1 (`time_s`): time goes backwards: 0.03 s after 0.04 s on line 6"
+        ),
+        "{e}"
+    );
+    let text = rows(10, ",").replace("\n0.05,", "\n0.04,");
+    let e = err(&text);
+    assert!(
+        e.contains("line 7, column 1 (`time_s`): duplicated time: 0.04 s after 0.04 s on line 6"),
+        "{e}"
+    );
+}
+
+#[test]
+fn time_jump_is_a_flagged_gap() {
+    let mut text = rows(100, ",");
+    text.push_str("3.0,1,1,1,1,\n3.01,2,2,2,2,\n");
+    let rec = read(&text).unwrap();
+    assert_eq!(rec.len(), 302);
+    assert!(rec.accel.axle1[100..300].iter().all(|v| v.is_nan()));
+    assert_eq!(rec.flags.len(), 4);
+    assert!(
+        rec.flags[0]
+            .reason
+            .starts_with("block gap of 2.000 s (200 samples missing)"),
+        "{}",
+        rec.flags[0].reason
+    );
+}
+
+#[test]
+fn off_grid_time_is_an_error() {
+    let mut text = rows(100, ",");
+    text.push_str("1.0049,1,1,1,1,\n");
+    let e = err(&text);
+    assert!(
+        e.contains(
+            "line 102, column 1 (`time_s`): time 1.0049 s lies 0.490 samples off the 100 Hz grid"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn empty_and_headerless() {
+    assert_eq!(
+        err(""),
+        "rec.csv: empty file: expected a header row and data rows"
+    );
+    assert!(err("# only a comment\n").contains("no header row"));
+    let e = err("0,1,2,3,4\n0.01,1,2,3,4\n");
+    assert!(e.contains("line 1: no header row (`0,1,2,3,4` looks like data), expected a header naming the columns time_s, axle1, axle2, frame1, frame2"), "{e}");
+}
+
+#[test]
+fn wrong_cell_count() {
+    let e = err("time_s;axle1;axle2;frame1;frame2\n0;1;2;3\n");
+    assert!(
+        e.contains("line 2: 4 cells, expected 5 cells as in the header"),
+        "{e}"
+    );
+}
+
+#[test]
+fn unit_g_and_mapped_names() {
+    let mut cfg = Config::default();
+    cfg.channels.accel_unit = AccelUnit::G;
+    cfg.channels.axle1_column = "A1".into();
+    cfg.channels.time_column = "t".into();
+    let text = rows(10, ",").replacen("time_s,axle1", "\"t\",\"A1\"", 1);
+    let rec = icsv::read(text.as_bytes(), "g.csv", &cfg.channels).unwrap();
+    assert_eq!(rec.accel.axle1[2], (2.0f64 * 9.80665) as f32);
+}
+
+#[test]
+fn read_recording_picks_csv_by_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("run.txt");
+    std::fs::write(&p, rows(40, "\t")).unwrap();
+    let rec = read_recording(&p, &Config::default(), &ReadOptions::default()).unwrap();
+    assert_eq!(rec.len(), 40);
+    let q = dir.path().join("run.dat");
+    std::fs::write(&q, rows(4, ",")).unwrap();
+    let e = read_recording(&q, &Config::default(), &ReadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("unknown format"), "{e}");
+}
