@@ -15,6 +15,7 @@ pub mod config;
 pub mod plot;
 pub mod pipeline;
 pub mod model;
+pub mod ingest;
 pub mod recording;
 pub mod segment;
 pub mod signal;
