@@ -11,6 +11,7 @@
 //! and track irregularity in mm where the name says `_mm`.
 
 pub mod channel;
+pub mod compare;
 pub mod config;
 pub mod recording;
 pub mod signal;

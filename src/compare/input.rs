@@ -1,0 +1,66 @@
+//! The plain structs the comparison takes: filled from `pipeline::measure` (measured side) and
+//! `model::simulate` (simulated side) by a few lines of glue, so `compare` depends on neither.
+
+use crate::channel::PerChannel;
+use crate::config::{Method, Quality, Scaling};
+use crate::signal::Band;
+use serde::{Deserialize, Serialize};
+
+/// One measured 20 s sequence: where it came from and its band-passed RMS per channel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeasuredSequence {
+    /// The recording it was cut from, as the user named it.
+    pub source: String,
+    /// Its index in that recording's sequence list (the `sequences` listing's index).
+    pub index: usize,
+    /// Start and end, s from the recording's start.
+    pub t_start_s: f64,
+    pub t_end_s: f64,
+    /// Time-weighted mean speed, km/h.
+    pub speed_kmh: f64,
+    /// Band-passed RMS acceleration per channel, m/s^2.
+    pub rms: PerChannel<f64>,
+}
+
+/// The sequences of one speed group.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeasuredGroup {
+    /// Name shown in reports and test names ("117 km/h").
+    pub label: String,
+    /// Mean speed of the sequences, km/h.
+    pub speed_kmh: f64,
+    /// Slowest and fastest sequence speed, km/h.
+    pub speed_min_kmh: f64,
+    pub speed_max_kmh: f64,
+    /// The band the sequences were filtered to (at `speed_kmh`).
+    pub band: Band,
+    pub sequences: Vec<MeasuredSequence>,
+}
+
+/// The simulation of one track quality level at one group's speed: the RMS per channel of each
+/// realisation, measured through the same band-pass as the recordings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimulatedLevel {
+    pub quality: Quality,
+    /// Simulated speed, km/h (the group's mean speed).
+    pub speed_kmh: f64,
+    /// Seed of realisation 0; realisation r used `seed + r`.
+    pub seed: u64,
+    pub method: Method,
+    pub scaling: Scaling,
+    /// UIC 518 sigma (3-25 m) of this level in the speed class used, mm.
+    pub sigma_uic_mm: f64,
+    /// UIC 518 isolated-defect limit eta_adm of this level in the speed class used, mm.
+    pub eta_adm_mm: f64,
+    /// The speed class used ("120-160 km/h").
+    pub class_label: String,
+    /// RMS per channel of each realisation, m/s^2 (the number of realisations is its length).
+    pub per_realization: Vec<PerChannel<f64>>,
+}
+
+/// One group's measurement with the simulations of every configured level at its speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GroupCase {
+    pub measured: MeasuredGroup,
+    pub simulated: Vec<SimulatedLevel>,
+}
