@@ -14,6 +14,7 @@ pub mod channel;
 pub mod compare;
 pub mod config;
 pub mod recording;
+pub mod report;
 pub mod signal;
 
 pub use channel::{CHANNELS, Channel, PerChannel};

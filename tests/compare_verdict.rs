@@ -26,7 +26,7 @@ fn group(label: &str, speed_kmh: f64, rms: &[[f64; 4]]) -> MeasuredGroup {
                 t_start_s: 20.0 * i as f64,
                 t_end_s: 20.0 * (i + 1) as f64,
                 speed_kmh,
-                rms: PerChannel::from_array(*r),
+                rms_mps2: PerChannel::from_array(*r),
             })
             .collect(),
     }

@@ -19,7 +19,7 @@ pub struct MeasuredSequence {
     /// Time-weighted mean speed, km/h.
     pub speed_kmh: f64,
     /// Band-passed RMS acceleration per channel, m/s^2.
-    pub rms: PerChannel<f64>,
+    pub rms_mps2: PerChannel<f64>,
 }
 
 /// The sequences of one speed group.

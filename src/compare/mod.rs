@@ -334,6 +334,15 @@ pub struct Verdict {
     pub failed_reasons: Vec<String>,
 }
 
+impl Verdict {
+    /// The check of one channel of a group (by label), if the group was judged.
+    pub fn check_for(&self, group: &str, channel: Channel) -> Option<&Check> {
+        self.checks
+            .iter()
+            .find(|c| c.group == group && c.channel == channel)
+    }
+}
+
 /// The whole comparison of a campaign.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Comparison {
@@ -385,7 +394,7 @@ fn compare_group(
         return Err(CompareError::EmptyGroup { group: name });
     }
     for s in &g.sequences {
-        for (c, &v) in s.rms.iter() {
+        for (c, &v) in s.rms_mps2.iter() {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(CompareError::BadMeasured {
                     group: name,
@@ -446,7 +455,7 @@ fn compare_group(
 
     let mut channels = Vec::with_capacity(4);
     for c in CHANNELS {
-        let vals: Vec<f64> = g.sequences.iter().map(|s| *s.rms.get(c)).collect();
+        let vals: Vec<f64> = g.sequences.iter().map(|s| *s.rms_mps2.get(c)).collect();
         let measured = RmsStats::of(&vals).expect("non-empty group");
         if measured.mean_mps2 <= 0.0 {
             return Err(CompareError::NonPositiveMeasuredMean {

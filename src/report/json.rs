@@ -1,0 +1,131 @@
+//! `report.json`: the whole report, machine-readable, schema version [`SCHEMA_VERSION`].
+//!
+//! Unit convention: **the unit is in the key**, as a suffix, everywhere; a key without a
+//! suffix is a count, a name, a flag or an index. The suffixes, also written into the file
+//! under `"units"`:
+//!
+//! | suffix | unit |
+//! |---|---|
+//! | `_mps2` | m/s^2 |
+//! | `_mps2sq_per_hz` | (m/s^2)^2/Hz |
+//! | `_kmh` | km/h |
+//! | `_hz` | Hz |
+//! | `_s` | s |
+//! | `_pct` | % |
+//! | `_mm` | mm |
+//!
+//! Objects keyed by channel (`{"axle1":..,"axle2":..,"frame1":..,"frame2":..}`) take the
+//! unit of the key that holds them (`"rms_mps2": {"axle1": 0.96, ...}`). Numbers are written
+//! with the shortest representation that reads back to the same `f64`; a non-finite number is
+//! written as `null`.
+//!
+//! Top level: `schema_version`, `generator` (`"bogieval"`: how a report folder is recognised
+//! before it is replaced), `passed` (the verdict), `units`, `run` (with `config`: the effective config as an object,
+//! besides `config_toml` and `config_digest`), `inputs`, `sequences`, `rejected`,
+//! `comparison` (groups, verdict, settings), `warnings`, `plots`.
+
+use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
+use serde::Serialize;
+
+/// Version of the JSON layout; raised on any incompatible change.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Value of `"generator"`.
+pub const GENERATOR: &str = "bogieval";
+
+/// Key suffixes and their units, as written under `"units"`.
+pub const UNIT_SUFFIXES: [(&str, &str); 7] = [
+    ("_mps2", "m/s^2"),
+    ("_mps2sq_per_hz", "(m/s^2)^2/Hz"),
+    ("_kmh", "km/h"),
+    ("_hz", "Hz"),
+    ("_s", "s"),
+    ("_pct", "%"),
+    ("_mm", "mm"),
+];
+
+/// The JSON report, `report.json`.
+pub struct JsonReport;
+
+#[derive(Serialize)]
+struct Units {
+    convention: &'static str,
+    suffixes: std::collections::BTreeMap<&'static str, &'static str>,
+}
+
+#[derive(Serialize)]
+struct RunJson<'a> {
+    #[serde(flatten)]
+    run: &'a super::RunInfo,
+    config: toml::Table,
+}
+
+#[derive(Serialize)]
+struct Document<'a> {
+    schema_version: u32,
+    generator: &'static str,
+    /// The verdict, repeated at the top for scripts (`comparison.verdict.passed`).
+    passed: bool,
+    units: Units,
+    run: RunJson<'a>,
+    inputs: &'a [super::InputFile],
+    sequences: &'a [super::SequenceRow],
+    rejected: &'a [super::RejectedWindow],
+    comparison: &'a crate::compare::Comparison,
+    warnings: &'a [String],
+    plots: &'a super::PlotData,
+}
+
+/// The JSON text.
+pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
+    let config: toml::Table = toml::from_str(&r.run.config_toml)
+        .map_err(|e| ReportError::render("JSON report", format!("effective config: {e}")))?;
+    let doc = Document {
+        schema_version: SCHEMA_VERSION,
+        generator: GENERATOR,
+        passed: r.comparison.verdict.passed,
+        units: Units {
+            convention: "the unit of a number is the suffix of its key; keys without a suffix \
+                         are counts, names, flags or indices",
+            suffixes: UNIT_SUFFIXES.into_iter().collect(),
+        },
+        run: RunJson {
+            run: &r.run,
+            config,
+        },
+        inputs: &r.inputs,
+        sequences: &r.sequences,
+        rejected: &r.rejected,
+        comparison: &r.comparison,
+        warnings: &r.warnings,
+        plots: &r.plots,
+    };
+    let mut s =
+        serde_json::to_string_pretty(&doc).map_err(|e| ReportError::render("JSON report", e))?;
+    s.push('\n');
+    Ok(s)
+}
+
+impl ReportFormat for JsonReport {
+    fn name(&self) -> &str {
+        "JSON report"
+    }
+
+    fn render(&self, r: &ValidationReport) -> Result<Vec<OutputFile>, ReportError> {
+        Ok(vec![OutputFile {
+            path: "report.json".into(),
+            bytes: render_json(r)?.into_bytes(),
+        }])
+    }
+}
+
+/// Whether `text` is a report.json bogieval wrote (any schema version).
+pub fn is_bogieval_report_json(text: &str) -> bool {
+    match serde_json::from_str::<serde_json::Value>(text) {
+        Ok(v) => {
+            v.get("generator").and_then(|g| g.as_str()) == Some(GENERATOR)
+                && v.get("schema_version").and_then(|n| n.as_u64()).is_some()
+        }
+        Err(_) => false,
+    }
+}

@@ -1,0 +1,95 @@
+//! `junit.xml`: the verdict as JUnit XML, for CI systems.
+//!
+//! One test suite; one test case per group and channel, named `<group> / <channel>`
+//! (`117 km/h / axle1`), class name `bogieval.<group>`. A judged check that passed is a
+//! success, a failed one a failure whose message is the check's reason (with the deviation
+//! and the numbers); the channels of a group left unjudged are skipped with the reason. When
+//! no group could be judged, one more test case, `campaign / judged groups`, fails with that
+//! reason, so a CI run cannot go green on nothing.
+
+use super::text::{fix, signed, trim_num, yes_no};
+use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
+use crate::compare::Judgement;
+use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+
+/// The JUnit report, `junit.xml`.
+pub struct JunitReport;
+
+/// The JUnit XML text.
+pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
+    let v = &r.comparison.verdict;
+    let mut suite = TestSuite::new(format!(
+        "bogieval validation against {}",
+        v.reference_quality
+    ));
+    for g in &r.comparison.groups {
+        for ch in &g.channels {
+            let name = format!("{} / {}", g.label, ch.channel);
+            let status = match &g.judgement {
+                Judgement::NotJudged { reason } => {
+                    let mut s = TestCaseStatus::skipped();
+                    s.set_message(format!("not judged: {reason}"));
+                    s
+                }
+                Judgement::Judged => match v.check_for(&g.label, ch.channel) {
+                    Some(c) if c.passed => TestCaseStatus::success(),
+                    Some(c) => {
+                        let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                        s.set_message(c.reason.clone().unwrap_or_default());
+                        s.set_type(if c.deviation_pct.abs() > c.threshold_pct + 1e-9 {
+                            "deviation"
+                        } else {
+                            "outside measured range"
+                        });
+                        s.set_description(format!(
+                            "deviation {} % (limit {} %), simulated {} {} m/s², measured mean {} \
+                             m/s², range {}-{} m/s², inside: {}",
+                            signed(c.deviation_pct, 2),
+                            trim_num(c.threshold_pct),
+                            c.quality,
+                            fix(c.simulated_mean_mps2, 3),
+                            fix(c.measured_mean_mps2, 3),
+                            fix(c.measured_min_mps2, 3),
+                            fix(c.measured_max_mps2, 3),
+                            yes_no(c.inside),
+                        ));
+                        s
+                    }
+                    None => {
+                        let mut s = TestCaseStatus::non_success(NonSuccessKind::Error);
+                        s.set_message("judged group without a check (internal inconsistency)");
+                        s
+                    }
+                },
+            };
+            let mut tc = TestCase::new(name, status);
+            tc.set_classname(format!("bogieval.{}", g.label));
+            suite.add_test_case(tc);
+        }
+    }
+    if v.checks.is_empty() {
+        let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+        s.set_message(v.failed_reasons.join("; "));
+        let mut tc = TestCase::new("campaign / judged groups", s);
+        tc.set_classname("bogieval.campaign");
+        suite.add_test_case(tc);
+    }
+    let mut report = Report::new("bogieval");
+    report.add_test_suite(suite);
+    report
+        .to_string()
+        .map_err(|e| ReportError::render("JUnit report", e))
+}
+
+impl ReportFormat for JunitReport {
+    fn name(&self) -> &str {
+        "JUnit report"
+    }
+
+    fn render(&self, r: &ValidationReport) -> Result<Vec<OutputFile>, ReportError> {
+        Ok(vec![OutputFile {
+            path: "junit.xml".into(),
+            bytes: render_junit(r)?.into_bytes(),
+        }])
+    }
+}

@@ -1,0 +1,92 @@
+//! Reports of a validation run: Markdown, self-contained HTML, JSON, the sequences CSV, JUnit
+//! XML and SVG plots, all from one [`ValidationReport`]. This module formats; the numbers come
+//! computed from [`crate::compare`] and the pipeline.
+//!
+//! Every format implements [`ReportFormat`]; [`write_reports`] renders them all into a
+//! temporary sibling folder and swaps it in atomically (see [`write`]).
+//!
+//! Units: RMS in m/s^2, speeds in km/h, frequencies in Hz, times in s, deviations in %, track
+//! amplitudes in mm. Text reports put the unit in every column header or next to every number;
+//! the JSON report puts it in the key (see [`json`]).
+
+mod csv_out;
+mod data;
+pub mod json;
+mod junit;
+mod markdown;
+mod text;
+pub mod write;
+
+pub use csv_out::SequencesCsv;
+pub use data::{
+    GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow, RmsCurve, RunInfo, SequenceRow,
+    Spectrum, SpeedProfile, ValidationReport,
+};
+pub use json::{JsonReport, SCHEMA_VERSION};
+pub use junit::JunitReport;
+pub use markdown::MarkdownReport;
+pub use write::{WrittenReport, write_reports, write_reports_with};
+
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// A report that could not be made or written.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A format failed to render.
+    #[error("cannot render {format}: {message}")]
+    Render { format: String, message: String },
+    /// A file-system operation failed.
+    #[error("cannot {action} `{path}`: {source}")]
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The target exists and is not a report folder bogieval wrote.
+    #[error(
+        "`{path}` exists and is not a bogieval report folder (no report.json with \
+         \"generator\": \"bogieval\" and a schema_version); refusing to replace it: \
+         choose another output folder or remove it yourself"
+    )]
+    NotAReportFolder { path: PathBuf },
+    /// The target of the JUnit copy is a directory.
+    #[error("JUnit copy target `{path}` is a directory; give a file name")]
+    JunitTargetIsDir { path: PathBuf },
+}
+
+impl ReportError {
+    pub(crate) fn render(format: &str, message: impl std::fmt::Display) -> Self {
+        ReportError::Render {
+            format: format.to_string(),
+            message: message.to_string(),
+        }
+    }
+}
+
+/// One rendered file, relative to the report folder (`report.md`, `plots/rms_117kmh.svg`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputFile {
+    /// Path relative to the report folder, `/`-separated.
+    pub path: String,
+    pub bytes: Vec<u8>,
+}
+
+/// A report format: turns a [`ValidationReport`] into one or more files.
+pub trait ReportFormat {
+    /// Short name for errors ("Markdown report").
+    fn name(&self) -> &str;
+    /// Render the report. Pure: no clock, no file system.
+    fn render(&self, r: &ValidationReport) -> Result<Vec<OutputFile>, ReportError>;
+}
+
+/// The formats bogieval writes by default.
+pub fn standard_formats() -> Vec<Box<dyn ReportFormat>> {
+    vec![
+        Box::new(MarkdownReport),
+        Box::new(JsonReport),
+        Box::new(SequencesCsv),
+        Box::new(JunitReport),
+    ]
+}
