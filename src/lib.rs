@@ -11,6 +11,7 @@
 //! and track irregularity in mm where the name says `_mm`.
 
 pub mod channel;
+pub mod compare;
 pub mod config;
 pub mod plot;
 pub mod pipeline;
@@ -18,6 +19,7 @@ pub mod model;
 pub mod ingest;
 pub mod recording;
 pub mod segment;
+pub mod report;
 pub mod signal;
 
 pub use channel::{CHANNELS, Channel, PerChannel};
