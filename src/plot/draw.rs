@@ -39,7 +39,8 @@ pub(crate) struct Plan<'a> {
 }
 
 impl<'a> Plan<'a> {
-    pub fn new(chart: &'a Chart, w: u32, h: u32) -> Result<Plan<'a>, PlotError> {
+    /// Plan `chart` in a `w` x `h` px panel with at least `min_left` px left of the plot.
+    pub fn new(chart: &'a Chart, w: u32, h: u32, min_left: i32) -> Result<Plan<'a>, PlotError> {
         let too_small = |(pw, ph): (i32, i32)| PlotError::TooSmall {
             width_px: w,
             height_px: h,
@@ -47,7 +48,7 @@ impl<'a> Plan<'a> {
             plot_h_px: ph,
         };
         let (sx, sy) = geom::scales(chart)?;
-        let frame = layout::frame(chart, &sx, &sy, w, h, 0).map_err(too_small)?;
+        let frame = layout::frame(chart, &sx, &sy, w, h, 0, min_left).map_err(too_small)?;
         let buckets = 2 * (frame.plot.r - frame.plot.l).max(1) as usize;
         let scene = geom::scene(chart, &sx, &sy, buckets);
         let entries = legend::entries(chart, &scene);
@@ -75,7 +76,8 @@ impl<'a> Plan<'a> {
         // No free corner: the legend goes below the x axis label, centred.
         let avail = w as i32 - 2 * MARGIN;
         let flow = LegendBox::below(entries, avail);
-        let frame = layout::frame(chart, &sx, &sy, w, h, flow.h + 6).map_err(too_small)?;
+        let frame =
+            layout::frame(chart, &sx, &sy, w, h, flow.h + 6, min_left).map_err(too_small)?;
         let pos = (MARGIN + (avail - flow.w).max(0) / 2, frame.below_y + 4);
         Ok(Plan {
             chart,
@@ -85,6 +87,11 @@ impl<'a> Plan<'a> {
             scene,
             legend: Some((flow, pos)),
         })
+    }
+
+    /// Left edge of the plot area, px from the panel's left.
+    pub fn plot_left(&self) -> i32 {
+        self.frame.plot.l
     }
 
     /// Draw the panel with its top-left corner at `origin` (px) of `root`.
@@ -327,9 +334,9 @@ fn draw_legend(pen: &Pen, lb: &LegendBox, (bx, by): (i32, i32)) -> DrawResult {
             Glyph::Whisker { color, mid: m } => {
                 let s = stroke(palette::color(color), 1.0, 2);
                 let x = mid.0;
-                pen.line(&[(x, cy - 7), (x, cy + 7)], s)?;
-                pen.line(&[(x - CAP, cy - 7), (x + CAP, cy - 7)], s)?;
-                pen.line(&[(x - CAP, cy + 7), (x + CAP, cy + 7)], s)?;
+                pen.line(&[(x, cy - 6), (x, cy + 6)], s)?;
+                pen.line(&[(x - CAP, cy - 6), (x + CAP, cy - 6)], s)?;
+                pen.line(&[(x - CAP, cy + 6), (x + CAP, cy + 6)], s)?;
                 if m {
                     pen.marker(mid, color)?;
                 }

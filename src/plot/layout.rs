@@ -127,7 +127,8 @@ fn minor_ok(s: &Scale, len_px: i32) -> bool {
     s.log && len_px as f64 / (s.hi / s.lo).log10() >= 90.0
 }
 
-/// Lay out a panel of `w` x `h` px, leaving `below_h` px under the x axis label for a legend.
+/// Lay out a panel of `w` x `h` px, leaving `below_h` px under the x axis label for a legend
+/// and at least `min_left` px left of the plot (so that panels of a grid column line up).
 /// Returns the plot size it would leave when that is too small.
 pub(crate) fn frame(
     chart: &Chart,
@@ -136,6 +137,7 @@ pub(crate) fn frame(
     w: u32,
     h: u32,
     below_h: i32,
+    min_left: i32,
 ) -> Result<Frame, (i32, i32)> {
     let (w, h) = (w as i32, h as i32);
     let title_px = fit_font(&chart.title, TITLE_PX, (w - 2 * MARGIN) as f64);
@@ -167,7 +169,8 @@ pub(crate) fn frame(
     } else {
         (y_label_px * 1.3).ceil() as i32 + 6
     };
-    let left = MARGIN + y_label_w + widest(&y_ticks).ceil() as i32 + TICK_GAP + TICK_LEN;
+    let left =
+        (MARGIN + y_label_w + widest(&y_ticks).ceil() as i32 + TICK_GAP + TICK_LEN).max(min_left);
 
     let integer = !chart.bars.is_empty();
     let mut right = MARGIN + 10;

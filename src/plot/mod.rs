@@ -31,6 +31,22 @@
 //!   that no data crosses, else below the x axis.
 //! - **Output** starts with `<svg`, carries `width`, `height` and `viewBox` (so it scales when
 //!   inlined), and is byte-for-byte deterministic for the same input.
+//!
+//! # Example
+//! ```
+//! use bogieval::plot::{Chart, HLine, Series, Style, render_svg};
+//!
+//! let simulated: Vec<(f64, f64)> = (5..=14).map(|v| {
+//!     let v = 10.0 * v as f64;
+//!     (v, 1.4 * (v / 137.0).powf(1.8))
+//! }).collect();
+//! let chart = Chart::new("axle 1", "speed (km/h)", "RMS acceleration (m/s²)")
+//!     .with_series(Series::new("simulated QN2", simulated, Style::Line))
+//!     .with_hline(HLine { y: 0.96, label: "measured mean, 117 km/h".into(), dashed: true, color: None });
+//! let svg = render_svg(&chart, 800, 500)?;
+//! assert!(svg.starts_with("<svg") && svg.contains("simulated QN2"));
+//! # Ok::<(), bogieval::plot::PlotError>(())
+//! ```
 
 mod draw;
 mod geom;
@@ -326,11 +342,29 @@ pub fn render_grid(
     let rows = charts.len().div_ceil(cols);
     let panel_w = width_px / cols as u32;
     let panel_h = height_px / rows as u32;
-    // Plan every panel before drawing anything, so errors come back before any output.
+    // Plan every panel before drawing anything, so errors come back before any output; then
+    // plan again with one left margin per grid column, so that stacked plots line up.
     let plans = charts
         .iter()
-        .map(|c| draw::Plan::new(c, panel_w, panel_h))
+        .map(|c| draw::Plan::new(c, panel_w, panel_h, 0))
         .collect::<Result<Vec<_>, _>>()?;
+    let mut col_left = vec![0; cols];
+    for (i, p) in plans.iter().enumerate() {
+        col_left[i % cols] = col_left[i % cols].max(p.plot_left());
+    }
+    let plans = if plans
+        .iter()
+        .enumerate()
+        .all(|(i, p)| p.plot_left() == col_left[i % cols])
+    {
+        plans
+    } else {
+        charts
+            .iter()
+            .enumerate()
+            .map(|(i, c)| draw::Plan::new(c, panel_w, panel_h, col_left[i % cols]))
+            .collect::<Result<Vec<_>, _>>()?
+    };
 
     let mut svg = String::new();
     {

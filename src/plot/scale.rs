@@ -170,7 +170,13 @@ pub(crate) fn ticks(scale: &Scale, max_major: usize, integer: bool, minor: bool)
 
 fn nice_step(raw: f64, integer: bool) -> f64 {
     let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
+    // 2.5 only where it is not a category axis (no half categories) or above 10.
+    let mults: &[f64] = if integer && mag < 10.0 {
+        &[1.0, 2.0, 5.0, 10.0]
+    } else {
+        &[1.0, 2.0, 2.5, 5.0, 10.0]
+    };
+    let step = mults
         .iter()
         .map(|m| m * mag)
         .find(|s| *s >= raw * (1.0 - 1e-9))
@@ -223,11 +229,13 @@ struct LinearFormat {
 impl LinearFormat {
     fn new(scale: &Scale, step: f64) -> Self {
         let maxabs = scale.lo.abs().max(scale.hi.abs());
-        let decimals = if step >= 1.0 {
-            0
-        } else {
-            (-step.log10() - 1e-9).ceil().max(0.0) as usize
-        };
+        // The fewest decimals that write the step exactly (0.25 needs two, 2.5 one).
+        let decimals = (0..12)
+            .find(|&d| {
+                let s = step * 10f64.powi(d);
+                (s - s.round()).abs() < 1e-6 * s.max(1.0)
+            })
+            .unwrap_or(12) as usize;
         if maxabs >= 1e6 || decimals > 4 {
             let digits = (maxabs.log10().floor() - (step.log10() + 1e-9).floor()).clamp(0.0, 6.0);
             LinearFormat {
@@ -243,10 +251,10 @@ impl LinearFormat {
     }
 
     fn format(&self, v: f64) -> String {
-        if v == 0.0 {
-            return "0".to_string();
-        }
         match self.sci {
+            // Zero as "0" (never "0.00e0" or "-0"), else with the axis' decimals.
+            Some(_) if v == 0.0 => "0".to_string(),
+            None if v == 0.0 => format!("{:.*}", self.decimals, 0.0),
             Some(p) => format!("{v:.p$e}"),
             None => format!("{v:.*}", self.decimals),
         }
@@ -334,7 +342,7 @@ mod tests {
         };
         assert_eq!(
             labels(&ticks(&s, 7, false, true)),
-            ["0", "0.2", "0.4", "0.6", "0.8", "1.0", "1.2"]
+            ["0.0", "0.2", "0.4", "0.6", "0.8", "1.0", "1.2"]
         );
         let s = Scale {
             lo: -10.4,
