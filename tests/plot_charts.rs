@@ -431,3 +431,54 @@ fn grid_errors_are_clear() {
     assert!(matches!(e, PlotError::TooSmall { .. }), "{e}");
     assert!(e.to_string().contains("60x40 px"), "{e}");
 }
+
+#[test]
+fn legend_only_for_two_or_more_labelled_items() {
+    let pts = vec![(0.0, 1.0), (1.0, 2.0), (2.0, 1.5)];
+    let one = Chart::new("t", "x (s)", "y (m)").with_series(Series::new(
+        "alone",
+        pts.clone(),
+        Style::Line,
+    ));
+    assert!(!parse(&render_svg(&one, 500, 300).unwrap()).contains(&"alone".to_string()));
+    let two = one
+        .clone()
+        .with_series(Series::new("", pts.clone(), Style::Markers))
+        .with_hline(HLine {
+            y: 1.2,
+            label: "level".into(),
+            dashed: true,
+            color: Some(4),
+        });
+    let texts = parse(&render_svg(&two, 500, 300).unwrap());
+    assert!(texts.contains(&"alone".to_string()) && texts.contains(&"level".to_string()));
+    // Items sharing a label and look share one entry.
+    let dup = two.with_hline(HLine {
+        y: 1.8,
+        label: "level".into(),
+        dashed: true,
+        color: Some(4),
+    });
+    let texts = parse(&render_svg(&dup, 500, 300).unwrap());
+    assert_eq!(texts.iter().filter(|t| *t == "level").count(), 1);
+    // A different look is a different entry.
+    let other = dup.with_hline(HLine {
+        y: 1.9,
+        label: "level".into(),
+        dashed: false,
+        color: Some(4),
+    });
+    let texts = parse(&render_svg(&other, 500, 300).unwrap());
+    assert_eq!(texts.iter().filter(|t| *t == "level").count(), 2);
+}
+
+#[test]
+fn dense_markers_are_drawn_once_per_pixel() {
+    let pts: Vec<(f64, f64)> = (0..100_000)
+        .map(|i| ((i % 100) as f64, (i % 7) as f64))
+        .collect();
+    let c = Chart::new("scatter", "x", "y").with_series(Series::new("s", pts, Style::Markers));
+    let svg = render_svg(&c, 600, 400).unwrap();
+    let circles = svg.matches("<circle").count();
+    assert_eq!(circles, 700, "100 x 7 distinct positions");
+}

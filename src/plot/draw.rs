@@ -216,8 +216,14 @@ impl<'a> Plan<'a> {
                 pen.line(&px, style)?;
             }
         }
+        // A marker exactly on top of an earlier one of the same colour adds nothing but bytes
+        // (dense scatter); draw each pixel position once per colour, in order.
+        let mut seen = std::collections::HashSet::new();
         for m in &sc.marks {
-            pen.marker((round(p.fx(m.at.0)), round(p.fy(m.at.1))), m.color)?;
+            let q = (round(p.fx(m.at.0)), round(p.fy(m.at.1)));
+            if seen.insert((q, m.color)) {
+                pen.marker(q, m.color)?;
+            }
         }
         Ok(())
     }
@@ -431,8 +437,7 @@ impl Pen<'_, '_> {
 
     fn dashed(&self, pts: &[(i32, i32)], style: ShapeStyle) -> DrawResult {
         let pts: Vec<(i32, i32)> = pts.iter().map(|&p| self.at(p)).collect();
-        self.root
-            .draw(&DashedPathElement::new(pts.into_iter(), 7, 4, style))
+        self.root.draw(&DashedPathElement::new(pts, 7, 4, style))
     }
 
     fn rect(&self, a: (i32, i32), b: (i32, i32), style: ShapeStyle) -> DrawResult {
