@@ -323,6 +323,10 @@ fn tiny_canvas_is_an_error_not_a_panic() {
             other => panic!("{w}x{h}: {other:?}"),
         }
     }
+    assert!(matches!(
+        render_svg(&line(vec![(0.0, 1.0)]), 100_000, 600),
+        Err(PlotError::TooLarge { .. })
+    ));
     // Too many panels for the canvas.
     let charts = vec![line(vec![(0.0, 1.0)]); 30];
     assert!(matches!(

@@ -90,6 +90,14 @@ pub enum PlotError {
         /// Height left for the plot area, px (may be negative).
         plot_h_px: i32,
     },
+    /// A canvas side beyond [`MAX_SIDE_PX`] (a unit mix-up, not a chart).
+    #[error("canvas of {width_px}x{height_px} px is too large: at most {MAX_SIDE_PX} px a side")]
+    TooLarge {
+        /// Requested width, px.
+        width_px: u32,
+        /// Requested height, px.
+        height_px: u32,
+    },
     /// [`render_grid`] was called with no charts or zero columns.
     #[error("grid of {panels} panels in {cols} columns: need at least one panel and one column")]
     EmptyGrid {
@@ -199,6 +207,8 @@ pub struct Span {
 }
 
 /// A vertical error bar from `lo` to `hi` at `x`, with caps and an optional centre marker.
+/// Several bars at one x (four channels at one measured speed) overlap: offset their `x` by a
+/// little (e.g. ±1 km/h) to show them side by side.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ErrorBar {
     /// Position in x units.
@@ -318,6 +328,9 @@ impl Chart {
     }
 }
 
+/// The largest canvas side accepted, px.
+pub const MAX_SIDE_PX: u32 = 16_384;
+
 /// Render one chart as a standalone SVG document of `width_px` x `height_px` pixels.
 pub fn render_svg(chart: &Chart, width_px: u32, height_px: u32) -> Result<String, PlotError> {
     render_grid(std::slice::from_ref(chart), 1, width_px, height_px)
@@ -336,6 +349,12 @@ pub fn render_grid(
         return Err(PlotError::EmptyGrid {
             panels: charts.len(),
             cols,
+        });
+    }
+    if width_px > MAX_SIDE_PX || height_px > MAX_SIDE_PX {
+        return Err(PlotError::TooLarge {
+            width_px,
+            height_px,
         });
     }
     let cols = cols.min(charts.len());
