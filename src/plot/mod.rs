@@ -31,6 +31,22 @@
 //!   that no data crosses, else below the x axis.
 //! - **Output** starts with `<svg`, carries `width`, `height` and `viewBox` (so it scales when
 //!   inlined), and is byte-for-byte deterministic for the same input.
+//!
+//! # Example
+//! ```
+//! use bogieval::plot::{Chart, HLine, Series, Style, render_svg};
+//!
+//! let simulated: Vec<(f64, f64)> = (5..=14).map(|v| {
+//!     let v = 10.0 * v as f64;
+//!     (v, 1.4 * (v / 137.0).powf(1.8))
+//! }).collect();
+//! let chart = Chart::new("axle 1", "speed (km/h)", "RMS acceleration (m/s²)")
+//!     .with_series(Series::new("simulated QN2", simulated, Style::Line))
+//!     .with_hline(HLine { y: 0.96, label: "measured mean, 117 km/h".into(), dashed: true, color: None });
+//! let svg = render_svg(&chart, 800, 500)?;
+//! assert!(svg.starts_with("<svg") && svg.contains("simulated QN2"));
+//! # Ok::<(), bogieval::plot::PlotError>(())
+//! ```
 
 mod draw;
 mod geom;
@@ -73,6 +89,14 @@ pub enum PlotError {
         plot_w_px: i32,
         /// Height left for the plot area, px (may be negative).
         plot_h_px: i32,
+    },
+    /// A canvas side beyond [`MAX_SIDE_PX`] (a unit mix-up, not a chart).
+    #[error("canvas of {width_px}x{height_px} px is too large: at most {MAX_SIDE_PX} px a side")]
+    TooLarge {
+        /// Requested width, px.
+        width_px: u32,
+        /// Requested height, px.
+        height_px: u32,
     },
     /// [`render_grid`] was called with no charts or zero columns.
     #[error("grid of {panels} panels in {cols} columns: need at least one panel and one column")]
@@ -183,6 +207,8 @@ pub struct Span {
 }
 
 /// A vertical error bar from `lo` to `hi` at `x`, with caps and an optional centre marker.
+/// Several bars at one x (four channels at one measured speed) overlap: offset their `x` by a
+/// little (e.g. ±1 km/h) to show them side by side.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ErrorBar {
     /// Position in x units.
@@ -302,6 +328,9 @@ impl Chart {
     }
 }
 
+/// The largest canvas side accepted, px.
+pub const MAX_SIDE_PX: u32 = 16_384;
+
 /// Render one chart as a standalone SVG document of `width_px` x `height_px` pixels.
 pub fn render_svg(chart: &Chart, width_px: u32, height_px: u32) -> Result<String, PlotError> {
     render_grid(std::slice::from_ref(chart), 1, width_px, height_px)
@@ -322,15 +351,39 @@ pub fn render_grid(
             cols,
         });
     }
+    if width_px > MAX_SIDE_PX || height_px > MAX_SIDE_PX {
+        return Err(PlotError::TooLarge {
+            width_px,
+            height_px,
+        });
+    }
     let cols = cols.min(charts.len());
     let rows = charts.len().div_ceil(cols);
     let panel_w = width_px / cols as u32;
     let panel_h = height_px / rows as u32;
-    // Plan every panel before drawing anything, so errors come back before any output.
+    // Plan every panel before drawing anything, so errors come back before any output; then
+    // plan again with one left margin per grid column, so that stacked plots line up.
     let plans = charts
         .iter()
-        .map(|c| draw::Plan::new(c, panel_w, panel_h))
+        .map(|c| draw::Plan::new(c, panel_w, panel_h, 0))
         .collect::<Result<Vec<_>, _>>()?;
+    let mut col_left = vec![0; cols];
+    for (i, p) in plans.iter().enumerate() {
+        col_left[i % cols] = col_left[i % cols].max(p.plot_left());
+    }
+    let plans = if plans
+        .iter()
+        .enumerate()
+        .all(|(i, p)| p.plot_left() == col_left[i % cols])
+    {
+        plans
+    } else {
+        charts
+            .iter()
+            .enumerate()
+            .map(|(i, c)| draw::Plan::new(c, panel_w, panel_h, col_left[i % cols]))
+            .collect::<Result<Vec<_>, _>>()?
+    };
 
     let mut svg = String::new();
     {
