@@ -2,6 +2,9 @@
 //! they turn arguments into the library's config structs and print what the library returns.
 
 mod config_cmd;
+mod progress;
+mod sequences;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -37,6 +40,10 @@ pub struct Cli {
 pub enum Command {
     /// Print the full default configuration, with a comment on every key.
     Config(config_cmd::Args),
+    /// List a recording's 20 s constant-speed sequences with their band-passed RMS.
+    Sequences(sequences::Args),
+    /// Compare a campaign with the simulated bogie: report folder, verdict, exit code.
+    Validate(validate::Args),
 }
 
 /// Run the chosen subcommand.
@@ -44,6 +51,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let config = cli.config.as_deref();
     match cli.command {
         Command::Config(a) => config_cmd::run(a, config),
+        Command::Sequences(a) => sequences::run(a, config),
+        Command::Validate(a) => validate::run(a, config),
     }
 }
 

@@ -12,6 +12,7 @@
 mod csv_out;
 mod data;
 pub mod json;
+pub mod listing;
 mod junit;
 mod markdown;
 mod text;

@@ -1,0 +1,647 @@
+//! A validation campaign, the tool's main job: recording files in, a [`ValidationReport`] and a
+//! verdict out.
+//!
+//! The steps are those of DESIGN section 1: every file is read and measured on its own (in
+//! parallel; one unreadable file is reported and the others go on), the sequences of all files
+//! are pooled and grouped by speed, every group's mean speed is simulated for every quality
+//! level through the same band-pass the recordings went through (designed at the recordings'
+//! sample rate), and [`compare`] judges the result. Nothing here formats: [`crate::report`]
+//! writes what this returns.
+
+use crate::channel::{CHANNELS, PerChannel};
+use crate::compare::{self, Comparison, GroupCase, MeasuredGroup, MeasuredSequence, SimulatedLevel};
+use crate::config::{Config, Method, Quality};
+use crate::ingest::{self, ReadOptions};
+use crate::model::{self, SimRequest};
+use crate::pipeline::{self, Measurement, SequenceResult};
+use crate::recording::Damage;
+use crate::report::{
+    GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow, RmsCurve, RunInfo, SequenceRow,
+    SpeedProfile, Spectrum, ValidationReport,
+};
+use crate::segment;
+use crate::signal::{Band, BandPass, psd};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// A campaign that cannot be run at all (no report is written).
+#[derive(Debug, Error)]
+pub enum CampaignError {
+    /// An input path does not exist or cannot be listed.
+    #[error("input `{path}`: {message}")]
+    Input { path: String, message: String },
+    /// No input file could be read.
+    #[error("no recording could be read:\n{}", .failures.iter().map(|f| format!("  {}: {}", f.path, f.error)).collect::<Vec<_>>().join("\n"))]
+    NothingRead { failures: Vec<FileFailure> },
+    /// The simulation could not be run with this config.
+    #[error("simulation at {speed_kmh:.1} km/h, {quality}: {message}")]
+    Simulation {
+        speed_kmh: f64,
+        quality: Quality,
+        message: String,
+    },
+    /// The comparison refused its input.
+    #[error("comparison: {0}")]
+    Compare(String),
+}
+
+/// A file that could not be read or measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileFailure {
+    /// The file, as named.
+    pub path: String,
+    /// What went wrong (the ingest error's message).
+    pub error: String,
+}
+
+/// Something that shows progress; the CLI shows a bar, the library's callers may show nothing.
+pub trait Progress: Sync {
+    /// A new stage with `total` steps.
+    fn stage(&self, name: &str, total: u64);
+    /// One step of the current stage done.
+    fn step(&self);
+    /// The current stage is over.
+    fn finish(&self);
+}
+
+/// Progress that shows nothing.
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn stage(&self, _: &str, _: u64) {}
+    fn step(&self) {}
+    fn finish(&self) {}
+}
+
+/// What a campaign is run on.
+#[derive(Debug, Clone, Default)]
+pub struct CampaignOptions {
+    /// Recording files, or folders holding them (their `.mcap` and `.csv` files, sorted).
+    pub inputs: Vec<PathBuf>,
+    /// How files are read (strictness, a separate GPS file).
+    pub read: ReadOptions,
+    /// The command line, for the report.
+    pub command_line: Vec<String>,
+    /// The report's time stamp (UTC, RFC 3339); the caller decides so reports can be made
+    /// reproducible.
+    pub timestamp_utc: String,
+}
+
+/// The outcome of a campaign.
+#[derive(Debug, Clone)]
+pub struct CampaignOutcome {
+    /// Everything the report shows.
+    pub report: ValidationReport,
+    /// Files that could not be read; the others were used.
+    pub failures: Vec<FileFailure>,
+}
+
+/// How a campaign ended, as the exit code reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Every check passed and every file was read.
+    Passed,
+    /// The comparison failed (exit code 1).
+    Failed,
+    /// Some input was unusable: a file could not be read, or no sequence was found
+    /// (exit code 2; the report is still written for what could be used).
+    BadInput,
+}
+
+impl CampaignOutcome {
+    /// The campaign's status: bad input outranks a failed comparison, since a campaign with a
+    /// missing file or no sequences has not been checked as a whole.
+    pub fn status(&self) -> Status {
+        if !self.failures.is_empty() || self.report.sequences.is_empty() {
+            Status::BadInput
+        } else if self.report.comparison.verdict.passed {
+            Status::Passed
+        } else {
+            Status::Failed
+        }
+    }
+}
+
+/// The recording files named by `inputs`: files as given, folders expanded to their `.mcap`
+/// and `.csv` files (not recursing; sorted by name so runs are reproducible).
+pub fn expand_inputs(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CampaignError> {
+    let mut out = Vec::new();
+    for p in inputs {
+        let err = |message: String| CampaignError::Input {
+            path: p.display().to_string(),
+            message,
+        };
+        let meta = std::fs::metadata(p).map_err(|e| err(e.to_string()))?;
+        if !meta.is_dir() {
+            out.push(p.clone());
+            continue;
+        }
+        let mut found: Vec<PathBuf> = std::fs::read_dir(p)
+            .map_err(|e| err(e.to_string()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|f| f.is_file() && is_recording_name(f))
+            .collect();
+        if found.is_empty() {
+            return Err(err(
+                "folder holds no recording (.mcap or .csv files)".to_string(),
+            ));
+        }
+        found.sort();
+        out.extend(found);
+    }
+    if out.is_empty() {
+        return Err(CampaignError::Input {
+            path: String::new(),
+            message: "no recording named".into(),
+        });
+    }
+    Ok(out)
+}
+
+fn is_recording_name(p: &Path) -> bool {
+    let ext = p
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    matches!(ext.as_deref(), Some("mcap" | "csv"))
+}
+
+/// One file, read and measured.
+#[derive(Debug, Clone)]
+pub struct FileMeasurement {
+    /// The file, as named.
+    pub path: String,
+    /// `mcap` or `csv`.
+    pub format: String,
+    /// Where reading stopped early, if it did.
+    pub damage: Option<Damage>,
+    /// Its sequences and rejected windows.
+    pub measurement: Measurement,
+}
+
+/// Read and measure one file. The recording is dropped as soon as it is measured, so a campaign
+/// of many files holds one recording per worker thread at a time.
+pub fn measure_file(
+    path: &Path,
+    cfg: &Config,
+    read: &ReadOptions,
+) -> Result<FileMeasurement, FileFailure> {
+    let name = path.display().to_string();
+    let fail = |error: String| FileFailure {
+        path: name.clone(),
+        error,
+    };
+    let rec = ingest::read_recording(path, cfg, read).map_err(|e| fail(e.to_string()))?;
+    let format = match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("csv") => "csv",
+        _ => "mcap",
+    };
+    let measurement = pipeline::measure(&rec, cfg).map_err(|e| fail(e.to_string()))?;
+    Ok(FileMeasurement {
+        path: name,
+        format: format.to_string(),
+        damage: rec.damage.clone(),
+        measurement,
+    })
+}
+
+/// Run a whole campaign.
+pub fn run(
+    cfg: &Config,
+    opts: &CampaignOptions,
+    progress: &dyn Progress,
+) -> Result<CampaignOutcome, CampaignError> {
+    let files = expand_inputs(&opts.inputs)?;
+    progress.stage("reading recordings", files.len() as u64);
+    let results: Vec<Result<FileMeasurement, FileFailure>> = files
+        .par_iter()
+        .map(|f| {
+            let r = measure_file(f, cfg, &opts.read);
+            progress.step();
+            r
+        })
+        .collect();
+    progress.finish();
+    let mut measured = Vec::new();
+    let mut failures = Vec::new();
+    for r in results {
+        match r {
+            Ok(m) => measured.push(m),
+            Err(f) => failures.push(f),
+        }
+    }
+    if measured.is_empty() {
+        return Err(CampaignError::NothingRead { failures });
+    }
+    let report = build_report(cfg, opts, &measured, &failures, progress)?;
+    Ok(CampaignOutcome { report, failures })
+}
+
+/// A pooled sequence: which file, and its result.
+struct Pooled<'a> {
+    file: &'a str,
+    seq: &'a SequenceResult,
+}
+
+fn group_label(speed_kmh: f64, taken: &[String]) -> String {
+    let l = format!("{speed_kmh:.0} km/h");
+    if taken.contains(&l) {
+        format!("{speed_kmh:.1} km/h")
+    } else {
+        l
+    }
+}
+
+/// Simulate one group speed at every level, through the recordings' band-pass.
+fn simulate_group(
+    cfg: &Config,
+    speed_kmh: f64,
+    sample_rate_hz: f64,
+) -> Result<(Band, Vec<SimulatedLevel>), CampaignError> {
+    let band = Band::for_speed(
+        speed_kmh,
+        cfg.filter.wavelength_min_m,
+        cfg.filter.wavelength_max_m,
+    );
+    let mut levels = Vec::new();
+    for &quality in &cfg.comparison.qualities {
+        let sim_err = |message: String| CampaignError::Simulation {
+            speed_kmh,
+            quality,
+            message,
+        };
+        let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz)
+            .map_err(|e| sim_err(e.to_string()))?;
+        let mut req = SimRequest::from_config(cfg, speed_kmh, quality);
+        req.filter = Some(&filter);
+        let s = model::simulate(cfg, &req).map_err(|e| sim_err(e.to_string()))?;
+        levels.push(SimulatedLevel {
+            quality,
+            speed_kmh,
+            seed: s.seed,
+            method: s.method,
+            scaling: s.scaling,
+            sigma_uic_mm: s.sigma_uic_mm,
+            eta_adm_mm: s.eta_adm_mm,
+            class_label: s.class_label,
+            per_realization: s.per_realization,
+        });
+    }
+    Ok((band, levels))
+}
+
+fn build_report(
+    cfg: &Config,
+    opts: &CampaignOptions,
+    measured: &[FileMeasurement],
+    failures: &[FileFailure],
+    progress: &dyn Progress,
+) -> Result<ValidationReport, CampaignError> {
+    let pooled: Vec<Pooled> = measured
+        .iter()
+        .flat_map(|f| {
+            f.measurement.sequences.iter().map(move |seq| Pooled {
+                file: &f.path,
+                seq,
+            })
+        })
+        .collect();
+    let speeds: Vec<f64> = pooled.iter().map(|p| p.seq.speed_kmh).collect();
+    let groups = segment::group(&speeds, cfg.segmentation.group_width_kmh);
+    // One sample rate for the simulated measurement chain: the recordings' (ingest checks each
+    // file's four channels share one; files of different rates each filter at their own).
+    let fs = measured
+        .iter()
+        .map(|m| m.measurement.sample_rate_hz)
+        .find(|r| *r > 0.0)
+        .unwrap_or(cfg.simulation.output_rate_hz);
+
+    let mut labels: Vec<String> = Vec::new();
+    let mut group_of = vec![None; pooled.len()];
+    let mut measured_groups = Vec::new();
+    for members in &groups {
+        let sp: Vec<f64> = members.iter().map(|&i| speeds[i]).collect();
+        let mean = sp.iter().sum::<f64>() / sp.len() as f64;
+        let label = group_label(mean, &labels);
+        labels.push(label.clone());
+        for &i in members {
+            group_of[i] = Some(label.clone());
+        }
+        measured_groups.push((label, mean, sp, members.clone()));
+    }
+
+    progress.stage("simulating", measured_groups.len() as u64);
+    let sims: Vec<Result<(Band, Vec<SimulatedLevel>), CampaignError>> = measured_groups
+        .par_iter()
+        .map(|(_, mean, _, _)| {
+            let r = simulate_group(cfg, *mean, fs);
+            progress.step();
+            r
+        })
+        .collect();
+    progress.finish();
+
+    let mut cases = Vec::new();
+    let mut psds = Vec::new();
+    for ((label, mean, sp, members), sim) in measured_groups.iter().zip(sims) {
+        let (band, simulated) = sim?;
+        let sequences = members
+            .iter()
+            .map(|&i| {
+                let p = &pooled[i];
+                MeasuredSequence {
+                    source: p.file.to_string(),
+                    index: p.seq.index,
+                    t_start_s: p.seq.t_start_s,
+                    t_end_s: p.seq.t_end_s,
+                    speed_kmh: p.seq.speed_kmh,
+                    rms_mps2: p.seq.rms,
+                }
+            })
+            .collect();
+        psds.extend(group_psds(cfg, label, *mean, members, &pooled)?);
+        cases.push(GroupCase {
+            measured: MeasuredGroup {
+                label: label.clone(),
+                speed_kmh: *mean,
+                speed_min_kmh: sp.iter().copied().fold(f64::INFINITY, f64::min),
+                speed_max_kmh: sp.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                band,
+                sequences,
+            },
+            simulated,
+        });
+    }
+    let comparison: Comparison = compare::compare(&cases, &cfg.comparison, &cfg.track)
+        .map_err(|e| CampaignError::Compare(e.to_string()))?;
+
+    let mut warnings: Vec<String> = failures
+        .iter()
+        .map(|f| {
+            format!(
+                "file `{}` was not used: {}; the other files were",
+                f.path, f.error
+            )
+        })
+        .collect();
+    if pooled.is_empty() {
+        warnings.push(
+            "no constant-speed sequence was found in any recording: see the rejected windows \
+             for the reasons, and `bogieval config` for the segmentation thresholds"
+                .to_string(),
+        );
+    }
+
+    let inputs = measured
+        .iter()
+        .map(|m| InputFile {
+            path: m.path.clone(),
+            format: m.format.clone(),
+            sample_rate_hz: m.measurement.sample_rate_hz,
+            duration_s: m.measurement.duration_s,
+            n_sequences: m.measurement.sequences.len(),
+            damage: m.damage.clone(),
+            warnings: m.measurement.warnings.clone(),
+        })
+        .collect();
+    let sequences = pooled
+        .iter()
+        .zip(&group_of)
+        .map(|(p, g)| SequenceRow {
+            index: p.seq.index,
+            file: p.file.to_string(),
+            t_start_s: p.seq.t_start_s,
+            t_end_s: p.seq.t_end_s,
+            speed_kmh: p.seq.speed_kmh,
+            speed_spread_kmh: p.seq.speed_spread_kmh,
+            band_lo_hz: p.seq.band.lo_hz,
+            band_hi_hz: p.seq.band.hi_hz,
+            rms_mps2: p.seq.rms,
+            group: g.clone(),
+        })
+        .collect();
+    let rejected = measured
+        .iter()
+        .flat_map(|m| {
+            m.measurement.rejected.iter().map(|r| RejectedWindow {
+                file: m.path.clone(),
+                t_start_s: r.t_start_s,
+                t_end_s: r.t_end_s,
+                channel: None,
+                reason: r.reason.clone(),
+            })
+        })
+        .collect();
+    let speed_profiles = measured
+        .iter()
+        .map(|m| SpeedProfile {
+            file: m.path.clone(),
+            t_s: m.measurement.speed_profile.iter().map(|p| p.0).collect(),
+            speed_kmh: m.measurement.speed_profile.iter().map(|p| p.1).collect(),
+        })
+        .collect();
+    let group_speeds: Vec<f64> = cases.iter().map(|c| c.measured.speed_kmh).collect();
+    let rms_curves = rms_curves(cfg, &group_speeds, fs)?;
+
+    Ok(ValidationReport {
+        run: RunInfo::from_config(cfg, opts.command_line.clone(), opts.timestamp_utc.clone()),
+        inputs,
+        sequences,
+        rejected,
+        comparison,
+        warnings,
+        plots: PlotData {
+            speed_profiles,
+            rms_curves,
+            psds,
+        },
+    })
+}
+
+/// Highest frequency shown in the PSD plots, Hz: well above every band of interest.
+const PSD_PLOT_MAX_HZ: f64 = 40.0;
+/// Realisations behind the RMS-against-speed curves (their spread is not shown).
+const CURVE_REALIZATIONS: usize = 20;
+
+/// The measured (mean Welch PSD over the group's sequences) and simulated (expected response
+/// PSD of the model) acceleration spectra of one group, per channel, unfiltered.
+fn group_psds(
+    cfg: &Config,
+    label: &str,
+    speed_kmh: f64,
+    members: &[usize],
+    pooled: &[Pooled],
+) -> Result<Vec<GroupPsd>, CampaignError> {
+    let mut out = Vec::new();
+    let seq_psds: Vec<&PerChannel<psd::Psd>> = members
+        .iter()
+        .filter_map(|&i| pooled[i].seq.psd.as_ref())
+        .collect();
+    if seq_psds.len() != members.len() || seq_psds.is_empty() {
+        return Ok(out);
+    }
+    for c in CHANNELS {
+        let Ok(Some(mean)) = psd::average(seq_psds.iter().map(|p| p.get(c))) else {
+            continue;
+        };
+        let keep: Vec<usize> = (0..mean.freqs_hz.len())
+            .filter(|&k| mean.freqs_hz[k] > 0.0 && mean.freqs_hz[k] <= PSD_PLOT_MAX_HZ)
+            .collect();
+        let freqs: Vec<f64> = keep.iter().map(|&k| mean.freqs_hz[k]).collect();
+        let measured = Spectrum {
+            freq_hz: freqs.clone(),
+            density_mps2sq_per_hz: keep.iter().map(|&k| mean.density[k]).collect(),
+        };
+        let mut simulated = Vec::new();
+        for &quality in &cfg.comparison.qualities {
+            let s = model::response_psd(cfg, speed_kmh, quality, &freqs, None).map_err(|e| {
+                CampaignError::Simulation {
+                    speed_kmh,
+                    quality,
+                    message: e.to_string(),
+                }
+            })?;
+            simulated.push(LevelSpectrum {
+                quality,
+                spectrum: Spectrum {
+                    freq_hz: freqs.clone(),
+                    density_mps2sq_per_hz: s.get(c).clone(),
+                },
+            });
+        }
+        out.push(GroupPsd {
+            group: label.to_string(),
+            channel: c,
+            measured,
+            simulated,
+        });
+    }
+    Ok(out)
+}
+
+/// Simulated RMS against speed (the paper's Fig. 6, measured like the recordings), from 40 km/h
+/// to 10 km/h past the fastest group in 10 km/h steps plus the group speeds themselves, with
+/// the frequency-domain solver.
+fn rms_curves(
+    cfg: &Config,
+    group_speeds: &[f64],
+    sample_rate_hz: f64,
+) -> Result<Vec<RmsCurve>, CampaignError> {
+    let top = group_speeds
+        .iter()
+        .copied()
+        .fold(cfg.track.vehicle_top_speed_kmh, f64::max)
+        + 10.0;
+    let mut speeds: Vec<f64> = (4..)
+        .map(|k| 10.0 * k as f64)
+        .take_while(|v| *v <= top)
+        .collect();
+    speeds.extend_from_slice(group_speeds);
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup_by(|a, b| (*a - *b).abs() < 0.05);
+    let mut curves = Vec::new();
+    for &quality in &cfg.comparison.qualities {
+        let points: Vec<Result<PerChannel<f64>, CampaignError>> = speeds
+            .par_iter()
+            .map(|&v| {
+                let err = |message: String| CampaignError::Simulation {
+                    speed_kmh: v,
+                    quality,
+                    message,
+                };
+                let band = Band::for_speed(
+                    v,
+                    cfg.filter.wavelength_min_m,
+                    cfg.filter.wavelength_max_m,
+                );
+                let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz)
+                    .map_err(|e| err(e.to_string()))?;
+                let mut req = SimRequest::from_config(cfg, v, quality);
+                req.realizations = cfg.simulation.realizations.min(CURVE_REALIZATIONS);
+                req.method = Method::Freq;
+                req.filter = Some(&filter);
+                let s = model::simulate(cfg, &req).map_err(|e| err(e.to_string()))?;
+                Ok(s.mean)
+            })
+            .collect();
+        let points = points.into_iter().collect::<Result<Vec<_>, _>>()?;
+        curves.push(RmsCurve {
+            quality,
+            speed_kmh: speeds.clone(),
+            rms_mps2: PerChannel::from_fn(|c| points.iter().map(|p| *p.get(c)).collect()),
+        });
+    }
+    Ok(curves)
+}
+
+/// The current time as RFC 3339 UTC, or `SOURCE_DATE_EPOCH` when set (reproducible reports).
+pub fn timestamp_utc() -> String {
+    let secs = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|s| s.trim().parse::<i64>().ok())
+        .unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map(|d| d.as_secs() as i64)
+                .unwrap_or(0)
+        });
+    rfc3339(secs)
+}
+
+/// Seconds since 1970 as `YYYY-MM-DDThh:mm:ssZ` (proleptic Gregorian calendar).
+fn rfc3339(secs: i64) -> String {
+    let days = secs.div_euclid(86_400);
+    let tod = secs.rem_euclid(86_400);
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm, restated).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
+        tod / 3600,
+        tod % 3600 / 60,
+        tod % 60
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rfc3339_known_dates() {
+        assert_eq!(rfc3339(0), "1970-01-01T00:00:00Z");
+        assert_eq!(rfc3339(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(rfc3339(1_797_163_199), "2026-12-13T11:59:59Z");
+        assert_eq!(rfc3339(-1), "1969-12-31T23:59:59Z");
+    }
+
+    #[test]
+    fn labels_stay_unique() {
+        let a = group_label(117.2, &[]);
+        let b = group_label(116.8, std::slice::from_ref(&a));
+        assert_eq!(a, "117 km/h");
+        assert_eq!(b, "116.8 km/h");
+    }
+
+    #[test]
+    fn folder_without_recordings_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("notes.txt"), "x").unwrap();
+        let e = expand_inputs(&[d.path().to_path_buf()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("holds no recording"), "{e}");
+        let e = expand_inputs(&[d.path().join("missing.mcap")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("missing.mcap"), "{e}");
+    }
+}

@@ -1,0 +1,44 @@
+//! Progress bars on stderr (indicatif hides them when stderr is not a terminal, so piped and
+//! CI output stays clean).
+
+use bogieval::campaign::Progress;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::sync::Mutex;
+
+/// A bar per stage of a long job.
+pub struct Bar {
+    bar: Mutex<Option<ProgressBar>>,
+}
+
+impl Bar {
+    pub fn new() -> Bar {
+        Bar {
+            bar: Mutex::new(None),
+        }
+    }
+}
+
+impl Progress for Bar {
+    fn stage(&self, name: &str, total: u64) {
+        let pb = ProgressBar::new(total);
+        pb.set_style(
+            ProgressStyle::with_template("{msg:>20} [{bar:40}] {pos}/{len} {elapsed}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        pb.set_message(name.to_string());
+        *self.bar.lock().expect("progress lock") = Some(pb);
+    }
+
+    fn step(&self) {
+        if let Some(pb) = self.bar.lock().expect("progress lock").as_ref() {
+            pb.inc(1);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(pb) = self.bar.lock().expect("progress lock").take() {
+            pb.finish_and_clear();
+        }
+    }
+}

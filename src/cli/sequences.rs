@@ -1,0 +1,68 @@
+//! `bogieval sequences`: list a recording's constant-speed sequences with their band-passed RMS.
+
+use bogieval::ingest::{self, ReadOptions};
+use bogieval::{pipeline, report::listing};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Output format of the listing.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Format {
+    /// Aligned text for a terminal.
+    Table,
+    /// JSON for scripts (shape in the docs of `report::listing`).
+    Json,
+    /// CSV, one row per sequence.
+    Csv,
+}
+
+/// List the 20 s constant-speed sequences of one recording.
+///
+/// For each sequence: start and end (s from the recording's first sample), mean speed and
+/// spread (km/h), the band [V/120 m, V/3 m] (Hz) it was filtered to, and the RMS of axle1,
+/// axle2, frame1 and frame2 (m/s^2). Then the windows that were not used and why, and the
+/// groups of about equal speed with n, mean, min and max per channel.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The recording: MCAP (DESIGN default layout) or CSV.
+    recording: PathBuf,
+    /// A separate GPS log: CSV `time_s, speed_kmh` or NMEA 0183 (RMC/VTG); its clock is
+    /// shifted by `channels.gps_time_offset_s`.
+    #[arg(long, value_name = "FILE")]
+    gps: Option<PathBuf>,
+    /// Refuse a damaged or cut-short file instead of using the data before the damage.
+    #[arg(long)]
+    strict: bool,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+}
+
+pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
+    let cfg = super::load_config(config)?;
+    let opts = ReadOptions {
+        strict: args.strict,
+        gps: args.gps,
+    };
+    let rec = ingest::read_recording(&args.recording, &cfg, &opts)?;
+    let m = pipeline::measure(&rec, &cfg)?;
+    drop(rec);
+    let groups = pipeline::group_stats(&m, cfg.segmentation.group_width_kmh);
+    match args.format {
+        Format::Table => print!("{}", listing::table(&m, &groups)),
+        Format::Json => print!("{}", listing::json(&m, &groups)),
+        Format::Csv => print!("{}", listing::csv(&m)?),
+    }
+    if m.sequences.is_empty() {
+        eprintln!(
+            "warning: no constant-speed sequence in `{}`: see the rejected windows above",
+            m.source
+        );
+    }
+    for w in &m.warnings {
+        if !matches!(args.format, Format::Table) {
+            eprintln!("warning: {w}");
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
