@@ -17,7 +17,10 @@ fn short_config(length_m: f64) -> Config {
 fn window_x(cfg: &Config, speed_kmh: f64, run_window: (usize, usize)) -> (f64, f64) {
     let v = speed_kmh / 3.6;
     let fs = cfg.simulation.output_rate_hz;
-    (v * run_window.0 as f64 / fs, v * (run_window.1 - 1) as f64 / fs)
+    (
+        v * run_window.0 as f64 / fs,
+        v * (run_window.1 - 1) as f64 / fs,
+    )
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -44,7 +47,12 @@ fn check_agree(cfg: &Config, speed: f64, seed: u64, method: Method, tol: f64) ->
             fd.get(c),
             ss.get(c)
         );
-        assert!(e < tol, "{speed} km/h seed {seed} {c}: {} vs {}", td.get(c), fd.get(c));
+        assert!(
+            e < tol,
+            "{speed} km/h seed {seed} {c}: {} vs {}",
+            td.get(c),
+            fd.get(c)
+        );
         *err.get_mut(c) = e;
     }
     err
@@ -65,5 +73,46 @@ fn rk4_agrees_with_frequency_domain() {
     let cfg = short_config(500.0);
     for speed in [50.0, 117.0, 137.0] {
         check_agree(&cfg, speed, 3, Method::Rk4, 0.01);
+    }
+}
+
+/// RMS of one realisation at 117 km/h, axle 1 and frame 1, against the windowed reference.
+fn rel_errors(cfg: &Config, method: Method) -> (f64, f64) {
+    let speed = 117.0;
+    let sys = BogieSystem::new(&cfg.vehicle).unwrap();
+    let spec = spec_for(cfg, speed, Quality::QN1, Scaling::Peak).unwrap();
+    let track = Track::synthesize(&spec, 5);
+    let mut run = simulate_run(cfg, &sys, &track, speed, method, 0.0).unwrap();
+    let td = series_rms(&mut run, None);
+    let (x1, x2) = window_x(cfg, speed, run.window);
+    let fd = FreqResponse::new(&sys, &spec, speed)
+        .unwrap()
+        .windowed_rms(&track, x1, x2, None);
+    (td.axle1 / fd.axle1 - 1.0, td.frame1 / fd.frame1 - 1.0)
+}
+
+#[test]
+fn rk4_step_converges() {
+    // Step 1/16384 s (the default) against 1/32768 s: the RMS has converged.
+    let mut cfg = short_config(400.0);
+    let (a16, f16) = rel_errors(&cfg, Method::Rk4);
+    cfg.simulation.internal_rate_hz = 32768.0;
+    let (a32, f32) = rel_errors(&cfg, Method::Rk4);
+    println!("rk4 axle1 {a16:.2e} -> {a32:.2e}, frame1 {f16:.2e} -> {f32:.2e}");
+    assert!((a16 - a32).abs() < 1e-4 && (f16 - f32).abs() < 1e-4);
+    // At 4096 Hz RK4 reads the axle high by about 0.1%: the step matters there.
+    cfg.simulation.internal_rate_hz = 4096.0;
+    let (a4, _) = rel_errors(&cfg, Method::Rk4);
+    assert!(a4 > a16 && a4 < 0.01, "{a4}");
+}
+
+#[test]
+fn corrected_hold_is_accurate_at_low_internal_rates() {
+    let mut cfg = short_config(400.0);
+    for (rate, tol) in [(2048.0, 0.005), (4096.0, 5e-4), (16384.0, 5e-5)] {
+        cfg.simulation.internal_rate_hz = rate;
+        let (a, f) = rel_errors(&cfg, Method::Exact);
+        println!("exact at {rate} Hz: axle1 {a:.2e} frame1 {f:.2e}");
+        assert!(a.abs() < tol && f.abs() < 1e-4, "{rate}: {a} {f}");
     }
 }

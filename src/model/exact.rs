@@ -8,8 +8,8 @@
 //! similarity-scaled system, so its entries are of one order). Unconditionally stable.
 //!
 //! The axle outputs carry `2 k_H (z_w - z_r - eta) / m_w`, a small difference of large terms,
-//! so the hold's interpolation error in eta is amplified (a 2048 Hz hold reads the axle RMS
-//! several percent low). Two drivers:
+//! so the hold's interpolation error in eta is amplified (a plain 2048 Hz hold reads the axle
+//! RMS about 4% low, 16384 Hz 0.07% low). Two drivers:
 //! - [`simulate_series`]: input arrays at the internal rate (e.g. 16384 Hz), output every
 //!   `decimation`-th sample. The `decimation` steps between outputs are folded into one lifted
 //!   step (`Phi^d` and one input matrix per input sample), the result is identical to
@@ -18,7 +18,8 @@
 //!   the 4-point cubic (Lagrange) interpolant, held linearly at `upsample` internal points per
 //!   output step. That is exactly `simulate_series` fed with the cubic-upsampled arrays
 //!   ([`upsample_cubic`]), but the interpolation is folded into the lifted step: four input
-//!   samples per output step, no internal-rate arrays.
+//!   samples per output step, no internal-rate arrays; and the hold is corrected for its
+//!   known bias (see [`simulate_cubic`]).
 //!
 //! Decimation: outputs are the exact states at the output instants (sample picking, no
 //! anti-alias filter). The model is linear and time-invariant and the track input is
@@ -27,8 +28,8 @@
 //! hold residue near multiples of the internal rate, which the dynamics attenuate; the tests
 //! check that the series' power above 100 Hz is negligible.
 
-use super::{BogieSystem, ModelError};
 use super::system::{Mat12, Vec12};
+use super::{BogieSystem, ModelError};
 use crate::channel::PerChannel;
 use nalgebra::{SMatrix, SVector};
 
@@ -100,7 +101,13 @@ impl Discretization {
     }
 }
 
-fn check_inputs(eta1: &[f64], eta2: &[f64], rate_hz: f64, factor: usize, what: &str) -> Result<(), ModelError> {
+fn check_inputs(
+    eta1: &[f64],
+    eta2: &[f64],
+    rate_hz: f64,
+    factor: usize,
+    what: &str,
+) -> Result<(), ModelError> {
     if eta1.len() != eta2.len() {
         return Err(ModelError::Input(format!(
             "eta1 has {} samples, eta2 {}: they must be sampled together",
@@ -112,7 +119,9 @@ fn check_inputs(eta1: &[f64], eta2: &[f64], rate_hz: f64, factor: usize, what: &
         return Err(ModelError::Input("no samples".into()));
     }
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
-        return Err(ModelError::Input(format!("sample rate {rate_hz} Hz: expected > 0")));
+        return Err(ModelError::Input(format!(
+            "sample rate {rate_hz} Hz: expected > 0"
+        )));
     }
     if factor == 0 {
         return Err(ModelError::Input(format!("{what} 0: expected at least 1")));
@@ -189,7 +198,9 @@ pub fn upsample_cubic(x: &[f64], factor: usize) -> Vec<f64> {
     if x.is_empty() || factor == 0 {
         return Vec::new();
     }
-    let w: Vec<[f64; 4]> = (0..factor).map(|j| cubic_weights(j as f64 / factor as f64)).collect();
+    let w: Vec<[f64; 4]> = (0..factor)
+        .map(|j| cubic_weights(j as f64 / factor as f64))
+        .collect();
     let mut out = Vec::with_capacity((x.len() - 1) * factor + 1);
     for i in 0..x.len() as isize - 1 {
         let nodes = [at(x, i - 1), at(x, i), at(x, i + 1), at(x, i + 2)];
@@ -203,14 +214,41 @@ pub fn upsample_cubic(x: &[f64], factor: usize) -> Vec<f64> {
 
 /// Time series of the outputs (m/s^2) at the input's own rate `rate_hz`, for inputs sampled at
 /// that rate: cubic interpolation to `upsample` internal steps per sample, first-order hold
-/// between those, exact discretisation, starting at rest. Output sample i is at `i / rate_hz`,
-/// for `i = 0..len - 1` (the last input sample only closes the last interval).
+/// between those, exact discretisation, starting at rest.
+///
+/// Hold correction: the linear piece between two knots lies off the smooth input by
+/// `u'' t (h - t) / 2`, so a first-order hold feeds the state the input plus `h^2 u'' / 12` on
+/// average (for a sinusoid `u (1 - (w h)^2 / 12)`); the quasi-static contact term turns that
+/// into an axle bias of `-(2 k_H / m_w) h^2 / 12` relative (-6.6e-4 at 16384 Hz, -1.1% at
+/// 4096 Hz, the same at every speed). The knots are therefore lowered by `h^2 u'' / 12`
+/// (u'' of the cubic piece), which removes the bias to the next order: measured -1.2e-5 at
+/// 16384 Hz, -2.2e-4 at 4096 Hz, -3.6e-3 with no upsampling at 2048 Hz
+/// (`tests/model_solvers.rs`).
+///
+/// Output sample i is at `i / rate_hz`, for `i = 0..len - 1` (the last input sample only
+/// closes the last interval).
 pub fn simulate_cubic(
     sys: &BogieSystem,
     eta1: &[f64],
     eta2: &[f64],
     rate_hz: f64,
     upsample: usize,
+) -> Result<PerChannel<Vec<f64>>, ModelError> {
+    simulate_cubic_with(sys, eta1, eta2, rate_hz, upsample, true)
+}
+
+/// Second derivatives (in units of the sample step) of the 4-point Lagrange weights at `s`.
+fn cubic_weights_dd(s: f64) -> [f64; 4] {
+    [1.0 - s, 3.0 * s - 2.0, 1.0 - 3.0 * s, s]
+}
+
+fn simulate_cubic_with(
+    sys: &BogieSystem,
+    eta1: &[f64],
+    eta2: &[f64],
+    rate_hz: f64,
+    upsample: usize,
+    hold_correction: bool,
 ) -> Result<PerChannel<Vec<f64>>, ModelError> {
     check_inputs(eta1, eta2, rate_hz, upsample, "upsample factor")?;
     if eta1.len() < 2 {
@@ -220,11 +258,19 @@ pub fn simulate_cubic(
     let disc = Discretization::first_order_hold(sys, 1.0 / (rate_hz * d as f64));
     let (phid, w) = disc.lifted(d);
     // Fold the cubic weights into the lifted input matrices: V_m for nodes m = -1..=2.
+    // With the hold correction the knots are `u - h^2 u'' / 12` (h the internal step), u'' from
+    // the cubic piece itself.
+    let corr = if hold_correction {
+        -1.0 / (12.0 * (d * d) as f64)
+    } else {
+        0.0
+    };
     let mut v = [In::zeros(); 4];
     for (j, wj) in w.iter().enumerate() {
-        let l = cubic_weights(j as f64 / d as f64);
+        let s = j as f64 / d as f64;
+        let (l, ldd) = (cubic_weights(s), cubic_weights_dd(s));
         for m in 0..4 {
-            v[m] += wj * l[m];
+            v[m] += wj * (l[m] + corr * ldd[m]);
         }
     }
     let vm = SMatrix::<f64, 12, 8>::from_fn(|r, c| v[c / 2][(r, c % 2)]);
@@ -274,7 +320,11 @@ mod tests {
             g2 += e * ((h - t) / h);
         }
         let tol = 1e-5 * g1.norm();
-        assert!((d.e0 + d.e1 - g1).norm() < tol, "{}", (d.e0 + d.e1 - g1).norm());
+        assert!(
+            (d.e0 + d.e1 - g1).norm() < tol,
+            "{}",
+            (d.e0 + d.e1 - g1).norm()
+        );
         assert!((d.e1 - g2).norm() < tol);
         assert!((d.phi - (s.a * h).exp()).norm() < 1e-9);
     }
@@ -284,7 +334,9 @@ mod tests {
         let s = sys();
         let n = 81;
         let e1: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 * 0.05).sin()).collect();
-        let e2: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 * 0.05 - 0.4).sin()).collect();
+        let e2: Vec<f64> = (0..n)
+            .map(|i| 1e-3 * (i as f64 * 0.05 - 0.4).sin())
+            .collect();
         let one = simulate_series(&s, &e1, &e2, 8192.0, 1).unwrap();
         let lifted = simulate_series(&s, &e1, &e2, 8192.0, 8).unwrap();
         assert_eq!(lifted.axle1.len(), 11);
@@ -299,19 +351,38 @@ mod tests {
     fn cubic_path_equals_series_on_upsampled_input() {
         let s = sys();
         let n = 200;
-        let e1: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 * 0.03).sin().powi(3)).collect();
-        let e2: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 * 0.021 + 1.0).cos()).collect();
-        let a = simulate_cubic(&s, &e1, &e2, 2048.0, 8).unwrap();
-        let b = simulate_series(&s, &upsample_cubic(&e1, 8), &upsample_cubic(&e2, 8), 16384.0, 8).unwrap();
+        let e1: Vec<f64> = (0..n)
+            .map(|i| 1e-3 * (i as f64 * 0.03).sin().powi(3))
+            .collect();
+        let e2: Vec<f64> = (0..n)
+            .map(|i| 1e-3 * (i as f64 * 0.021 + 1.0).cos())
+            .collect();
+        let a = simulate_cubic_with(&s, &e1, &e2, 2048.0, 8, false).unwrap();
+        let b = simulate_series(
+            &s,
+            &upsample_cubic(&e1, 8),
+            &upsample_cubic(&e2, 8),
+            16384.0,
+            8,
+        )
+        .unwrap();
         for i in 0..n - 1 {
-            assert!((a.axle2[i] - b.axle2[i]).abs() < 1e-9 * b.axle2[i].abs().max(1e-2), "{i}");
-            assert!((a.frame1[i] - b.frame1[i]).abs() < 1e-9 * b.frame1[i].abs().max(1e-2), "{i}");
+            assert!(
+                (a.axle2[i] - b.axle2[i]).abs() < 1e-9 * b.axle2[i].abs().max(1e-2),
+                "{i}"
+            );
+            assert!(
+                (a.frame1[i] - b.frame1[i]).abs() < 1e-9 * b.frame1[i].abs().max(1e-2),
+                "{i}"
+            );
         }
     }
 
     #[test]
     fn upsample_keeps_nodes_and_cubics() {
-        let x: Vec<f64> = (0..10).map(|i| (i as f64).powi(3) - 2.0 * i as f64).collect();
+        let x: Vec<f64> = (0..10)
+            .map(|i| (i as f64).powi(3) - 2.0 * i as f64)
+            .collect();
         let u = upsample_cubic(&x, 4);
         assert_eq!(u.len(), 37);
         for (i, xi) in x.iter().enumerate() {
@@ -336,7 +407,10 @@ mod tests {
     fn mismatched_inputs_are_refused() {
         let s = sys();
         let e = simulate_series(&s, &[0.0; 3], &[0.0; 4], 1000.0, 1).unwrap_err();
-        assert!(e.to_string().contains("3") && e.to_string().contains("4"), "{e}");
+        assert!(
+            e.to_string().contains("3") && e.to_string().contains("4"),
+            "{e}"
+        );
         let e = simulate_series(&s, &[0.0, f64::NAN], &[0.0; 2], 1000.0, 1).unwrap_err();
         assert!(e.to_string().contains("not finite"), "{e}");
     }

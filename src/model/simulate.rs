@@ -139,7 +139,11 @@ pub fn simulate_run(
     extend_m: f64,
 ) -> Result<RunSeries, ModelError> {
     if !(speed_kmh.is_finite() && speed_kmh > 0.0) {
-        return Err(super::error::invalid_request("speed_kmh", speed_kmh, "a finite speed > 0 km/h"));
+        return Err(super::error::invalid_request(
+            "speed_kmh",
+            speed_kmh,
+            "a finite speed > 0 km/h",
+        ));
     }
     let (v, fs, n, window) = run_layout(cfg, speed_kmh, extend_m);
     let dx = v / fs;
@@ -187,12 +191,21 @@ fn stats_of(vals: &[PerChannel<f64>]) -> [PerChannel<f64>; 4] {
         (vals.iter().map(|v| (v.get(c) - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
     });
     let min = PerChannel::from_fn(|c| vals.iter().map(|v| *v.get(c)).fold(f64::INFINITY, f64::min));
-    let max = PerChannel::from_fn(|c| vals.iter().map(|v| *v.get(c)).fold(f64::NEG_INFINITY, f64::max));
+    let max = PerChannel::from_fn(|c| {
+        vals.iter()
+            .map(|v| *v.get(c))
+            .fold(f64::NEG_INFINITY, f64::max)
+    });
     [mean, sd, min, max]
 }
 
 /// The spec for a request (the request's scaling overrides the config's).
-pub fn spec_for(cfg: &Config, speed_kmh: f64, quality: Quality, scaling: Scaling) -> Result<TrackSpec, ModelError> {
+pub fn spec_for(
+    cfg: &Config,
+    speed_kmh: f64,
+    quality: Quality,
+    scaling: Scaling,
+) -> Result<TrackSpec, ModelError> {
     let mut spec = TrackSpec::from_config(&cfg.track, speed_kmh, quality)?;
     spec.scaling = scaling;
     Ok(spec)
@@ -201,13 +214,21 @@ pub fn spec_for(cfg: &Config, speed_kmh: f64, quality: Quality, scaling: Scaling
 /// Run the request: R realisations in parallel, statistics in realisation order.
 pub fn simulate(cfg: &Config, req: &SimRequest) -> Result<SimStats, ModelError> {
     if req.realizations == 0 {
-        return Err(super::error::invalid_request("realizations", 0, "at least 1"));
+        return Err(super::error::invalid_request(
+            "realizations",
+            0,
+            "at least 1",
+        ));
     }
     let sys = BogieSystem::new(&cfg.vehicle)?;
     let spec = spec_for(cfg, req.speed_kmh, req.quality, req.scaling)?;
     let v = req.speed_kmh / 3.6;
     let (lo_m, hi_m) = spec.sigma_band_m;
-    let extend_m = if req.filter.is_some() { v * cfg.filter.margin_s } else { 0.0 };
+    let extend_m = if req.filter.is_some() {
+        v * cfg.filter.margin_s
+    } else {
+        0.0
+    };
     let freq = match req.method {
         Method::Freq => {
             let fr = FreqResponse::new(&sys, &spec, req.speed_kmh)?;
@@ -222,7 +243,8 @@ pub fn simulate(cfg: &Config, req: &SimRequest) -> Result<SimStats, ModelError> 
             let rms = match &freq {
                 Some(ms) => ms.map(|_, m| track.k_eta() * m.sqrt()),
                 None => {
-                    let mut run = simulate_run(cfg, &sys, &track, req.speed_kmh, req.method, extend_m)?;
+                    let mut run =
+                        simulate_run(cfg, &sys, &track, req.speed_kmh, req.method, extend_m)?;
                     series_rms(&mut run, req.filter)
                 }
             };
@@ -239,7 +261,11 @@ pub fn simulate(cfg: &Config, req: &SimRequest) -> Result<SimStats, ModelError> 
     let n = results.len() as f64;
     let band = match req.filter {
         Some(f) => f.band(),
-        None => Band::for_speed(req.speed_kmh, cfg.track.wavelength_min_m, cfg.track.wavelength_max_m),
+        None => Band::for_speed(
+            req.speed_kmh,
+            cfg.track.wavelength_min_m,
+            cfg.track.wavelength_max_m,
+        ),
     };
     Ok(SimStats {
         speed_kmh: req.speed_kmh,
@@ -287,14 +313,22 @@ pub fn response_psd(
     let r = cfg.simulation.realizations.max(1);
     let k2 = (0..r)
         .into_par_iter()
-        .map(|i| Track::synthesize(&spec, cfg.simulation.seed.wrapping_add(i as u64)).k_eta().powi(2))
+        .map(|i| {
+            Track::synthesize(&spec, cfg.simulation.seed.wrapping_add(i as u64))
+                .k_eta()
+                .powi(2)
+        })
         .collect::<Vec<f64>>()
         .iter()
         .sum::<f64>()
         / r as f64;
     let v = speed_kmh / 3.6;
     let tau = 2.0 * sys.a_b / v;
-    let band = Band::for_speed(speed_kmh, cfg.track.wavelength_min_m, cfg.track.wavelength_max_m);
+    let band = Band::for_speed(
+        speed_kmh,
+        cfg.track.wavelength_min_m,
+        cfg.track.wavelength_max_m,
+    );
     let tol = 1e-9 * band.hi_hz;
     let mut out = PerChannel::from_fn(|_| Vec::with_capacity(freqs_hz.len()));
     for &f in freqs_hz {
