@@ -116,3 +116,35 @@ fn corrected_hold_is_accurate_at_low_internal_rates() {
         assert!(a.abs() < tol && f.abs() < 1e-4, "{rate}: {a} {f}");
     }
 }
+
+#[test]
+fn outputs_have_no_content_to_alias_above_100_hz() {
+    // Sample picking at the output rate is exact sampling when the outputs carry nothing
+    // above the band: check the series' power above 100 Hz over the RMS window.
+    use realfft::RealFftPlanner;
+    let cfg = short_config(600.0);
+    let speed = 137.0;
+    let sys = BogieSystem::new(&cfg.vehicle).unwrap();
+    let spec = spec_for(&cfg, speed, Quality::QN2, Scaling::Peak).unwrap();
+    let track = Track::synthesize(&spec, 2);
+    let run = simulate_run(&cfg, &sys, &track, speed, Method::Exact, 0.0).unwrap();
+    let fs = run.rate_hz;
+    for c in CHANNELS {
+        let y = &run.out.get(c)[run.window.0..run.window.1];
+        // Hann window against leakage from the window edges.
+        let n = y.len();
+        let mut buf: Vec<f64> = y
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v * (std::f64::consts::PI * i as f64 / n as f64).sin().powi(2))
+            .collect();
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+        let mut spec_out = fft.make_output_vec();
+        fft.process(&mut buf, &mut spec_out).unwrap();
+        let total: f64 = spec_out.iter().map(|z| z.norm_sqr()).sum();
+        let k100 = (100.0 * n as f64 / fs) as usize;
+        let high: f64 = spec_out[k100..].iter().map(|z| z.norm_sqr()).sum();
+        println!("{c}: power above 100 Hz {:.2e}", high / total);
+        assert!(high / total < 1e-8, "{c}: {}", high / total);
+    }
+}
