@@ -13,7 +13,9 @@
 pub mod channel;
 pub mod config;
 pub mod model;
+pub mod pipeline;
 pub mod recording;
+pub mod segment;
 pub mod signal;
 
 pub use channel::{CHANNELS, Channel, PerChannel};
