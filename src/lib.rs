@@ -14,6 +14,7 @@ pub mod channel;
 pub mod config;
 pub mod model;
 pub mod pipeline;
+pub mod plot;
 pub mod recording;
 pub mod segment;
 pub mod signal;
