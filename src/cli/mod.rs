@@ -2,6 +2,9 @@
 //! they turn arguments into the library's config structs and print what the library returns.
 
 mod config_cmd;
+mod simulate;
+mod sweep;
+mod track;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -37,6 +40,13 @@ pub struct Cli {
 pub enum Command {
     /// Print the full default configuration, with a comment on every key.
     Config(config_cmd::Args),
+    /// Simulate the model at one speed on one track level: RMS mean and spread over
+    /// realisations.
+    Simulate(simulate::Args),
+    /// RMS of every output against speed per track level (the paper's Fig. 6).
+    Sweep(sweep::Args),
+    /// Synthesise one track irregularity profile (the paper's Fig. 5).
+    Track(track::Args),
 }
 
 /// Run the chosen subcommand.
@@ -44,6 +54,9 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let config = cli.config.as_deref();
     match cli.command {
         Command::Config(a) => config_cmd::run(a, config),
+        Command::Simulate(a) => simulate::run(a, config),
+        Command::Sweep(a) => sweep::run(a, config),
+        Command::Track(a) => track::run(a, config),
     }
 }
 
