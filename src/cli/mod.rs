@@ -5,6 +5,9 @@ mod config_cmd;
 mod progress;
 mod sequences;
 mod validate;
+mod simulate;
+mod sweep;
+mod track;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -44,6 +47,13 @@ pub enum Command {
     Sequences(sequences::Args),
     /// Compare a campaign with the simulated bogie: report folder, verdict, exit code.
     Validate(validate::Args),
+    /// Simulate the model at one speed on one track level: RMS mean and spread over
+    /// realisations.
+    Simulate(simulate::Args),
+    /// RMS of every output against speed per track level (the paper's Fig. 6).
+    Sweep(sweep::Args),
+    /// Synthesise one track irregularity profile (the paper's Fig. 5).
+    Track(track::Args),
 }
 
 /// Run the chosen subcommand.
@@ -53,6 +63,9 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Config(a) => config_cmd::run(a, config),
         Command::Sequences(a) => sequences::run(a, config),
         Command::Validate(a) => validate::run(a, config),
+        Command::Simulate(a) => simulate::run(a, config),
+        Command::Sweep(a) => sweep::run(a, config),
+        Command::Track(a) => track::run(a, config),
     }
 }
 
