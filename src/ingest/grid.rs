@@ -92,6 +92,13 @@ impl ChannelGrid {
         !self.values.is_empty() || !self.pending.is_empty()
     }
 
+    /// Give back spare capacity over 5%.
+    pub fn shrink(&mut self) {
+        if self.values.capacity() > self.values.len() + self.values.len() / 20 + 4096 {
+            self.values.shrink_to_fit();
+        }
+    }
+
     /// Add a block of samples, the first at `t0_ns`, spaced `1 / rate_hz`.
     pub fn push_block(
         &mut self,
@@ -210,6 +217,7 @@ impl ChannelGrid {
             if gap_s > MAX_GAP_S {
                 return Err(GridError::GapTooLong { t_ns, gap_s });
             }
+            self.grow(k);
             self.values.resize(len + k, f32::NAN);
             self.flags.push(GridFlag {
                 start: len,
@@ -231,8 +239,18 @@ impl ChannelGrid {
         Ok(())
     }
 
+    /// Room for `extra` more samples, growing by a quarter at a time (not doubling), so the
+    /// spare capacity stays under 25% of the channel.
+    fn grow(&mut self, extra: usize) {
+        let v = &mut self.values;
+        if v.len() + extra > v.capacity() {
+            v.reserve_exact(extra.max(v.capacity() / 4).max(1 << 14));
+        }
+    }
+
     fn append(&mut self, values: &[f32]) {
         let from = self.values.len();
+        self.grow(values.len());
         self.values.extend_from_slice(values);
         if values.iter().all(|v| v.is_finite()) {
             return;

@@ -12,7 +12,9 @@
 //! Numbers: a mantissa of at most 19 digits that fits in 2^53 with a decimal exponent within
 //! +-22 is converted exactly (one correctly rounded multiply or divide by an exact power of ten,
 //! Clinger's fast path); anything else goes through the standard library's correctly rounded
-//! parser. Both give the same f64 serde_json gives. Samples are stored as `(value * scale) as f32`.
+//! parser, so the fast path is correctly rounded. (serde_json without its `float_roundtrip`
+//! feature, used on the fallback path, can be an ulp off; the tests bound that.) Samples are
+//! stored as `(value * scale) as f32`.
 
 /// The header fields of a parsed acceleration message.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

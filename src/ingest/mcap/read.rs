@@ -50,6 +50,13 @@ struct Batch {
 }
 
 impl Batch {
+    fn with_capacity() -> Self {
+        Batch {
+            data: Vec::with_capacity(BATCH_BYTES + (256 << 10)),
+            items: Vec::new(),
+        }
+    }
+
     fn clear(&mut self) {
         self.data.clear();
         self.items.clear();
@@ -360,8 +367,8 @@ pub fn read(
         warnings: Vec::new(),
     };
     let mut grids: PerChannel<ChannelGrid> = PerChannel::from_fn(|_| ChannelGrid::new());
-    let mut cur = Batch::default();
-    let mut next = Batch::default();
+    let mut cur = Batch::with_capacity();
+    let mut next = Batch::with_capacity();
     st.fill(&mut cur);
     while !cur.items.is_empty() {
         let (parsed, ()) = rayon::join(|| parse_batch(&cur, scale), || st.fill(&mut next));
@@ -384,6 +391,9 @@ pub fn read(
         }
         std::mem::swap(&mut cur, &mut next);
         next.clear();
+    }
+    for c in CHANNELS {
+        grids.get_mut(c).shrink();
     }
     if let Some(e) = st.error.take() {
         return Err(e);
