@@ -188,3 +188,13 @@ fn read_recording_picks_csv_by_extension() {
     let e = read_recording(&q, &Config::default(), &ReadOptions::default()).unwrap_err();
     assert!(e.to_string().contains("unknown format"), "{e}");
 }
+
+#[test]
+fn absurd_rate_from_times_is_refused() {
+    let mut text = String::from("time_s,axle1,axle2,frame1,frame2\n");
+    for i in 0..100 {
+        text.push_str(&format!("{},1,2,3,4\n", i as f64 * 1e-9));
+    }
+    let e = err(&text);
+    assert!(e.contains("times spaced for a sample rate of 1000000000 Hz, expected a sample rate up to 100000 Hz"), "{e}");
+}

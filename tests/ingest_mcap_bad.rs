@@ -397,3 +397,31 @@ fn unit_g_converts() {
     let rec = imcap::read(&build(&m), "g.mcap", &cfg.channels, true).unwrap();
     assert_eq!(rec.accel.axle1[15], 9.80665f32);
 }
+
+#[test]
+fn absurd_rate_is_refused() {
+    let mut m = normal(1, 10, 100.0);
+    m[0].payload = m[0]
+        .payload
+        .replace("\"rate_hz\":100.0", "\"rate_hz\":1e300");
+    let e = err(&build(&m));
+    assert!(
+        e.contains("`rate_hz` is 1e300, expected a positive sample rate up to 100000 Hz"),
+        "{e}"
+    );
+}
+
+#[test]
+fn one_sample_messages_with_ns_spacing_are_refused() {
+    let m: Vec<Msg> = (0..100)
+        .flat_map(|i| {
+            TOPICS.map(|t| Msg {
+                topic: t.into(),
+                log_time: T0 + i,
+                payload: format!("{{\"value\":{i}}}"),
+            })
+        })
+        .collect();
+    let e = err(&build(&m));
+    assert!(e.contains("channel `axle1`: sample rate 1000000000 Hz at t = 0.000000 s, expected a positive rate up to 100000 Hz"), "{e}");
+}

@@ -71,6 +71,18 @@ pub enum IngestError {
         basis: String,
     },
 
+    /// A sample rate that cannot be right.
+    #[error(
+        "{file}: channel `{channel}`: sample rate {found_hz} Hz at t = {t_s:.6} s, expected a positive rate up to {max_hz} Hz"
+    )]
+    BadRate {
+        file: String,
+        channel: String,
+        t_s: f64,
+        found_hz: f64,
+        max_hz: f64,
+    },
+
     /// Time went backwards or repeated within a channel.
     #[error(
         "{file}: channel `{channel}`: time {t_s:.6} s is not after the previous {prev_t_s:.6} s (non-monotonic time)"

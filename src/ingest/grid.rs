@@ -22,6 +22,10 @@ use crate::recording::Flag;
 /// Longest gap inside one recording, s (1 h).
 pub const MAX_GAP_S: f64 = 3600.0;
 
+/// Highest sample rate accepted, Hz: far above any accelerometer logger, low enough that a gap
+/// of [`MAX_GAP_S`] still fits in memory.
+pub const MAX_RATE_HZ: f64 = 100_000.0;
+
 /// Samples buffered before a one-sample layout's rate is fixed.
 pub const RATE_PROBE_SAMPLES: usize = 64;
 
@@ -49,6 +53,21 @@ pub(crate) enum GridError {
     TooFewSamples {
         found: usize,
     },
+    BadRate {
+        t_ns: i128,
+        found_hz: f64,
+    },
+}
+
+fn check_rate(t_ns: i128, rate: f64) -> Result<(), GridError> {
+    if rate.is_finite() && rate > 0.0 && rate <= MAX_RATE_HZ {
+        Ok(())
+    } else {
+        Err(GridError::BadRate {
+            t_ns,
+            found_hz: rate,
+        })
+    }
 }
 
 /// A flagged stretch in sample indices of one channel, `[start, end)`.
@@ -109,6 +128,7 @@ impl ChannelGrid {
         if values.is_empty() {
             return Ok(());
         }
+        check_rate(t0_ns, rate_hz)?;
         if self.rate_hz == 0.0 && self.values.is_empty() {
             self.rate_hz = rate_hz;
             self.rate_fixed = true;
@@ -196,6 +216,7 @@ impl ChannelGrid {
             rate = snapped;
             self.rate_fixed = true;
         }
+        check_rate(t_first, rate)?;
         self.rate_hz = rate;
         self.start_ns = t_first;
         for (t, v) in pending {

@@ -3,7 +3,9 @@
 use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::config::ChannelsConfig;
 use crate::ingest::IngestError;
-use crate::ingest::grid::{AssembleError, ChannelGrid, GridError, MAX_GAP_S, assemble};
+use crate::ingest::grid::{
+    AssembleError, ChannelGrid, GridError, MAX_GAP_S, MAX_RATE_HZ, assemble,
+};
 use crate::recording::{Recording, SpeedSample};
 use std::io::{BufRead, BufReader, Read};
 
@@ -238,6 +240,12 @@ pub fn read(
                             "gaps shorter than {MAX_GAP_S:.0} s in one recording; split the file"
                         ),
                     ),
+                    GridError::BadRate { found_hz, .. } => text_err(
+                        lineno,
+                        Some(col_label(cols.time)),
+                        format!("times spaced for a sample rate of {found_hz} Hz"),
+                        format!("a sample rate up to {MAX_RATE_HZ} Hz"),
+                    ),
                     other => text_err(
                         lineno,
                         Some(col_label(cols.time)),
@@ -267,6 +275,27 @@ pub fn read(
             file: file.clone(),
             channel: c.name().to_string(),
             found,
+        },
+        AssembleError::Grid(c, GridError::BadRate { found_hz, .. }) => IngestError::BadRate {
+            file: file.clone(),
+            channel: c.name().to_string(),
+            t_s: 0.0,
+            found_hz,
+            max_hz: MAX_RATE_HZ,
+        },
+        AssembleError::Grid(
+            c,
+            GridError::OffGrid {
+                t_ns,
+                offset,
+                rate_hz,
+            },
+        ) => IngestError::OffGrid {
+            file: file.clone(),
+            channel: c.name().to_string(),
+            t_s: t_ns as f64 / 1e9,
+            offset,
+            rate_hz,
         },
         other => IngestError::format(
             source,

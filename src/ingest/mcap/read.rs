@@ -15,7 +15,9 @@ use super::{ACCEL_SCHEMA, MESSAGE_ENCODING, SCHEMA_ENCODING, SPEED_SCHEMA};
 use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::config::ChannelsConfig;
 use crate::ingest::IngestError;
-use crate::ingest::grid::{AssembleError, ChannelGrid, GridError, MAX_GAP_S, assemble};
+use crate::ingest::grid::{
+    AssembleError, ChannelGrid, GridError, MAX_GAP_S, MAX_RATE_HZ, assemble,
+};
 use crate::ingest::json::parse_accel;
 use crate::recording::{Damage, Recording, SpeedSample};
 use mcap::records::Record;
@@ -306,10 +308,10 @@ fn parse_batch(batch: &Batch, scale: f64) -> Vec<Result<Parsed, (String, String)
                         "`rate_hz` (Hz) with every block".to_string(),
                     )
                 })?;
-                if !(rate.is_finite() && rate > 0.0) {
+                if !(rate.is_finite() && rate > 0.0 && rate <= MAX_RATE_HZ) {
                     return Err((
-                        format!("`rate_hz` is {rate}"),
-                        "a positive sample rate in Hz".into(),
+                        format!("`rate_hz` is {rate:?}"),
+                        format!("a positive sample rate up to {MAX_RATE_HZ} Hz"),
                     ));
                 }
                 Ok(Parsed {
@@ -562,6 +564,13 @@ fn grid_error(source: &str, c: Channel, e: GridError, base_ns: i128) -> IngestEr
             file,
             channel,
             found,
+        },
+        GridError::BadRate { t_ns, found_hz } => IngestError::BadRate {
+            file,
+            channel,
+            t_s: s(t_ns),
+            found_hz,
+            max_hz: MAX_RATE_HZ,
         },
     }
 }

@@ -1,0 +1,115 @@
+//! Ingest speed (DESIGN section 9): a recording of 4 x 2048 Hz written as zstd MCAP by our
+//! writer in memory, then read.
+//!
+//! `BOGIEVAL_BENCH_MINUTES` sets the length (default 10; 60 for the 1 h target). Benches:
+//! - `mcap_messagestream_floor`: mcap's `MessageStream` over the file, touching each payload
+//!   (decompression and record parsing only: the floor);
+//! - `serde_json_typed_1thread`: typed serde_json parsing of every block, one thread (the
+//!   straightforward way, for comparison);
+//! - `read`: `ingest::mcap::read`, the full reader (dedicated parser, rayon batches, grid).
+
+use bogieval::ingest::mcap::{self as imcap, McapWriteOptions};
+use bogieval::{Config, PerChannel, Recording};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::io::Cursor;
+
+fn synth(minutes: f64) -> Recording {
+    let rate = 2048.0;
+    let n = (minutes * 60.0 * rate) as usize;
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let accel = PerChannel::from_fn(|c| {
+        (0..n)
+            .map(|i| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let noise = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                let t = i as f64 / rate;
+                let v = (1.0 + c.index() as f64) * (2.0 * std::f64::consts::PI * 11.0 * t).sin()
+                    + 0.8 * noise;
+                // 0.1 mm/s^2 resolution, as a logger's ADC gives
+                ((v * 1e4).round() / 1e4) as f32
+            })
+            .collect()
+    });
+    Recording {
+        source: "bench".into(),
+        sample_rate_hz: rate,
+        t0_abs_ns: 1_700_000_000_000_000_000,
+        accel,
+        speed: (0..(minutes * 600.0) as usize)
+            .map(|k| bogieval::recording::SpeedSample {
+                t_s: k as f64 * 0.1,
+                speed_kmh: 100.0,
+            })
+            .collect(),
+        ..Default::default()
+    }
+}
+
+#[derive(serde::Deserialize)]
+#[allow(dead_code)]
+struct Block {
+    t0_ns: u64,
+    rate_hz: f64,
+    values: Vec<f64>,
+}
+
+fn bench(c: &mut Criterion) {
+    let minutes: f64 = std::env::var("BOGIEVAL_BENCH_MINUTES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10.0);
+    let rec = synth(minutes);
+    let mut buf = Cursor::new(Vec::new());
+    imcap::write(&rec, &mut buf, &McapWriteOptions::default()).unwrap();
+    let bytes = buf.into_inner();
+    let payload: usize = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap().data.len())
+        .sum();
+    let samples = rec.len() * 4;
+    drop(rec);
+    eprintln!(
+        "{minutes} min: {samples} samples, file {:.1} MB (zstd), JSON payload {:.1} MB",
+        bytes.len() as f64 / 1e6,
+        payload as f64 / 1e6
+    );
+    let cfg = Config::default();
+    let mut g = c.benchmark_group(format!("ingest_{minutes}min"));
+    g.sample_size(10);
+    g.throughput(Throughput::Bytes(bytes.len() as u64));
+    g.bench_function("mcap_messagestream_floor", |b| {
+        b.iter(|| {
+            let mut sum = 0usize;
+            for m in mcap::MessageStream::new(&bytes).unwrap() {
+                sum += m.unwrap().data.len();
+            }
+            black_box(sum)
+        })
+    });
+    g.bench_function("serde_json_typed_1thread", |b| {
+        b.iter(|| {
+            let mut sum = 0usize;
+            for m in mcap::MessageStream::new(&bytes).unwrap() {
+                let m = m.unwrap();
+                if m.channel.topic.starts_with("/accel/") {
+                    let blk: Block = serde_json::from_slice(&m.data).unwrap();
+                    sum += blk.values.len();
+                }
+            }
+            black_box(sum)
+        })
+    });
+    g.bench_function("read", |b| {
+        b.iter(|| {
+            let r = imcap::read(&bytes, "bench.mcap", &cfg.channels, true).unwrap();
+            black_box(r.len())
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
