@@ -357,7 +357,7 @@ fn cut_short_unchunked_file() {
     let (rec, bytes) = written(false, false);
     let cut = &bytes[..bytes.len() / 2 + 13];
     let back = read(cut).unwrap();
-    assert!(back.len() > 0 && back.len() < rec.len());
+    assert!(!back.is_empty() && back.len() < rec.len());
     assert_eq!(&back.accel.axle1[..], &rec.accel.axle1[..back.len()]);
     let d = back.damage.unwrap();
     assert!(
@@ -384,7 +384,7 @@ fn corrupt_chunk_stops_before_it() {
     }
     let back = read(&bytes).unwrap();
     let d = back.damage.clone().expect("damage");
-    assert!(back.len() < rec.len() && back.len() > 0, "{}", back.len());
+    assert!(back.len() < rec.len() && !back.is_empty(), "{}", back.len());
     assert_eq!(&back.accel.frame1[..], &rec.accel.frame1[..back.len()]);
     assert!(d.byte_offset as usize >= k / 2, "{d:?}");
 }

@@ -28,22 +28,21 @@ pub enum IngestError {
     },
 
     /// One of the four channels is missing (or holds no samples).
-    #[error("{file}: channel `{channel}` ({source_name}) {problem}; present are {present}")]
+    #[error("{file}: channel `{channel}` ({source_name}) {problem}")]
     MissingChannel {
         file: String,
         channel: String,
         /// Topic or column looked for.
         source_name: String,
+        /// What is wrong, and what the file holds instead.
         problem: String,
-        present: String,
     },
 
     /// A topic of ours uses a schema or message encoding the reader does not understand.
-    #[error("{file}: topic `{topic}`: {what} `{found}`, expected `{expected}`")]
+    #[error("{file}: topic `{topic}`: {found}, expected `{expected}`")]
     Schema {
         file: String,
         topic: String,
-        what: String,
         found: String,
         expected: String,
     },

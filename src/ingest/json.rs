@@ -370,7 +370,7 @@ fn kind(v: &serde_json::Value) -> &'static str {
 fn short(v: &serde_json::Value) -> String {
     let s = v.to_string();
     if s.len() > 40 {
-        format!("{}...", &s[..s.floor_char_boundary(40)])
+        format!("{}...", crate::ingest::prefix(&s, 40))
     } else {
         s
     }

@@ -29,6 +29,15 @@ use crate::config::Config;
 use crate::recording::Recording;
 use std::path::{Path, PathBuf};
 
+/// The first `max` bytes of `s`, cut at a character boundary (for quoting bad input).
+pub(crate) fn prefix(s: &str, max: usize) -> &str {
+    let mut end = max.min(s.len());
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    &s[..end]
+}
+
 /// Options for [`read_recording`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReadOptions {

@@ -124,8 +124,7 @@ pub fn read(
         file: file.clone(),
         channel: what.to_string(),
         source_name: format!("column `{name}`"),
-        problem: format!("not found in the header on line {lineno}"),
-        present: format!("columns {present}"),
+        problem: format!("not found in the header on line {lineno}; present are columns {present}"),
     };
     let time = find(&cfg.time_column).ok_or_else(|| missing("time", &cfg.time_column))?;
     let mut accel = [0usize; 4];
@@ -339,7 +338,7 @@ pub(crate) fn parse_num(cell: &str, decimal_comma: bool) -> Option<f64> {
 
 fn short(s: &str) -> String {
     if s.len() > 40 {
-        format!("{}...", &s[..s.floor_char_boundary(40)])
+        format!("{}...", crate::ingest::prefix(s, 40))
     } else {
         s.to_string()
     }

@@ -67,7 +67,7 @@ pub fn write(
             "a decimal comma with the `,` delimiter would be ambiguous; use `;` or tab".into(),
         ));
     }
-    if !(rec.sample_rate_hz > 0.0) {
+    if rec.sample_rate_hz.is_nan() || rec.sample_rate_hz <= 0.0 {
         return Err(werr(format!(
             "sample rate {} Hz, expected a positive rate",
             rec.sample_rate_hz

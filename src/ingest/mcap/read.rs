@@ -213,8 +213,7 @@ impl Stream<'_> {
         let schema_err = |what: &str, found: &str, expected: &str| IngestError::Schema {
             file: self.source.to_string(),
             topic: ch.topic.clone(),
-            what: what.to_string(),
-            found: found.to_string(),
+            found: format!("{what} `{found}`"),
             expected: expected.to_string(),
         };
         if ch.message_encoding != MESSAGE_ENCODING {
@@ -441,12 +440,14 @@ pub fn read(
                 file: source.to_string(),
                 channel: c.name().to_string(),
                 source_name: format!("topic `{}`", st.topic_of(c)),
-                problem: if defined {
-                    format!("has no samples{damage_note}")
-                } else {
-                    format!("not found{damage_note}")
-                },
-                present: format!("topics {present}"),
+                problem: format!(
+                    "{}{damage_note}; present are topics {present}",
+                    if defined {
+                        "has no samples"
+                    } else {
+                        "not found"
+                    }
+                ),
             });
         }
     }

@@ -99,7 +99,7 @@ pub fn write(
         file: rec.source.clone(),
         message: e.to_string(),
     };
-    if !(rec.sample_rate_hz > 0.0) {
+    if rec.sample_rate_hz.is_nan() || rec.sample_rate_hz <= 0.0 {
         return Err(IngestError::Write {
             file: rec.source.clone(),
             message: format!(
