@@ -357,7 +357,7 @@ fn cut_short_unchunked_file() {
     let (rec, bytes) = written(false, false);
     let cut = &bytes[..bytes.len() / 2 + 13];
     let back = read(cut).unwrap();
-    assert!(back.len() > 0 && back.len() < rec.len());
+    assert!(!back.is_empty() && back.len() < rec.len());
     assert_eq!(&back.accel.axle1[..], &rec.accel.axle1[..back.len()]);
     let d = back.damage.unwrap();
     assert!(
@@ -384,7 +384,7 @@ fn corrupt_chunk_stops_before_it() {
     }
     let back = read(&bytes).unwrap();
     let d = back.damage.clone().expect("damage");
-    assert!(back.len() < rec.len() && back.len() > 0, "{}", back.len());
+    assert!(back.len() < rec.len() && !back.is_empty(), "{}", back.len());
     assert_eq!(&back.accel.frame1[..], &rec.accel.frame1[..back.len()]);
     assert!(d.byte_offset as usize >= k / 2, "{d:?}");
 }
@@ -396,4 +396,32 @@ fn unit_g_converts() {
     let m = normal(2, 10, 100.0);
     let rec = imcap::read(&build(&m), "g.mcap", &cfg.channels, true).unwrap();
     assert_eq!(rec.accel.axle1[15], 9.80665f32);
+}
+
+#[test]
+fn absurd_rate_is_refused() {
+    let mut m = normal(1, 10, 100.0);
+    m[0].payload = m[0]
+        .payload
+        .replace("\"rate_hz\":100.0", "\"rate_hz\":1e300");
+    let e = err(&build(&m));
+    assert!(
+        e.contains("`rate_hz` is 1e300, expected a positive sample rate up to 100000 Hz"),
+        "{e}"
+    );
+}
+
+#[test]
+fn one_sample_messages_with_ns_spacing_are_refused() {
+    let m: Vec<Msg> = (0..100)
+        .flat_map(|i| {
+            TOPICS.map(|t| Msg {
+                topic: t.into(),
+                log_time: T0 + i,
+                payload: format!("{{\"value\":{i}}}"),
+            })
+        })
+        .collect();
+    let e = err(&build(&m));
+    assert!(e.contains("channel `axle1`: sample rate 1000000000 Hz at t = 0.000000 s, expected a positive rate up to 100000 Hz"), "{e}");
 }

@@ -28,22 +28,21 @@ pub enum IngestError {
     },
 
     /// One of the four channels is missing (or holds no samples).
-    #[error("{file}: channel `{channel}` ({source_name}) {problem}; present are {present}")]
+    #[error("{file}: channel `{channel}` ({source_name}) {problem}")]
     MissingChannel {
         file: String,
         channel: String,
         /// Topic or column looked for.
         source_name: String,
+        /// What is wrong, and what the file holds instead.
         problem: String,
-        present: String,
     },
 
     /// A topic of ours uses a schema or message encoding the reader does not understand.
-    #[error("{file}: topic `{topic}`: {what} `{found}`, expected `{expected}`")]
+    #[error("{file}: topic `{topic}`: {found}, expected `{expected}`")]
     Schema {
         file: String,
         topic: String,
-        what: String,
         found: String,
         expected: String,
     },
@@ -69,6 +68,18 @@ pub enum IngestError {
         found_hz: f64,
         expected_hz: f64,
         basis: String,
+    },
+
+    /// A sample rate that cannot be right.
+    #[error(
+        "{file}: channel `{channel}`: sample rate {found_hz} Hz at t = {t_s:.6} s, expected a positive rate up to {max_hz} Hz"
+    )]
+    BadRate {
+        file: String,
+        channel: String,
+        t_s: f64,
+        found_hz: f64,
+        max_hz: f64,
     },
 
     /// Time went backwards or repeated within a channel.
