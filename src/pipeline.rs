@@ -15,7 +15,7 @@ use crate::channel::{CHANNELS, PerChannel};
 use crate::config::{Config, FilterConfig};
 use crate::recording::Recording;
 use crate::segment::{self, RejectKind, Rejected, SpeedTrack};
-use crate::signal::{Band, BandPass, Psd, SignalError, psd, rms, welch};
+use crate::signal::{Band, BandPass, Psd, SignalError, psd, rms_lanes, welch};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -169,27 +169,30 @@ fn measure_sequence(
         ),
     })?;
     let cut = s.window.start - s.context.start..s.window.end - s.context.start;
-    let nfft = psd_nfft(fs, s.window.len());
-    let mut buf = Vec::with_capacity(s.context.len());
-    let mut rms_out = [0.0; 4];
-    let mut psds: Vec<Psd> = Vec::with_capacity(4);
-    for c in CHANNELS {
-        let x = &rec.accel.get(c)[s.context.clone()];
-        buf.clear();
-        buf.extend(x.iter().map(|&v| f64::from(v)));
-        if let Some(n) = nfft {
-            let p = welch(&buf[cut.clone()], fs, n, 0.5).expect("nfft fits the window");
-            psds.push(p.truncated(PSD_MAX_HZ));
-        }
-        filter
-            .try_apply(&mut buf, fs)
-            .expect("band checked against fs at design");
-        rms_out[c.index()] = rms(&buf[cut.clone()]);
-    }
-    let psd = (psds.len() == 4).then(|| {
-        let [a, b, c, d]: [Psd; 4] = psds.try_into().expect("four channels");
-        PerChannel::from_array([a, b, c, d])
+    // PSDs of the unfiltered window, channel by channel.
+    let psd = psd_nfft(fs, s.window.len()).map(|n| {
+        let mut lane = Vec::with_capacity(s.window.len());
+        PerChannel::from_fn(|c| {
+            lane.clear();
+            lane.extend(
+                rec.accel.get(c)[s.window.clone()]
+                    .iter()
+                    .map(|&v| f64::from(v)),
+            );
+            welch(&lane, fs, n, 0.5)
+                .expect("nfft fits the window")
+                .truncated(PSD_MAX_HZ)
+        })
     });
+    // The four channels' contexts interleaved and filtered together.
+    let ch = CHANNELS.map(|c| &rec.accel.get(c)[s.context.clone()]);
+    let mut buf: Vec<[f64; 4]> = (0..s.context.len())
+        .map(|i| std::array::from_fn(|k| f64::from(ch[k][i])))
+        .collect();
+    filter
+        .try_apply_lanes(&mut buf, fs)
+        .expect("band checked against fs at design");
+    let rms_out = rms_lanes(&buf[cut]);
     Ok(SequenceResult {
         index: s.index,
         t_start_s: s.t_start_s,

@@ -364,6 +364,38 @@ fn brick_wall_passes_the_band_and_nothing_else() {
     }
 }
 
+#[test]
+fn four_lanes_give_the_single_channel_result() {
+    let band = Band::for_speed(137.0, 3.0, 120.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let n = (FS * 12.0) as usize;
+    let chans: Vec<Vec<f64>> = (0..4)
+        .map(|k| {
+            (0..n)
+                .map(|_| rng.random::<f64>() - 0.5 + k as f64)
+                .collect()
+        })
+        .collect();
+    for c in [cfg(), fft_cfg()] {
+        let f = BandPass::new(band, &c).unwrap();
+        let mut lanes: Vec<[f64; 4]> = (0..n)
+            .map(|i| std::array::from_fn(|k| chans[k][i]))
+            .collect();
+        f.try_apply_lanes(&mut lanes, FS).unwrap();
+        for (k, x) in chans.iter().enumerate() {
+            let mut one = x.clone();
+            f.try_apply(&mut one, FS).unwrap();
+            for i in 0..n {
+                assert!(
+                    (one[i] - lanes[i][k]).abs() < 1e-12,
+                    "{:?} lane {k} sample {i}",
+                    c.kind
+                );
+            }
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(32))]
 

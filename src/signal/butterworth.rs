@@ -90,6 +90,35 @@ pub fn filtfilt(sections: &[Coefficients<f64>], x: &mut [f64]) {
     }
 }
 
+/// [`filtfilt`] on `L` signals at once, interleaved (`x[i][lane]`): the same arithmetic as
+/// `biquad`'s Direct Form 2 Transposed, written out so the `L` independent recurrences run
+/// side by side (the single-signal recurrence is latency-bound; four lanes fill the pipeline
+/// and vectorise). Used by the pipeline for the four channels of a sequence.
+pub fn filtfilt_lanes<const L: usize>(sections: &[Coefficients<f64>], x: &mut [[f64; L]]) {
+    #[inline(always)]
+    fn pass<'a, const L: usize>(
+        sections: &[Coefficients<f64>],
+        it: impl Iterator<Item = &'a mut [f64; L]>,
+    ) {
+        let mut state = vec![([0.0f64; L], [0.0f64; L]); sections.len()];
+        for v in it {
+            let mut y = *v;
+            for (c, (s1, s2)) in sections.iter().zip(state.iter_mut()) {
+                let input = y;
+                for l in 0..L {
+                    let out = s1[l] + c.b0 * input[l];
+                    s1[l] = s2[l] + c.b1 * input[l] - c.a1 * out;
+                    s2[l] = c.b2 * input[l] - c.a2 * out;
+                    y[l] = out;
+                }
+            }
+            *v = y;
+        }
+    }
+    pass(sections, x.iter_mut());
+    pass(sections, x.iter_mut().rev());
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,6 +132,23 @@ mod tests {
         );
         // Order 2 is the single section with Q = 1/sqrt(2).
         assert!((section_qs(2)[0] - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lanes_match_the_biquad_crate() {
+        let mut s = sections(true, 4, 0.3, 2048.0);
+        s.extend(sections(false, 4, 11.0, 2048.0));
+        let n = 5000;
+        let sig = |lane: usize, i: usize| ((i * (lane + 3) * 7919) % 1009) as f64 / 1009.0 - 0.5;
+        let mut lanes: Vec<[f64; 4]> = (0..n).map(|i| std::array::from_fn(|l| sig(l, i))).collect();
+        filtfilt_lanes(&s, &mut lanes);
+        for l in 0..4 {
+            let mut one: Vec<f64> = (0..n).map(|i| sig(l, i)).collect();
+            filtfilt(&s, &mut one);
+            for i in 0..n {
+                assert!((one[i] - lanes[i][l]).abs() < 1e-12, "lane {l} sample {i}");
+            }
+        }
     }
 
     #[test]

@@ -22,11 +22,10 @@
 //! [lo, hi] is zeroed, and it is transformed back. Power gain 1 inside the band, 0 outside.
 //! It treats the signal as periodic, so its edges need the margins even more.
 
-use super::butterworth::{cascade_gain_sq, check_order, filtfilt, sections};
+use super::butterworth::{cascade_gain_sq, check_order, filtfilt, filtfilt_lanes, sections};
 use super::{Band, BandFilter, SignalError};
 use crate::config::{FilterConfig, FilterKind};
 use biquad::Coefficients;
-use realfft::RealFftPlanner;
 use rustfft::num_complex::Complex;
 
 /// Sample rate a [`BandPass`] is designed at unless told otherwise, Hz (the paper's logger).
@@ -137,13 +136,55 @@ impl BandPass {
                     redesigned = design(self.band, self.order, sample_rate_hz);
                     &redesigned
                 };
-                let pad = ((sample_rate_hz / self.band.lo_hz).ceil() as usize).min(x.len() - 1);
+                let pad = self.pad_len(x.len(), sample_rate_hz);
                 let mut ext = odd_extension(x, pad);
                 filtfilt(s, &mut ext);
                 x.copy_from_slice(&ext[pad..pad + x.len()]);
             }
         }
         Ok(())
+    }
+
+    /// [`BandPass::try_apply`] on `L` signals at once, interleaved (`x[i][lane]`, e.g. the four
+    /// channels of a sequence); each lane comes out exactly as `try_apply` would give it.
+    pub fn try_apply_lanes<const L: usize>(
+        &self,
+        x: &mut [[f64; L]],
+        sample_rate_hz: f64,
+    ) -> Result<(), SignalError> {
+        check_band(self.band, sample_rate_hz)?;
+        if x.is_empty() {
+            return Ok(());
+        }
+        match self.kind {
+            FilterKind::Fft => {
+                let mut lane = vec![0.0; x.len()];
+                for l in 0..L {
+                    lane.iter_mut().zip(x.iter()).for_each(|(d, s)| *d = s[l]);
+                    brick_wall(self.band, &mut lane, sample_rate_hz);
+                    x.iter_mut().zip(&lane).for_each(|(d, s)| d[l] = *s);
+                }
+            }
+            FilterKind::Butterworth => {
+                let redesigned;
+                let s = if sample_rate_hz == self.design_rate_hz {
+                    &self.sections
+                } else {
+                    redesigned = design(self.band, self.order, sample_rate_hz);
+                    &redesigned
+                };
+                let pad = self.pad_len(x.len(), sample_rate_hz);
+                let mut ext = odd_extension_lanes(x, pad);
+                filtfilt_lanes(s, &mut ext);
+                x.copy_from_slice(&ext[pad..pad + x.len()]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Samples of odd reflection added at each end: one period of the low edge, at most n - 1.
+    fn pad_len(&self, n: usize, sample_rate_hz: f64) -> usize {
+        ((sample_rate_hz / self.band.lo_hz).ceil() as usize).min(n - 1)
     }
 
     fn brick_wall_gain(&self, f_hz: f64) -> f64 {
@@ -200,12 +241,32 @@ fn odd_extension(x: &[f64], pad: usize) -> Vec<f64> {
     ext
 }
 
+/// [`odd_extension`] lane by lane.
+fn odd_extension_lanes<const L: usize>(x: &[[f64; L]], pad: usize) -> Vec<[f64; L]> {
+    let n = x.len();
+    let mut mean = [0.0; L];
+    for v in x {
+        for l in 0..L {
+            mean[l] += v[l];
+        }
+    }
+    mean.iter_mut().for_each(|m| *m /= n as f64);
+    let centred = |i: usize| -> [f64; L] { std::array::from_fn(|l| x[i][l] - mean[l]) };
+    let (first, last) = (centred(0), centred(n - 1));
+    let reflect =
+        |edge: [f64; L], v: [f64; L]| -> [f64; L] { std::array::from_fn(|l| 2.0 * edge[l] - v[l]) };
+    let mut ext = Vec::with_capacity(n + 2 * pad);
+    ext.extend((1..=pad).rev().map(|k| reflect(first, centred(k))));
+    ext.extend((0..n).map(centred));
+    ext.extend((1..=pad).map(|k| reflect(last, centred(n - 1 - k))));
+    ext
+}
+
 /// Zero every FFT bin of `x` outside the band (a periodic, ideal band-pass).
 fn brick_wall(band: Band, x: &mut [f64], fs: f64) {
     let n = x.len();
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(n);
-    let inv = planner.plan_fft_inverse(n);
+    let fwd = super::plans::forward(n);
+    let inv = super::plans::inverse(n);
     let mut spec = fwd.make_output_vec();
     fwd.process(x, &mut spec)
         .expect("buffers sized by the planner");

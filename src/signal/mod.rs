@@ -13,6 +13,7 @@
 mod butterworth;
 mod error;
 pub mod filter;
+mod plans;
 pub mod psd;
 mod rms;
 
@@ -20,7 +21,7 @@ pub use butterworth::section_qs;
 pub use error::SignalError;
 pub use filter::{BandPass, DEFAULT_DESIGN_RATE_HZ, check_band};
 pub use psd::{Psd, welch};
-pub use rms::{rms, rms_f32};
+pub use rms::{rms, rms_f32, rms_lanes};
 
 use serde::{Deserialize, Serialize};
 

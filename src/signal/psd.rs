@@ -8,9 +8,7 @@
 //! convention of scipy's `welch(..., scaling="density", detrend="constant")`.
 
 use super::SignalError;
-use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 
 /// A one-sided power spectral density.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,11 +64,9 @@ pub fn welch(x: &[f64], fs_hz: f64, nfft: usize, overlap: f64) -> Result<Psd, Si
         });
     }
     let step = (nfft - (overlap * nfft as f64).round() as usize).max(1);
-    let window: Vec<f64> = (0..nfft)
-        .map(|k| 0.5 - 0.5 * (2.0 * PI * k as f64 / nfft as f64).cos())
-        .collect();
+    let window = super::plans::hann(nfft);
     let w2: f64 = window.iter().map(|w| w * w).sum();
-    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+    let fft = super::plans::forward(nfft);
     let mut buf = fft.make_input_vec();
     let mut spec = fft.make_output_vec();
     let mut acc = vec![0.0; spec.len()];
@@ -79,7 +75,7 @@ pub fn welch(x: &[f64], fs_hz: f64, nfft: usize, overlap: f64) -> Result<Psd, Si
     while start + nfft <= x.len() {
         let seg = &x[start..start + nfft];
         let mean = seg.iter().sum::<f64>() / nfft as f64;
-        for ((b, v), w) in buf.iter_mut().zip(seg).zip(&window) {
+        for ((b, v), w) in buf.iter_mut().zip(seg).zip(window.iter()) {
             *b = (v - mean) * w;
         }
         fft.process(&mut buf, &mut spec)

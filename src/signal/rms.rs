@@ -30,9 +30,36 @@ pub fn rms_f32(x: &[f32]) -> f64 {
     (sum / x.len() as f64).sqrt()
 }
 
+/// [`rms`] of each lane of interleaved signals (`x[i][lane]`); NaN lanes when `x` is empty.
+pub fn rms_lanes<const L: usize>(x: &[[f64; L]]) -> [f64; L] {
+    if x.is_empty() {
+        return [f64::NAN; L];
+    }
+    let mut acc = [0.0f64; L];
+    for v in x {
+        for l in 0..L {
+            acc[l] += v[l] * v[l];
+        }
+    }
+    acc.map(|a| (a / x.len() as f64).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lanes_are_separate_rms() {
+        let x: Vec<[f64; 3]> = (0..1001)
+            .map(|i| [i as f64, -(i as f64).sqrt(), (i % 7) as f64])
+            .collect();
+        let r = rms_lanes(&x);
+        for l in 0..3 {
+            let lane: Vec<f64> = x.iter().map(|v| v[l]).collect();
+            assert!((r[l] - rms(&lane)).abs() <= 1e-12 * rms(&lane));
+        }
+        assert!(rms_lanes::<2>(&[]).iter().all(|v| v.is_nan()));
+    }
 
     #[test]
     fn known_values() {
