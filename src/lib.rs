@@ -13,6 +13,7 @@
 pub mod channel;
 pub mod compare;
 pub mod config;
+pub mod plot;
 pub mod recording;
 pub mod report;
 pub mod signal;
