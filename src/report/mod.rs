@@ -11,9 +11,11 @@
 
 mod csv_out;
 mod data;
+pub mod html;
 pub mod json;
 mod junit;
 mod markdown;
+pub mod plots;
 mod text;
 pub mod write;
 
@@ -22,9 +24,11 @@ pub use data::{
     GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow, RmsCurve, RunInfo, SequenceRow,
     Spectrum, SpeedProfile, ValidationReport,
 };
+pub use html::HtmlReport;
 pub use json::{JsonReport, SCHEMA_VERSION};
 pub use junit::JunitReport;
 pub use markdown::MarkdownReport;
+pub use plots::{Figure, FigurePlace, PlotFiles};
 pub use write::{WrittenReport, write_reports, write_reports_with};
 
 use std::path::PathBuf;
@@ -85,8 +89,10 @@ pub trait ReportFormat {
 pub fn standard_formats() -> Vec<Box<dyn ReportFormat>> {
     vec![
         Box::new(MarkdownReport),
+        Box::new(HtmlReport),
         Box::new(JsonReport),
         Box::new(SequencesCsv),
         Box::new(JunitReport),
+        Box::new(PlotFiles),
     ]
 }

@@ -53,7 +53,6 @@ pub fn md(s: &str) -> String {
 }
 
 /// Escape text for HTML element content and double-quoted attribute values.
-#[allow(dead_code)] // the HTML report uses it
 pub fn html(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for ch in s.chars() {

@@ -1,0 +1,347 @@
+//! `plots/*.svg`: the report's figures, drawn with [`crate::plot`]. The HTML report inlines
+//! the same drawings.
+//!
+//! - `plots/rms_g<i>_<group>.svg`: per group, the per-sequence RMS as bars with the measured
+//!   mean and the simulated level means as lines, one panel per channel (the paper's
+//!   Figs. 9-10).
+//! - `plots/rms_vs_speed.svg`: simulated RMS against speed per level, with each group's
+//!   measured mean and min-max range, one panel per channel (the paper's Fig. 6 with the
+//!   measurements).
+//! - `plots/speed_f<i>_<file>.svg`: speed over time per file, detected sequences shaded,
+//!   rejected windows hatched.
+//! - `plots/psd_g<i>_<group>.svg`: measured and simulated PSD per channel of a group, log-log,
+//!   the analysis band shaded.
+//!
+//! A figure whose inputs are empty is left out.
+
+use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
+use crate::channel::{CHANNELS, Channel};
+use crate::compare::GroupComparison;
+use crate::config::Quality;
+use crate::plot::{self, Bar, Chart, ErrorBar, HLine, Series, Span, SpanKind, Style};
+
+/// Where a figure goes in the HTML report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FigurePlace {
+    /// After the table of group `i` (index into `comparison.groups`).
+    Group(usize),
+    /// In the RMS-against-speed overview.
+    Overview,
+    /// With the input files (speed over time).
+    Inputs,
+}
+
+/// One drawn figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Path in the report folder (`plots/...svg`).
+    pub path: String,
+    /// One-line caption, units included.
+    pub caption: String,
+    pub place: FigurePlace,
+    /// The standalone SVG document.
+    pub svg: String,
+}
+
+/// The SVG plots, `plots/*.svg`.
+pub struct PlotFiles;
+
+impl ReportFormat for PlotFiles {
+    fn name(&self) -> &str {
+        "SVG plots"
+    }
+
+    fn render(&self, r: &ValidationReport) -> Result<Vec<OutputFile>, ReportError> {
+        Ok(figures(r)?
+            .into_iter()
+            .map(|f| OutputFile {
+                path: f.path,
+                bytes: f.svg.into_bytes(),
+            })
+            .collect())
+    }
+}
+
+const GRID_W: u32 = 1000;
+const GRID_H: u32 = 700;
+const WIDE_W: u32 = 1000;
+const WIDE_H: u32 = 360;
+const RMS_LABEL: &str = "RMS acceleration (m/s²)";
+
+/// Palette indices: measured in one colour, each level in its own.
+const MEASURED_COLOR: usize = 0;
+fn level_color(q: Quality) -> usize {
+    match q {
+        Quality::QN1 => 2,
+        Quality::QN2 => 1,
+    }
+}
+
+fn plot_err(what: &str) -> impl FnOnce(plot::PlotError) -> ReportError + '_ {
+    move |e| ReportError::render("SVG plots", format!("{what}: {e}"))
+}
+
+/// A file-name-safe form of a label ("117 km/h" -> "117_km_h").
+pub fn slug(s: &str) -> String {
+    let mut out = String::new();
+    for ch in s.chars() {
+        if ch.is_ascii_alphanumeric() || ch == '-' {
+            out.push(ch.to_ascii_lowercase());
+        } else if !out.ends_with('_') && !out.is_empty() {
+            out.push('_');
+        }
+    }
+    let t = out.trim_end_matches('_');
+    let t: String = t.chars().take(40).collect();
+    if t.is_empty() { "x".into() } else { t }
+}
+
+fn channel_title(c: Channel) -> &'static str {
+    match c {
+        Channel::Axle1 => "axle-box 1",
+        Channel::Axle2 => "axle-box 2",
+        Channel::Frame1 => "frame above axle 1",
+        Channel::Frame2 => "frame above axle 2",
+    }
+}
+
+/// Every figure of the report, in a stable order.
+pub fn figures(r: &ValidationReport) -> Result<Vec<Figure>, ReportError> {
+    let mut out = Vec::new();
+    for (i, g) in r.comparison.groups.iter().enumerate() {
+        out.push(rms_bars(i, g)?);
+        if let Some(f) = psd_figure(i, g, r)? {
+            out.push(f);
+        }
+    }
+    if let Some(f) = rms_vs_speed(r)? {
+        out.push(f);
+    }
+    for (i, p) in r.plots.speed_profiles.iter().enumerate() {
+        out.push(speed_figure(i, p, r)?);
+    }
+    Ok(out)
+}
+
+fn rms_bars(i: usize, g: &GroupComparison) -> Result<Figure, ReportError> {
+    let charts: Vec<Chart> = CHANNELS
+        .iter()
+        .map(|&c| {
+            let ch = g.channel(c);
+            let bars = g
+                .sequences
+                .iter()
+                .enumerate()
+                .map(|(k, s)| Bar {
+                    x: (k + 1) as f64,
+                    height: *s.rms_mps2.get(c),
+                    label: Some((k + 1).to_string()),
+                })
+                .collect();
+            let mut chart = Chart::new(
+                format!("{} at {:.0} km/h", channel_title(c), g.speed_kmh),
+                "sequence",
+                RMS_LABEL,
+            )
+            .with_bars(bars, "measured sequences")
+            .with_hline(HLine {
+                y: ch.measured.mean_mps2,
+                label: format!("measured mean {:.2} m/s²", ch.measured.mean_mps2),
+                dashed: false,
+                color: Some(MEASURED_COLOR),
+            });
+            for l in &ch.levels {
+                chart = chart.with_hline(HLine {
+                    y: l.simulated.mean_mps2,
+                    label: format!(
+                        "{} simulated {:.2} m/s² ({:+.1} %)",
+                        l.quality, l.simulated.mean_mps2, l.deviation_pct
+                    ),
+                    dashed: true,
+                    color: Some(level_color(l.quality)),
+                });
+            }
+            chart
+        })
+        .collect();
+    let svg = plot::render_grid(&charts, 2, GRID_W, GRID_H)
+        .map_err(plot_err(&format!("RMS bars of group `{}`", g.label)))?;
+    Ok(Figure {
+        path: format!("plots/rms_g{}_{}.svg", i + 1, slug(&g.label)),
+        caption: format!(
+            "{}: RMS of each of the {} sequences (bars, m/s²), their mean and the simulated level means",
+            g.label, g.n_sequences
+        ),
+        place: FigurePlace::Group(i),
+        svg,
+    })
+}
+
+fn psd_figure(
+    i: usize,
+    g: &GroupComparison,
+    r: &ValidationReport,
+) -> Result<Option<Figure>, ReportError> {
+    let psds: Vec<_> = r.plots.psds.iter().filter(|p| p.group == g.label).collect();
+    if psds.is_empty() {
+        return Ok(None);
+    }
+    let charts: Vec<Chart> = CHANNELS
+        .iter()
+        .filter_map(|&c| psds.iter().find(|p| p.channel == c).map(|p| (c, p)))
+        .map(|(c, p)| {
+            let pts = |s: &super::Spectrum| -> Vec<(f64, f64)> {
+                s.freq_hz
+                    .iter()
+                    .copied()
+                    .zip(s.density_mps2sq_per_hz.iter().copied())
+                    .collect()
+            };
+            let mut chart = Chart::new(
+                format!("{} at {:.0} km/h", channel_title(c), g.speed_kmh),
+                "frequency (Hz)",
+                "PSD ((m/s²)²/Hz)",
+            )
+            .with_log_x(true)
+            .with_log_y(true)
+            .with_span(Span {
+                x0: g.band.lo_hz,
+                x1: g.band.hi_hz,
+                label: format!("band {:.2}-{:.2} Hz", g.band.lo_hz, g.band.hi_hz),
+                kind: SpanKind::Accepted,
+            })
+            .with_series(
+                Series::new(
+                    "measured (Welch, mean of sequences)",
+                    pts(&p.measured),
+                    Style::Line,
+                )
+                .with_color(MEASURED_COLOR),
+            );
+            for l in &p.simulated {
+                chart = chart.with_series(
+                    Series::new(
+                        format!("{} simulated", l.quality),
+                        pts(&l.spectrum),
+                        Style::Dashed,
+                    )
+                    .with_color(level_color(l.quality)),
+                );
+            }
+            chart
+        })
+        .collect();
+    if charts.is_empty() {
+        return Ok(None);
+    }
+    let svg = plot::render_grid(&charts, 2, GRID_W, GRID_H)
+        .map_err(plot_err(&format!("PSD of group `{}`", g.label)))?;
+    Ok(Some(Figure {
+        path: format!("plots/psd_g{}_{}.svg", i + 1, slug(&g.label)),
+        caption: format!(
+            "{}: measured and simulated power spectral density ((m/s²)²/Hz) against frequency (Hz), log-log; the analysis band shaded",
+            g.label
+        ),
+        place: FigurePlace::Group(i),
+        svg,
+    }))
+}
+
+fn rms_vs_speed(r: &ValidationReport) -> Result<Option<Figure>, ReportError> {
+    let groups = &r.comparison.groups;
+    if r.plots.rms_curves.is_empty() && groups.is_empty() {
+        return Ok(None);
+    }
+    let charts: Vec<Chart> = CHANNELS
+        .iter()
+        .map(|&c| {
+            let mut chart = Chart::new(channel_title(c), "speed (km/h)", RMS_LABEL);
+            for curve in &r.plots.rms_curves {
+                let pts = curve
+                    .speed_kmh
+                    .iter()
+                    .copied()
+                    .zip(curve.rms_mps2.get(c).iter().copied())
+                    .collect();
+                chart = chart.with_series(
+                    Series::new(format!("{} simulated", curve.quality), pts, Style::Line)
+                        .with_color(level_color(curve.quality)),
+                );
+            }
+            for g in groups {
+                let m = &g.channel(c).measured;
+                chart = chart.with_error_bar(ErrorBar {
+                    x: g.speed_kmh,
+                    lo: m.min_mps2,
+                    hi: m.max_mps2,
+                    mid: Some(m.mean_mps2),
+                    label: "measured mean and range".into(),
+                    color: Some(MEASURED_COLOR),
+                });
+            }
+            chart
+        })
+        .collect();
+    let svg =
+        plot::render_grid(&charts, 2, GRID_W, GRID_H).map_err(plot_err("RMS against speed"))?;
+    Ok(Some(Figure {
+        path: "plots/rms_vs_speed.svg".into(),
+        caption: "RMS acceleration (m/s²) against speed (km/h): simulated curves per level, measured group means with their min-max range".into(),
+        place: FigurePlace::Overview,
+        svg,
+    }))
+}
+
+fn speed_figure(
+    i: usize,
+    p: &super::SpeedProfile,
+    r: &ValidationReport,
+) -> Result<Figure, ReportError> {
+    let pts = p
+        .t_s
+        .iter()
+        .copied()
+        .zip(p.speed_kmh.iter().copied())
+        .collect();
+    let mut chart = Chart::new(p.file.clone(), "time (s)", "speed (km/h)")
+        .with_series(Series::new("GPS speed", pts, Style::Line).with_color(MEASURED_COLOR));
+    for s in r.sequences.iter().filter(|s| s.file == p.file) {
+        chart = chart.with_span(Span {
+            x0: s.t_start_s,
+            x1: s.t_end_s,
+            label: "detected sequence".into(),
+            kind: SpanKind::Accepted,
+        });
+    }
+    for w in r.rejected.iter().filter(|w| w.file == p.file) {
+        chart = chart.with_span(Span {
+            x0: w.t_start_s,
+            x1: w.t_end_s,
+            label: "rejected window".into(),
+            kind: SpanKind::Rejected,
+        });
+    }
+    let svg = plot::render_svg(&chart, WIDE_W, WIDE_H)
+        .map_err(plot_err(&format!("speed profile of `{}`", p.file)))?;
+    Ok(Figure {
+        path: format!("plots/speed_f{}_{}.svg", i + 1, slug(&p.file)),
+        caption: format!(
+            "{}: speed (km/h) over time (s), detected sequences shaded, rejected windows hatched",
+            p.file
+        ),
+        place: FigurePlace::Inputs,
+        svg,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::slug;
+
+    #[test]
+    fn slugs_are_file_name_safe() {
+        assert_eq!(slug("117 km/h"), "117_km_h");
+        assert_eq!(slug("run_2 <b>&\"x\"|*'.csv"), "run_2_b_x_csv");
+        assert_eq!(slug("///"), "x");
+    }
+}
