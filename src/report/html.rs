@@ -52,8 +52,12 @@ nav { font-size: .92rem; margin-bottom: 1rem; }
 nav a { margin-right: .9rem; color: #0550ae; }
 table { border-collapse: collapse; margin: .5rem 0 1rem; font-size: .9rem; }
 th, td { border: 1px solid var(--line); padding: .28rem .55rem; vertical-align: top; }
+table.group, table.compact { font-size: .86rem; }
+td.nw { white-space: nowrap; }
+table.group th, table.group td, table.compact th, table.compact td { padding: .25rem .45rem; }
 th { background: var(--head); text-align: left; font-weight: 600; }
-td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.num { white-space: nowrap; }
 tbody tr:nth-child(even) td { background: #fbfcfd; }
 td.pass { color: var(--pass); background: var(--pass-bg) !important; font-weight: 600; }
 td.fail { color: var(--fail); background: var(--fail-bg) !important; font-weight: 700; }
@@ -275,7 +279,7 @@ fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         "<div class=\"wide\"><table class=\"group\">\n<thead><tr><th rowspan=\"2\">channel</th><th rowspan=\"2\" class=\"num\">n</th><th colspan=\"4\">measured RMS (m/s²)</th>"
     )?;
     for q in &levels {
-        write!(s, "<th colspan=\"3\">{q} simulated</th>")?;
+        write!(s, "<th colspan=\"2\">{q} simulated</th>")?;
     }
     writeln!(s, "<th rowspan=\"2\">check vs {reference}</th></tr>")?;
     write!(
@@ -285,7 +289,7 @@ fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
     for _ in &levels {
         write!(
             s,
-            "<th class=\"num\">mean ± sd (m/s²)</th><th class=\"num\">deviation (%)</th><th>inside</th>"
+            "<th class=\"num\">mean ± sd (m/s²)</th><th class=\"num\">deviation (%), vs range</th>"
         )?;
     }
     writeln!(s, "</tr></thead>\n<tbody>")?;
@@ -307,11 +311,11 @@ fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         for l in &ch.levels {
             write!(
                 s,
-                "<td class=\"num\">{} ± {}</td><td class=\"num\">{}</td><td>{}</td>",
+                "<td class=\"num\">{} ± {}</td><td class=\"num\">{} {}</td>",
                 fix(l.simulated.mean_mps2, 3),
                 opt(l.simulated.sd_mps2, 3),
                 signed(l.deviation_pct, 1),
-                yes_no(l.inside)
+                if l.inside { "inside" } else { "outside" }
             )?;
         }
         let cell = match &g.judgement {
@@ -399,7 +403,7 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         for c in &v.checks {
             writeln!(
                 s,
-                "<tr><td>{}</td><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}{}</td>{}</tr>",
+                "<tr><td class=\"nw\">{}</td><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}{}</td>{}</tr>",
                 esc(&c.group),
                 c.channel,
                 fix(c.measured_mean_mps2, 3),
@@ -572,7 +576,7 @@ fn rejected_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     for w in &r.rejected {
         writeln!(
             s,
-            "<tr><td><code>{}</code></td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td class=\"nw\"><code>{}</code></td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td><td>{}</td></tr>",
             esc(&w.file),
             fix(w.t_start_s, 2),
             fix(w.t_end_s, 2),
@@ -603,12 +607,12 @@ fn sequences_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     }
     writeln!(
         s,
-        "<div class=\"wide\"><table><thead><tr><th class=\"num\">#</th><th>file</th><th class=\"num\">start (s)</th><th class=\"num\">end (s)</th><th class=\"num\">speed (km/h)</th><th class=\"num\">spread (km/h)</th><th class=\"num\">band (Hz)</th><th class=\"num\">axle1 (m/s²)</th><th class=\"num\">axle2 (m/s²)</th><th class=\"num\">frame1 (m/s²)</th><th class=\"num\">frame2 (m/s²)</th><th>group</th></tr></thead><tbody>"
+        "<div class=\"wide\"><table class=\"compact\"><thead><tr><th class=\"num\">#</th><th>file</th><th class=\"num\">start (s)</th><th class=\"num\">end (s)</th><th class=\"num\">speed (km/h)</th><th class=\"num\">spread (km/h)</th><th class=\"num\">band (Hz)</th><th class=\"num\">axle1 (m/s²)</th><th class=\"num\">axle2 (m/s²)</th><th class=\"num\">frame1 (m/s²)</th><th class=\"num\">frame2 (m/s²)</th><th>group</th></tr></thead><tbody>"
     )?;
     for q in &r.sequences {
         writeln!(
             s,
-            "<tr><td class=\"num\">{}</td><td><code>{}</code></td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td></tr>",
+            "<tr><td class=\"num\">{}</td><td class=\"nw\"><code>{}</code></td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"nw\">{}</td></tr>",
             q.index,
             esc(&q.file),
             fix(q.t_start_s, 2),

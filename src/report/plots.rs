@@ -68,11 +68,12 @@ const WIDE_W: u32 = 1000;
 const WIDE_H: u32 = 360;
 const RMS_LABEL: &str = "RMS acceleration (m/s²)";
 
-/// Palette indices: measured in one colour, each level in its own.
-const MEASURED_COLOR: usize = 0;
+/// Palette indices: measured in black (it must stand out on the sky-blue bars), QN1 blue,
+/// QN2 vermillion, in every figure.
+const MEASURED_COLOR: usize = 6;
 fn level_color(q: Quality) -> usize {
     match q {
-        Quality::QN1 => 2,
+        Quality::QN1 => 0,
         Quality::QN2 => 1,
     }
 }
@@ -305,6 +306,19 @@ fn speed_figure(
         .collect();
     let mut chart = Chart::new(p.file.clone(), "time (s)", "speed (km/h)")
         .with_series(Series::new("GPS speed", pts, Style::Line).with_color(MEASURED_COLOR));
+    // Contiguous sequences merge into one shaded stretch; a marker per sequence (at its middle
+    // and mean speed) keeps them countable.
+    let marks: Vec<(f64, f64)> = r
+        .sequences
+        .iter()
+        .filter(|s| s.file == p.file)
+        .map(|s| (0.5 * (s.t_start_s + s.t_end_s), s.speed_kmh))
+        .collect();
+    if !marks.is_empty() {
+        chart = chart.with_series(
+            Series::new("sequence (middle, mean speed)", marks, Style::Markers).with_color(1),
+        );
+    }
     for s in r.sequences.iter().filter(|s| s.file == p.file) {
         chart = chart.with_span(Span {
             x0: s.t_start_s,
@@ -326,7 +340,7 @@ fn speed_figure(
     Ok(Figure {
         path: format!("plots/speed_f{}_{}.svg", i + 1, slug(&p.file)),
         caption: format!(
-            "{}: speed (km/h) over time (s), detected sequences shaded, rejected windows hatched",
+            "{}: speed (km/h) over time (s), detected sequences shaded (one marker each), rejected windows hatched",
             p.file
         ),
         place: FigurePlace::Inputs,
