@@ -199,22 +199,19 @@ pub fn inline_svg(svg: &str) -> String {
     let mut out = String::with_capacity(body.len());
     let mut t = tag;
     // Drop every xmlns / xmlns:prefix attribute from the opening tag.
-    loop {
-        match t.find(" xmlns") {
-            Some(i) => {
-                out.push_str(&t[..i]);
-                let after = &t[i + 1..];
-                let q1 = after.find('"');
-                let skip = q1.and_then(|q| after[q + 1..].find('"').map(|q2| q + 1 + q2 + 1));
-                match skip {
-                    Some(k) => t = &after[k..],
-                    None => {
-                        t = "";
-                        break;
-                    }
-                }
+    while let Some(i) = t.find(" xmlns") {
+        out.push_str(&t[..i]);
+        let after = &t[i + 1..];
+        // Skip `xmlns...="..."`: up to the second quote.
+        let end = after
+            .find('"')
+            .and_then(|q| after[q + 1..].find('"').map(|q2| q + 1 + q2 + 1));
+        match end {
+            Some(k) => t = &after[k..],
+            None => {
+                t = "";
+                break;
             }
-            None => break,
         }
     }
     out.push_str(t);
