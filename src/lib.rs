@@ -12,6 +12,7 @@
 
 pub mod channel;
 pub mod config;
+pub mod fixture;
 pub mod recording;
 pub mod signal;
 
