@@ -13,6 +13,7 @@
 pub mod channel;
 pub mod config;
 pub mod fixture;
+pub mod ingest;
 pub mod model;
 pub mod recording;
 pub mod signal;
