@@ -89,7 +89,11 @@ pub fn sample_uniform(
     let mut planner = FftPlanner::new();
     let fwd = planner.plan_fft_forward(f_len);
     let inv = planner.plan_fft_inverse(f_len);
-    let mut scratch = vec![Complex64::new(0.0, 0.0); fwd.get_inplace_scratch_len().max(inv.get_inplace_scratch_len())];
+    let mut scratch = vec![
+        Complex64::new(0.0, 0.0);
+        fwd.get_inplace_scratch_len()
+            .max(inv.get_inplace_scratch_len())
+    ];
 
     // Kernel b_m = z^{-m^2/2} for m = -(nc-1)..block-1, wrapped; its FFT, scaled by 1/F.
     let mut bhat = vec![Complex64::new(0.0, 0.0); f_len];
@@ -123,7 +127,9 @@ pub fn sample_uniform(
             buf[k] = coef[k] * rot * pre[k];
             rot *= step;
         }
-        buf[nc..].iter_mut().for_each(|b| *b = Complex64::new(0.0, 0.0));
+        buf[nc..]
+            .iter_mut()
+            .for_each(|b| *b = Complex64::new(0.0, 0.0));
         fwd.process_with_scratch(&mut buf, &mut scratch);
         buf.iter_mut().zip(&bhat).for_each(|(a, b)| *a *= b);
         inv.process_with_scratch(&mut buf, &mut scratch);
@@ -161,7 +167,11 @@ mod tests {
         for j in (0..n).step_by(997).chain([n - 1]) {
             let x = x0 + j as f64 * dx;
             let slow = direct_sum(o0, dom, &amp, &phase, x);
-            assert!((fast[j] - slow).abs() < 1e-10, "j {j}: {} vs {slow}", fast[j]);
+            assert!(
+                (fast[j] - slow).abs() < 1e-10,
+                "j {j}: {} vs {slow}",
+                fast[j]
+            );
         }
     }
 

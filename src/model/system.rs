@@ -82,12 +82,28 @@ impl BogieSystem {
         check("wheelset_mass_kg", v.wheelset_mass_kg, false)?;
         check("rail_mass_kg", v.rail_mass_kg, false)?;
         check("wheelbase_m", v.wheelbase_m, false)?;
-        check("bogie_pitch_inertia_kg_m2", v.bogie_pitch_inertia_kg_m2, false)?;
-        check("suspension_stiffness_n_per_m", v.suspension_stiffness_n_per_m, false)?;
-        check("suspension_damping_n_s_per_m", v.suspension_damping_n_s_per_m, true)?;
+        check(
+            "bogie_pitch_inertia_kg_m2",
+            v.bogie_pitch_inertia_kg_m2,
+            false,
+        )?;
+        check(
+            "suspension_stiffness_n_per_m",
+            v.suspension_stiffness_n_per_m,
+            false,
+        )?;
+        check(
+            "suspension_damping_n_s_per_m",
+            v.suspension_damping_n_s_per_m,
+            true,
+        )?;
         check("rail_stiffness_n_per_m", v.rail_stiffness_n_per_m, false)?;
         check("rail_damping_n_s_per_m", v.rail_damping_n_s_per_m, true)?;
-        check("contact_stiffness_n_per_m", v.contact_stiffness_n_per_m, false)?;
+        check(
+            "contact_stiffness_n_per_m",
+            v.contact_stiffness_n_per_m,
+            false,
+        )?;
         let sys = Self::assemble(v);
         sys.check_stable()?;
         Ok(sys)
@@ -96,8 +112,14 @@ impl BogieSystem {
     /// The matrices without any check (for tests of the checks).
     pub fn assemble(v: &VehicleParams) -> BogieSystem {
         let a = v.half_wheelbase_m();
-        let (kb, cb) = (2.0 * v.suspension_stiffness_n_per_m, 2.0 * v.suspension_damping_n_s_per_m);
-        let (kr, cr) = (2.0 * v.rail_stiffness_n_per_m, 2.0 * v.rail_damping_n_s_per_m);
+        let (kb, cb) = (
+            2.0 * v.suspension_stiffness_n_per_m,
+            2.0 * v.suspension_damping_n_s_per_m,
+        );
+        let (kr, cr) = (
+            2.0 * v.rail_stiffness_n_per_m,
+            2.0 * v.rail_damping_n_s_per_m,
+        );
         let kh = 2.0 * v.contact_stiffness_n_per_m;
         let m = Mat6::from_diagonal(&SVector::<f64, 6>::from([
             v.bogie_mass_kg,
@@ -110,12 +132,42 @@ impl BogieSystem {
         // Suspension part (eqs. 7-9): per axle a spring kb between z_w and z_b +- a theta_b.
         let susp = |s: f64| {
             Mat6::from_row_slice(&[
-                2.0 * s, 0.0, -s, -s, 0.0, 0.0, //
-                0.0, 2.0 * s * a * a, -s * a, s * a, 0.0, 0.0, //
-                -s, -s * a, s, 0.0, 0.0, 0.0, //
-                -s, s * a, 0.0, s, 0.0, 0.0, //
-                0.0, 0.0, 0.0, 0.0, 0.0, 0.0, //
-                0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                2.0 * s,
+                0.0,
+                -s,
+                -s,
+                0.0,
+                0.0, //
+                0.0,
+                2.0 * s * a * a,
+                -s * a,
+                s * a,
+                0.0,
+                0.0, //
+                -s,
+                -s * a,
+                s,
+                0.0,
+                0.0,
+                0.0, //
+                -s,
+                s * a,
+                0.0,
+                s,
+                0.0,
+                0.0, //
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0, //
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
             ])
         };
         let mut k = susp(kb);
@@ -220,11 +272,14 @@ impl BogieSystem {
             + self.m.map(|x| nalgebra::Complex::new(x, 0.0)) * (l * l);
         let svd = z.svd(false, true);
         let Some(vt) = svd.v_t else { return 0 };
-        let (imin, _) = svd
-            .singular_values
-            .iter()
-            .enumerate()
-            .fold((0, f64::INFINITY), |b, (i, &s)| if s < b.1 { (i, s) } else { b });
+        let (imin, _) =
+            svd.singular_values
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |b, (i, &s)| if s < b.1 { (i, s) } else { b },
+                );
         let row = vt.row(imin);
         (0..6)
             .max_by(|&i, &j| {
@@ -283,7 +338,11 @@ mod tests {
         assert!(eig.iter().all(|l| l.re < 0.0));
         // Bogie bounce on the primary suspension: about sqrt(4 k_b / m_b) = 30.2 rad/s.
         let bounce = (4.0 * 0.616e6 / 2700.0f64).sqrt();
-        assert!(eig.iter().any(|l| (l.norm() - bounce).abs() < 0.05 * bounce), "{eig:?}");
+        assert!(
+            eig.iter()
+                .any(|l| (l.norm() - bounce).abs() < 0.05 * bounce),
+            "{eig:?}"
+        );
     }
 
     #[test]
@@ -305,7 +364,10 @@ mod tests {
             ..VehicleParams::default()
         };
         let e = BogieSystem::new(&v).unwrap_err().to_string();
-        assert!(e.contains("vehicle.wheelset_mass_kg") && e.contains("NaN"), "{e}");
+        assert!(
+            e.contains("vehicle.wheelset_mass_kg") && e.contains("NaN"),
+            "{e}"
+        );
     }
 
     #[test]

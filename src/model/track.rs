@@ -81,7 +81,8 @@ pub struct Component {
 
 /// ORE B176 PSD (eq. 2), m^2/(rad/m), for `A` in m^2 rad/m.
 pub fn ore_b176_psd(omega: f64, a: f64, omega_c: f64, omega_r: f64) -> f64 {
-    a * omega_c * omega_c / ((omega * omega + omega_r * omega_r) * (omega * omega + omega_c * omega_c))
+    a * omega_c * omega_c
+        / ((omega * omega + omega_r * omega_r) * (omega * omega + omega_c * omega_c))
 }
 
 /// I_0 of eq. 4 in closed form: the integral of `1 / ((W^2 + Wr^2)(W^2 + Wc^2))` over
@@ -180,7 +181,11 @@ impl TrackSpec {
             return Err(bad("track.components", 0.0, "at least 1"));
         }
         if !(cfg.fade_in_m.is_finite() && cfg.fade_in_m >= 0.0) {
-            return Err(bad("track.fade_in_m", cfg.fade_in_m, "a finite number >= 0"));
+            return Err(bad(
+                "track.fade_in_m",
+                cfg.fade_in_m,
+                "a finite number >= 0",
+            ));
         }
         if cfg.quality_table.is_empty() {
             return Err(bad("track.quality_table", 0.0, "at least one speed class"));
@@ -190,7 +195,12 @@ impl TrackSpec {
         let eta_adm_mm = class.peak_mm(quality);
         let (oc, or) = (cfg.omega_c_rad_per_m, cfg.omega_r_rad_per_m);
         // Eqs. 3-4: the 3-25 m band, Omega_1 = 2pi/3 (upper), Omega_2 = 2pi/25 (lower).
-        let i0 = i0_closed_form(TAU / cfg.sigma_band_max_m, TAU / cfg.sigma_band_min_m, or, oc);
+        let i0 = i0_closed_form(
+            TAU / cfg.sigma_band_max_m,
+            TAU / cfg.sigma_band_min_m,
+            or,
+            oc,
+        );
         let sigma_m = sigma_uic_mm * 1e-3;
         let psd_a = TAU * sigma_m * sigma_m / (oc * oc * i0);
 
@@ -266,7 +276,9 @@ impl Track {
     /// Draw the phases from `seed` and fix K_eta by the spec's scaling.
     pub fn synthesize(spec: &TrackSpec, seed: u64) -> Track {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let phases: Vec<f64> = (0..spec.len()).map(|_| rng.random_range(0.0..TAU)).collect();
+        let phases: Vec<f64> = (0..spec.len())
+            .map(|_| rng.random_range(0.0..TAU))
+            .collect();
         let coef = spec
             .amplitudes_m
             .iter()
@@ -354,11 +366,22 @@ impl Track {
     /// eta in m at `x = x0_m + j dx_m`, `j = 0..n`, by FFT (chirp-z); any start, also
     /// negative (eta = 0 there) or beyond L (the series continues).
     pub fn sample_range(&self, x0_m: f64, dx_m: f64, n: usize) -> Vec<f64> {
-        let mut v = grid::sample_uniform(self.spec.omega0, self.spec.d_omega, &self.coef, x0_m, dx_m, n);
+        let mut v = grid::sample_uniform(
+            self.spec.omega0,
+            self.spec.d_omega,
+            &self.coef,
+            x0_m,
+            dx_m,
+            n,
+        );
         let l0 = self.spec.fade_in_m;
         for (j, e) in v.iter_mut().enumerate() {
             let x = x0_m + j as f64 * dx_m;
-            let f = if x >= l0 && x > 0.0 { 1.0 } else { fade(x, l0).0 };
+            let f = if x >= l0 && x > 0.0 {
+                1.0
+            } else {
+                fade(x, l0).0
+            };
             *e *= self.k_eta * f;
         }
         v
@@ -426,7 +449,11 @@ impl Track {
                 rot = Complex64::from_polar(1.0, spec.omega0 * j as f64 * h);
             }
             let x = j as f64 * h;
-            let f = if x >= spec.fade_in_m { 1.0 } else { fade(x, spec.fade_in_m).0 };
+            let f = if x >= spec.fade_in_m {
+                1.0
+            } else {
+                fade(x, spec.fade_in_m).0
+            };
             vals.push((f * (rot * q[j % m]).re).abs());
             rot *= step;
         }
@@ -497,8 +524,15 @@ mod tests {
         let (lo, hi) = (TAU / 25.0, TAU / 3.0);
         let n = 100_000;
         let h = (hi - lo) / n as f64;
-        let var: f64 = (0..n).map(|i| s.psd(lo + (i as f64 + 0.5) * h) * h).sum::<f64>() / TAU;
-        assert!((var.sqrt() * 1e3 - 1.7).abs() < 1e-6, "{}", var.sqrt() * 1e3);
+        let var: f64 = (0..n)
+            .map(|i| s.psd(lo + (i as f64 + 0.5) * h) * h)
+            .sum::<f64>()
+            / TAU;
+        assert!(
+            (var.sqrt() * 1e3 - 1.7).abs() < 1e-6,
+            "{}",
+            var.sqrt() * 1e3
+        );
     }
 
     #[test]
@@ -560,7 +594,11 @@ mod tests {
         let mut rel = Vec::new();
         for seed in 0..8 {
             let t = Track::synthesize(&s, seed);
-            let v = t.sample_range(s.fade_in_m, 0.05, ((s.length_m - s.fade_in_m) / 0.05) as usize);
+            let v = t.sample_range(
+                s.fade_in_m,
+                0.05,
+                ((s.length_m - s.fade_in_m) / 0.05) as usize,
+            );
             let ms = v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64;
             let expect = t.achieved_sigma_band_mm(3.0, 120.0) * 1e-3;
             rel.push(ms.sqrt() / expect - 1.0);
@@ -608,12 +646,15 @@ mod tests {
         assert_eq!(t.eval(-1.0), 0.0);
         assert!(t.eval(1.0).abs() < 1e-5 * 1e-2);
         let (f, f1, f2) = fade(50.0, 100.0);
-        assert!((f - 0.5).abs() < 1e-15 && (f1 - 30.0 / 16.0 / 100.0).abs() < 1e-15 && f2.abs() < 1e-15);
+        assert!(
+            (f - 0.5).abs() < 1e-15 && (f1 - 30.0 / 16.0 / 100.0).abs() < 1e-15 && f2.abs() < 1e-15
+        );
     }
 
     #[test]
     fn bad_speed_is_refused() {
-        let e = TrackSpec::from_config(&TrackConfig::default(), f64::NAN, Quality::QN1).unwrap_err();
+        let e =
+            TrackSpec::from_config(&TrackConfig::default(), f64::NAN, Quality::QN1).unwrap_err();
         assert!(e.to_string().contains("speed_kmh"), "{e}");
     }
 }
