@@ -15,7 +15,9 @@ pub mod config;
 pub mod fixture;
 pub mod ingest;
 pub mod model;
+pub mod pipeline;
 pub mod recording;
+pub mod segment;
 pub mod signal;
 
 pub use channel::{CHANNELS, Channel, PerChannel};
