@@ -2,6 +2,7 @@
 //! they turn arguments into the library's config structs and print what the library returns.
 
 mod config_cmd;
+mod fixture;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -37,6 +38,8 @@ pub struct Cli {
 pub enum Command {
     /// Print the full default configuration, with a comment on every key.
     Config(config_cmd::Args),
+    /// Write a synthetic recording from the model, with a truth file of its in-band RMS.
+    Fixture(fixture::Args),
 }
 
 /// Run the chosen subcommand.
@@ -44,6 +47,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let config = cli.config.as_deref();
     match cli.command {
         Command::Config(a) => config_cmd::run(a, config),
+        Command::Fixture(a) => fixture::run(a, config),
     }
 }
 
