@@ -27,8 +27,8 @@
 //! hold residue near multiples of the internal rate, which the dynamics attenuate; the tests
 //! check that the series' power above 100 Hz is negligible.
 
-use super::system::{Mat12, Vec12};
 use super::{BogieSystem, ModelError};
+use super::system::{Mat12, Vec12};
 use crate::channel::PerChannel;
 use nalgebra::{SMatrix, SVector};
 
@@ -100,13 +100,7 @@ impl Discretization {
     }
 }
 
-fn check_inputs(
-    eta1: &[f64],
-    eta2: &[f64],
-    rate_hz: f64,
-    factor: usize,
-    what: &str,
-) -> Result<(), ModelError> {
+fn check_inputs(eta1: &[f64], eta2: &[f64], rate_hz: f64, factor: usize, what: &str) -> Result<(), ModelError> {
     if eta1.len() != eta2.len() {
         return Err(ModelError::Input(format!(
             "eta1 has {} samples, eta2 {}: they must be sampled together",
@@ -118,9 +112,7 @@ fn check_inputs(
         return Err(ModelError::Input("no samples".into()));
     }
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
-        return Err(ModelError::Input(format!(
-            "sample rate {rate_hz} Hz: expected > 0"
-        )));
+        return Err(ModelError::Input(format!("sample rate {rate_hz} Hz: expected > 0")));
     }
     if factor == 0 {
         return Err(ModelError::Input(format!("{what} 0: expected at least 1")));
@@ -197,9 +189,7 @@ pub fn upsample_cubic(x: &[f64], factor: usize) -> Vec<f64> {
     if x.is_empty() || factor == 0 {
         return Vec::new();
     }
-    let w: Vec<[f64; 4]> = (0..factor)
-        .map(|j| cubic_weights(j as f64 / factor as f64))
-        .collect();
+    let w: Vec<[f64; 4]> = (0..factor).map(|j| cubic_weights(j as f64 / factor as f64)).collect();
     let mut out = Vec::with_capacity((x.len() - 1) * factor + 1);
     for i in 0..x.len() as isize - 1 {
         let nodes = [at(x, i - 1), at(x, i), at(x, i + 1), at(x, i + 2)];
@@ -284,11 +274,7 @@ mod tests {
             g2 += e * ((h - t) / h);
         }
         let tol = 1e-5 * g1.norm();
-        assert!(
-            (d.e0 + d.e1 - g1).norm() < tol,
-            "{}",
-            (d.e0 + d.e1 - g1).norm()
-        );
+        assert!((d.e0 + d.e1 - g1).norm() < tol, "{}", (d.e0 + d.e1 - g1).norm());
         assert!((d.e1 - g2).norm() < tol);
         assert!((d.phi - (s.a * h).exp()).norm() < 1e-9);
     }
@@ -298,9 +284,7 @@ mod tests {
         let s = sys();
         let n = 81;
         let e1: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 * 0.05).sin()).collect();
-        let e2: Vec<f64> = (0..n)
-            .map(|i| 1e-3 * (i as f64 * 0.05 - 0.4).sin())
-            .collect();
+        let e2: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 * 0.05 - 0.4).sin()).collect();
         let one = simulate_series(&s, &e1, &e2, 8192.0, 1).unwrap();
         let lifted = simulate_series(&s, &e1, &e2, 8192.0, 8).unwrap();
         assert_eq!(lifted.axle1.len(), 11);
@@ -315,38 +299,19 @@ mod tests {
     fn cubic_path_equals_series_on_upsampled_input() {
         let s = sys();
         let n = 200;
-        let e1: Vec<f64> = (0..n)
-            .map(|i| 1e-3 * (i as f64 * 0.03).sin().powi(3))
-            .collect();
-        let e2: Vec<f64> = (0..n)
-            .map(|i| 1e-3 * (i as f64 * 0.021 + 1.0).cos())
-            .collect();
+        let e1: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 * 0.03).sin().powi(3)).collect();
+        let e2: Vec<f64> = (0..n).map(|i| 1e-3 * (i as f64 * 0.021 + 1.0).cos()).collect();
         let a = simulate_cubic(&s, &e1, &e2, 2048.0, 8).unwrap();
-        let b = simulate_series(
-            &s,
-            &upsample_cubic(&e1, 8),
-            &upsample_cubic(&e2, 8),
-            16384.0,
-            8,
-        )
-        .unwrap();
+        let b = simulate_series(&s, &upsample_cubic(&e1, 8), &upsample_cubic(&e2, 8), 16384.0, 8).unwrap();
         for i in 0..n - 1 {
-            assert!(
-                (a.axle2[i] - b.axle2[i]).abs() < 1e-9 * b.axle2[i].abs().max(1e-2),
-                "{i}"
-            );
-            assert!(
-                (a.frame1[i] - b.frame1[i]).abs() < 1e-9 * b.frame1[i].abs().max(1e-2),
-                "{i}"
-            );
+            assert!((a.axle2[i] - b.axle2[i]).abs() < 1e-9 * b.axle2[i].abs().max(1e-2), "{i}");
+            assert!((a.frame1[i] - b.frame1[i]).abs() < 1e-9 * b.frame1[i].abs().max(1e-2), "{i}");
         }
     }
 
     #[test]
     fn upsample_keeps_nodes_and_cubics() {
-        let x: Vec<f64> = (0..10)
-            .map(|i| (i as f64).powi(3) - 2.0 * i as f64)
-            .collect();
+        let x: Vec<f64> = (0..10).map(|i| (i as f64).powi(3) - 2.0 * i as f64).collect();
         let u = upsample_cubic(&x, 4);
         assert_eq!(u.len(), 37);
         for (i, xi) in x.iter().enumerate() {
@@ -371,10 +336,7 @@ mod tests {
     fn mismatched_inputs_are_refused() {
         let s = sys();
         let e = simulate_series(&s, &[0.0; 3], &[0.0; 4], 1000.0, 1).unwrap_err();
-        assert!(
-            e.to_string().contains("3") && e.to_string().contains("4"),
-            "{e}"
-        );
+        assert!(e.to_string().contains("3") && e.to_string().contains("4"), "{e}");
         let e = simulate_series(&s, &[0.0, f64::NAN], &[0.0; 2], 1000.0, 1).unwrap_err();
         assert!(e.to_string().contains("not finite"), "{e}");
     }

@@ -55,11 +55,7 @@ pub fn output_phasors(sys: &BogieSystem, w: f64, tau_s: f64) -> Result<[Complex6
 
 impl FreqResponse {
     /// Phasors for every component of `spec` at `speed_kmh`.
-    pub fn new(
-        sys: &BogieSystem,
-        spec: &TrackSpec,
-        speed_kmh: f64,
-    ) -> Result<FreqResponse, ModelError> {
+    pub fn new(sys: &BogieSystem, spec: &TrackSpec, speed_kmh: f64) -> Result<FreqResponse, ModelError> {
         if !(speed_kmh.is_finite() && speed_kmh > 0.0) {
             return Err(ModelError::InvalidParameter {
                 name: "speed_kmh".into(),
@@ -82,22 +78,14 @@ impl FreqResponse {
     /// Amplitude gain of the zero-phase filter per component (1 without a filter).
     fn amp_gain(&self, filter: Option<&dyn BandFilter>) -> Vec<f64> {
         match filter {
-            Some(f) => self
-                .f_hz
-                .iter()
-                .map(|&fk| f.power_gain(fk).max(0.0).sqrt())
-                .collect(),
+            Some(f) => self.f_hz.iter().map(|&fk| f.power_gain(fk).max(0.0).sqrt()).collect(),
             None => vec![1.0; self.f_hz.len()],
         }
     }
 
     /// `sum_k U_k^2 |H_c|^2 |F|^2 / 2` per channel: the steady-state mean square for K_eta = 1,
     /// (m/s^2)^2.
-    pub fn unit_mean_square(
-        &self,
-        spec: &TrackSpec,
-        filter: Option<&dyn BandFilter>,
-    ) -> PerChannel<f64> {
+    pub fn unit_mean_square(&self, spec: &TrackSpec, filter: Option<&dyn BandFilter>) -> PerChannel<f64> {
         let g = self.amp_gain(filter);
         PerChannel::from_fn(|c| {
             let i = c.index();
@@ -108,14 +96,8 @@ impl FreqResponse {
     }
 
     /// Steady-state RMS per channel, m/s^2, for a track scaled by `k_eta`.
-    pub fn steady_rms(
-        &self,
-        spec: &TrackSpec,
-        k_eta: f64,
-        filter: Option<&dyn BandFilter>,
-    ) -> PerChannel<f64> {
-        self.unit_mean_square(spec, filter)
-            .map(|_, ms| k_eta * ms.sqrt())
+    pub fn steady_rms(&self, spec: &TrackSpec, k_eta: f64, filter: Option<&dyn BandFilter>) -> PerChannel<f64> {
+        self.unit_mean_square(spec, filter).map(|_, ms| k_eta * ms.sqrt())
     }
 
     /// The exact RMS over `x1_m..x2_m` (axle-1 position) of the steady-state response to
@@ -135,11 +117,7 @@ impl FreqResponse {
         // I(nu) = (1/W) integral e^{i nu x} dx over the window.
         let avg = |nu: f64| {
             let arg = 0.5 * nu * width;
-            let sinc = if arg.abs() < 1e-12 {
-                1.0
-            } else {
-                arg.sin() / arg
-            };
+            let sinc = if arg.abs() < 1e-12 { 1.0 } else { arg.sin() / arg };
             Complex64::from_polar(sinc, nu * xc)
         };
         // Difference terms depend on k - l, sum terms on k + l.
@@ -196,11 +174,7 @@ mod tests {
             let h = output_phasors(&sys, w, 0.1).unwrap();
             // m x'' + c x' + k x = kh eta  ->  |x''| = w^2 kh / |k - w^2 m + i w c|.
             let expect = w * w * kh / Complex64::new(k - w * w * m, w * c).norm();
-            assert!(
-                (h[0].norm() / expect - 1.0).abs() < 1e-5,
-                "w {w}: {} vs {expect}",
-                h[0].norm()
-            );
+            assert!((h[0].norm() / expect - 1.0).abs() < 1e-5, "w {w}: {} vs {expect}", h[0].norm());
         }
     }
 
@@ -211,10 +185,7 @@ mod tests {
         let w = 1e-3;
         let h = output_phasors(&sys, w, 0.0).unwrap();
         for hc in h {
-            assert!(
-                (hc + Complex64::new(w * w, 0.0)).norm() < 1e-6 * w * w,
-                "{hc}"
-            );
+            assert!((hc + Complex64::new(w * w, 0.0)).norm() < 1e-6 * w * w, "{hc}");
         }
     }
 }
