@@ -16,6 +16,7 @@ pub mod fixture;
 pub mod ingest;
 pub mod model;
 pub mod pipeline;
+pub mod plot;
 pub mod recording;
 pub mod segment;
 pub mod signal;

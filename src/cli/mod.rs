@@ -3,6 +3,9 @@
 
 mod config_cmd;
 mod fixture;
+mod simulate;
+mod sweep;
+mod track;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -40,6 +43,13 @@ pub enum Command {
     Config(config_cmd::Args),
     /// Write a synthetic recording from the model, with a truth file of its in-band RMS.
     Fixture(fixture::Args),
+    /// Simulate the model at one speed on one track level: RMS mean and spread over
+    /// realisations.
+    Simulate(simulate::Args),
+    /// RMS of every output against speed per track level (the paper's Fig. 6).
+    Sweep(sweep::Args),
+    /// Synthesise one track irregularity profile (the paper's Fig. 5).
+    Track(track::Args),
 }
 
 /// Run the chosen subcommand.
@@ -48,6 +58,9 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Config(a) => config_cmd::run(a, config),
         Command::Fixture(a) => fixture::run(a, config),
+        Command::Simulate(a) => simulate::run(a, config),
+        Command::Sweep(a) => sweep::run(a, config),
+        Command::Track(a) => track::run(a, config),
     }
 }
 
