@@ -18,6 +18,7 @@ pub mod plot;
 pub mod pipeline;
 pub mod model;
 pub mod ingest;
+pub mod fixture;
 pub mod recording;
 pub mod segment;
 pub mod report;

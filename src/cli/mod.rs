@@ -5,6 +5,7 @@ mod config_cmd;
 mod progress;
 mod sequences;
 mod validate;
+mod fixture;
 mod simulate;
 mod sweep;
 mod track;
@@ -47,6 +48,8 @@ pub enum Command {
     Sequences(sequences::Args),
     /// Compare a campaign with the simulated bogie: report folder, verdict, exit code.
     Validate(validate::Args),
+    /// Write a synthetic recording from the model, with a truth file of its in-band RMS.
+    Fixture(fixture::Args),
     /// Simulate the model at one speed on one track level: RMS mean and spread over
     /// realisations.
     Simulate(simulate::Args),
@@ -63,6 +66,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Config(a) => config_cmd::run(a, config),
         Command::Sequences(a) => sequences::run(a, config),
         Command::Validate(a) => validate::run(a, config),
+        Command::Fixture(a) => fixture::run(a, config),
         Command::Simulate(a) => simulate::run(a, config),
         Command::Sweep(a) => sweep::run(a, config),
         Command::Track(a) => track::run(a, config),
