@@ -6,7 +6,7 @@
 
 mod report_common;
 
-use bogieval::report::plots::figures;
+use bogieval::report::plots::{figure_refs, figures};
 use bogieval::report::{FigurePlace, HtmlReport, ReportFormat, write_reports};
 use report_common::{NASTY_FILE, build_report};
 
@@ -25,6 +25,12 @@ fn html_is_self_contained_and_inlines_every_figure() {
         assert!(!html.contains(banned), "HTML contains `{banned}`");
     }
     let figs = figures(&r).unwrap();
+    // The Markdown's figure links list exactly the drawn figures.
+    let refs = figure_refs(&r);
+    assert_eq!(
+        refs.iter().map(|f| (&f.path, f.place)).collect::<Vec<_>>(),
+        figs.iter().map(|f| (&f.path, f.place)).collect::<Vec<_>>()
+    );
     // 3 groups of RMS bars, 2 groups with PSDs, RMS against speed, 1 speed profile.
     assert_eq!(figs.len(), 7);
     assert_eq!(

@@ -7,7 +7,7 @@ use super::text::{
     filter_words, fix, group_summary, judgement_words, md, opt, range, scaling_words, signed,
     trim_num, yes_no,
 };
-use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
+use super::{FigurePlace, OutputFile, ReportError, ReportFormat, ValidationReport};
 use crate::compare::{GroupComparison, Judgement, Verdict};
 use crate::config::Quality;
 use std::fmt::Write;
@@ -173,10 +173,36 @@ fn groups_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
          the realisations. Deviation: 100 (simulated - measured mean) / measured mean. Inside: \
          the simulated mean lies within the measured min-max.\n"
     )?;
-    for g in &r.comparison.groups {
+    let refs = super::plots::figure_refs(r);
+    for (i, g) in r.comparison.groups.iter().enumerate() {
         group_table(s, g, &r.comparison.verdict)?;
+        figure_links(s, &refs, FigurePlace::Group(i))?;
     }
+    figure_links(s, &refs, FigurePlace::Overview)?;
+    figure_links(s, &refs, FigurePlace::Inputs)?;
     Ok(())
+}
+
+/// "Figures: [title](plots/...svg), ..." for the figures of one place.
+fn figure_links(
+    s: &mut String,
+    refs: &[super::plots::FigureRef],
+    place: FigurePlace,
+) -> std::fmt::Result {
+    let links: Vec<String> = refs
+        .iter()
+        .filter(|f| f.place == place)
+        .map(|f| format!("[{}]({})", md(&f.title), f.path))
+        .collect();
+    if links.is_empty() {
+        return Ok(());
+    }
+    let what = match place {
+        FigurePlace::Group(_) => "Figures",
+        FigurePlace::Overview => "RMS against speed, all groups",
+        FigurePlace::Inputs => "Speed over time",
+    };
+    writeln!(s, "{what}: {}.\n", links.join(", "))
 }
 
 fn group_table(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::fmt::Result {

@@ -106,6 +106,67 @@ fn channel_title(c: Channel) -> &'static str {
     }
 }
 
+fn rms_path(i: usize, label: &str) -> String {
+    format!("plots/rms_g{}_{}.svg", i + 1, slug(label))
+}
+
+fn psd_path(i: usize, label: &str) -> String {
+    format!("plots/psd_g{}_{}.svg", i + 1, slug(label))
+}
+
+const RMS_VS_SPEED_PATH: &str = "plots/rms_vs_speed.svg";
+
+fn speed_path(i: usize, file: &str) -> String {
+    format!("plots/speed_f{}_{}.svg", i + 1, slug(file))
+}
+
+fn has_psd(g: &GroupComparison, r: &ValidationReport) -> bool {
+    r.plots.psds.iter().any(|p| p.group == g.label)
+}
+
+/// A figure's place, path and short title, without drawing it (for the Markdown report's
+/// links). Lists exactly the figures [`figures`] draws, in the same order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FigureRef {
+    pub place: FigurePlace,
+    pub path: String,
+    pub title: String,
+}
+
+/// The figures [`figures`] would draw, without drawing them.
+pub fn figure_refs(r: &ValidationReport) -> Vec<FigureRef> {
+    let mut out = Vec::new();
+    for (i, g) in r.comparison.groups.iter().enumerate() {
+        out.push(FigureRef {
+            place: FigurePlace::Group(i),
+            path: rms_path(i, &g.label),
+            title: format!("RMS per sequence at {}", g.label),
+        });
+        if has_psd(g, r) {
+            out.push(FigureRef {
+                place: FigurePlace::Group(i),
+                path: psd_path(i, &g.label),
+                title: format!("PSD at {}", g.label),
+            });
+        }
+    }
+    if !(r.plots.rms_curves.is_empty() && r.comparison.groups.is_empty()) {
+        out.push(FigureRef {
+            place: FigurePlace::Overview,
+            path: RMS_VS_SPEED_PATH.into(),
+            title: "RMS against speed".into(),
+        });
+    }
+    for (i, p) in r.plots.speed_profiles.iter().enumerate() {
+        out.push(FigureRef {
+            place: FigurePlace::Inputs,
+            path: speed_path(i, &p.file),
+            title: format!("speed over time, {}", p.file),
+        });
+    }
+    out
+}
+
 /// Every figure of the report, in a stable order.
 pub fn figures(r: &ValidationReport) -> Result<Vec<Figure>, ReportError> {
     let mut out = Vec::new();
@@ -168,7 +229,7 @@ fn rms_bars(i: usize, g: &GroupComparison) -> Result<Figure, ReportError> {
     let svg = plot::render_grid(&charts, 2, GRID_W, GRID_H)
         .map_err(plot_err(&format!("RMS bars of group `{}`", g.label)))?;
     Ok(Figure {
-        path: format!("plots/rms_g{}_{}.svg", i + 1, slug(&g.label)),
+        path: rms_path(i, &g.label),
         caption: format!(
             "{}: RMS of each of the {} sequences (bars, m/s²), their mean and the simulated level means",
             g.label, g.n_sequences
@@ -183,10 +244,10 @@ fn psd_figure(
     g: &GroupComparison,
     r: &ValidationReport,
 ) -> Result<Option<Figure>, ReportError> {
-    let psds: Vec<_> = r.plots.psds.iter().filter(|p| p.group == g.label).collect();
-    if psds.is_empty() {
+    if !has_psd(g, r) {
         return Ok(None);
     }
+    let psds: Vec<_> = r.plots.psds.iter().filter(|p| p.group == g.label).collect();
     let charts: Vec<Chart> = CHANNELS
         .iter()
         .filter_map(|&c| psds.iter().find(|p| p.channel == c).map(|p| (c, p)))
@@ -238,7 +299,7 @@ fn psd_figure(
     let svg = plot::render_grid(&charts, 2, GRID_W, GRID_H)
         .map_err(plot_err(&format!("PSD of group `{}`", g.label)))?;
     Ok(Some(Figure {
-        path: format!("plots/psd_g{}_{}.svg", i + 1, slug(&g.label)),
+        path: psd_path(i, &g.label),
         caption: format!(
             "{}: measured and simulated power spectral density ((m/s²)²/Hz) against frequency (Hz), log-log; the analysis band shaded",
             g.label
@@ -286,7 +347,7 @@ fn rms_vs_speed(r: &ValidationReport) -> Result<Option<Figure>, ReportError> {
     let svg =
         plot::render_grid(&charts, 2, GRID_W, GRID_H).map_err(plot_err("RMS against speed"))?;
     Ok(Some(Figure {
-        path: "plots/rms_vs_speed.svg".into(),
+        path: RMS_VS_SPEED_PATH.into(),
         caption: "RMS acceleration (m/s²) against speed (km/h): simulated curves per level, measured group means with their min-max range".into(),
         place: FigurePlace::Overview,
         svg,
@@ -338,7 +399,7 @@ fn speed_figure(
     let svg = plot::render_svg(&chart, WIDE_W, WIDE_H)
         .map_err(plot_err(&format!("speed profile of `{}`", p.file)))?;
     Ok(Figure {
-        path: format!("plots/speed_f{}_{}.svg", i + 1, slug(&p.file)),
+        path: speed_path(i, &p.file),
         caption: format!(
             "{}: speed (km/h) over time (s), detected sequences shaded (one marker each), rejected windows hatched",
             p.file
