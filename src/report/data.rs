@@ -96,6 +96,29 @@ pub struct SequenceRow {
     pub group: Option<String>,
 }
 
+impl SequenceRow {
+    /// The listing row of a measured sequence.
+    pub fn new(
+        s: &crate::compare::MeasuredSequence,
+        speed_spread_kmh: f64,
+        band: crate::signal::Band,
+        group: Option<String>,
+    ) -> SequenceRow {
+        SequenceRow {
+            index: s.index,
+            file: s.source.clone(),
+            t_start_s: s.t_start_s,
+            t_end_s: s.t_end_s,
+            speed_kmh: s.speed_kmh,
+            speed_spread_kmh,
+            band_lo_hz: band.lo_hz,
+            band_hi_hz: band.hi_hz,
+            rms_mps2: s.rms_mps2,
+            group,
+        }
+    }
+}
+
 /// A window no sequence could use, with the reason.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RejectedWindow {

@@ -63,7 +63,14 @@ fn verdict_summary(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         v.reference_quality,
         if judged == 1 { "" } else { "s" },
         v.unjudged.len(),
-    )
+    )?;
+    for reason in &v.failed_reasons {
+        writeln!(s, "- {}", md(reason))?;
+    }
+    if !v.failed_reasons.is_empty() {
+        writeln!(s)?;
+    }
+    Ok(())
 }
 
 fn run_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {

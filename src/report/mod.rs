@@ -5,6 +5,14 @@
 //! Every format implements [`ReportFormat`]; [`write_reports`] renders them all into a
 //! temporary sibling folder and swaps it in atomically (see [`write`]).
 //!
+//! Filling a [`ValidationReport`] (the lead's glue): `run` from [`RunInfo::from_config`] with
+//! the command line and a time stamp taken once by the caller; `inputs` from each
+//! `Recording` (path, sample rate, duration, damage, warnings); `sequences` from the measured
+//! sequences ([`SequenceRow::new`] takes a [`crate::compare::MeasuredSequence`] with its speed
+//! spread, band and group); `rejected` from the windows segmentation refused; `comparison`
+//! from [`crate::compare::compare`]; `plots` from the speed tracks, a model sweep over speed
+//! and the Welch PSDs (each list may stay empty: its figure is then left out).
+//!
 //! Units: RMS in m/s^2, speeds in km/h, frequencies in Hz, times in s, deviations in %, track
 //! amplitudes in mm. Text reports put the unit in every column header or next to every number;
 //! the JSON report puts it in the key (see [`json`]).

@@ -100,18 +100,20 @@ fn cases(n117: usize, n137: usize) -> (Vec<GroupCase>, Vec<SequenceRow>) {
                 speed_kmh: speed,
                 rms_mps2: rms,
             });
-            rows.push(SequenceRow {
+            let seq = MeasuredSequence {
+                source: s.file.to_string(),
                 index: *idx,
-                file: s.file.to_string(),
                 t_start_s: t,
                 t_end_s: t + 20.0,
                 speed_kmh: speed,
-                speed_spread_kmh: 0.5 + 0.25 * spread(i, s.n, 3).abs(),
-                band_lo_hz: band.lo_hz,
-                band_hi_hz: band.hi_hz,
                 rms_mps2: rms,
-                group: Some(s.label.to_string()),
-            });
+            };
+            rows.push(SequenceRow::new(
+                &seq,
+                0.5 + 0.25 * spread(i, s.n, 3).abs(),
+                band,
+                Some(s.label.to_string()),
+            ));
             *idx += 1;
         }
         let level = |q: Quality, factor: f64| SimulatedLevel {
