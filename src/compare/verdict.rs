@@ -47,7 +47,7 @@ pub struct Verdict {
     pub passed: bool,
     /// The level the checks are taken against.
     pub reference_quality: Quality,
-    /// Every check, group by group, channels in [`CHANNELS`] order.
+    /// Every check, group by group, channels in [`crate::CHANNELS`] order.
     pub checks: Vec<Check>,
     /// Groups not judged, with the reason.
     pub unjudged: Vec<UnjudgedGroup>,
