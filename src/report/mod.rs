@@ -3,7 +3,7 @@
 //! computed from [`crate::compare`] and the pipeline.
 //!
 //! Every format implements [`ReportFormat`]; [`write_reports`] renders them all into a
-//! temporary sibling folder and swaps it in atomically (see [`write`]).
+//! temporary sibling folder and swaps it in atomically (see [`mod@write`]).
 //!
 //! Filling a [`ValidationReport`] (the lead's glue): `run` from [`RunInfo::from_config`] with
 //! the command line and a time stamp taken once by the caller; `inputs` from each
