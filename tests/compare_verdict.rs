@@ -475,3 +475,20 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn simulation_with_other_uic_values_than_the_track_config_is_warned_about() {
+    let g = group("117 km/h", 117.0, &flat(&[0.9, 1.0, 1.1]));
+    let mut c = case(g, &[[0.2; 4]], &[[1.0; 4]]);
+    let out = compare(std::slice::from_ref(&c), &cfg(), &TrackConfig::default()).unwrap();
+    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+    // Simulated with the 80-120 km/h class's QN2 peak (12 mm) while the config says 10 mm.
+    c.simulated[1].eta_adm_mm = 12.0;
+    let out = compare(&[c], &cfg(), &TrackConfig::default()).unwrap();
+    assert_eq!(out.warnings.len(), 1);
+    assert!(
+        out.warnings[0].contains("eta_adm 12 mm") && out.warnings[0].contains("10 mm"),
+        "{}",
+        out.warnings[0]
+    );
+}

@@ -435,6 +435,25 @@ fn compare_group(
         .position(|l| l.quality == cfg.reference_quality)
         .expect("select_levels keeps the reference level");
     let equivalent = equivalent_track(&channels, levels[reference], &sim_stats[reference], track);
+    // The limits come from the track config's class; a simulation made with other UIC values
+    // (a glue or config mismatch) would make eta_eq meaningless against them.
+    for l in &levels {
+        let class = track.class_for(l.speed_kmh);
+        if (l.eta_adm_mm - class.peak_mm(l.quality)).abs() > 1e-9
+            || (l.sigma_uic_mm - class.sigma_mm(l.quality)).abs() > 1e-9
+        {
+            warnings.push(format!(
+                "group `{name}`: level {} was simulated with eta_adm {} mm and sigma {} mm, but \
+                 the UIC class {} of the track config gives {} mm and {} mm",
+                l.quality,
+                l.eta_adm_mm,
+                l.sigma_uic_mm,
+                track.class_label(class),
+                class.peak_mm(l.quality),
+                class.sigma_mm(l.quality)
+            ));
+        }
+    }
 
     let n = g.sequences.len();
     let judgement = if n < cfg.min_sequences {
