@@ -66,7 +66,9 @@ pub fn bad_stretches(rec: &Recording, len: usize, cfg: &SegmentationConfig) -> V
     out
 }
 
-/// NaN, clipping and flat-line runs of one channel.
+/// NaN, clipping and flat-line runs of one channel, in one pass. Blocks of samples that are
+/// all finite, below the clip level and all different from their neighbours (nearly every
+/// block of a live signal) are recognised by two branch-free scans and skipped.
 fn channel_causes(
     ch: Channel,
     x: &[f32],
@@ -74,69 +76,162 @@ fn channel_causes(
     flat_min: usize,
     cfg: &SegmentationConfig,
 ) -> Vec<Cause> {
-    let clip = cfg.clip_level_mps2;
-    let mut out = Vec::new();
-    let dur = |r: &Range<usize>| (r.end - r.start) as f64 / fs;
-    // Non-finite runs.
+    const BLOCK: usize = 1024;
+    let mut scan = RunScan::new(ch, fs, flat_min, cfg);
     let mut i = 0;
     while i < x.len() {
-        if !x[i].is_finite() {
-            let a = i;
-            while i < x.len() && !x[i].is_finite() {
-                i += 1;
+        let end = (i + BLOCK).min(x.len());
+        let block = &x[i..end];
+        let prev = if i > 0 { x[i - 1] } else { f32::NAN };
+        let in_range = block
+            .iter()
+            .fold(true, |ok, v| ok & (v.abs() < scan.clip_f32));
+        let changing = block
+            .iter()
+            .zip(std::iter::once(&prev).chain(block.iter()))
+            .fold(true, |ok, (v, p)| ok & (v != p));
+        if in_range && changing && !scan.in_run() {
+            // Every sample differs from the one before: the open run of equal values ends at
+            // the block's start, and the new one is its last sample alone.
+            if i > 0 {
+                scan.close_flat(x, i);
             }
-            let r = a..i;
-            out.push(Cause {
-                text: format!("{ch}: {:.3} s of NaN (missing data)", dur(&r)),
+            scan.flat_start = end - 1;
+        } else {
+            for k in i..end {
+                scan.step(x, k);
+            }
+        }
+        i = end;
+    }
+    scan.finish(x);
+    scan.out
+}
+
+/// State of the one-pass run finder of [`channel_causes`].
+struct RunScan<'a> {
+    ch: Channel,
+    fs: f64,
+    flat_min: usize,
+    cfg: &'a SegmentationConfig,
+    clip_f32: f32,
+    /// Start of the current NaN run, if in one.
+    nan_start: Option<usize>,
+    /// Start and peak |a| of the current clipping run, if in one.
+    clip_run: Option<(usize, f64)>,
+    /// Start of the current run of equal values.
+    flat_start: usize,
+    out: Vec<Cause>,
+}
+
+impl<'a> RunScan<'a> {
+    fn new(ch: Channel, fs: f64, flat_min: usize, cfg: &'a SegmentationConfig) -> Self {
+        RunScan {
+            ch,
+            fs,
+            flat_min,
+            cfg,
+            // The f32 comparison must agree with the f64 one: |a| >= clip exactly as f64.
+            clip_f32: clip_threshold_f32(cfg.clip_level_mps2),
+            nan_start: None,
+            clip_run: None,
+            flat_start: 0,
+            out: Vec::new(),
+        }
+    }
+
+    fn in_run(&self) -> bool {
+        self.nan_start.is_some() || self.clip_run.is_some()
+    }
+
+    fn step(&mut self, x: &[f32], k: usize) {
+        let v = x[k];
+        if !v.is_finite() {
+            self.nan_start.get_or_insert(k);
+        } else if let Some(a) = self.nan_start.take() {
+            self.push_nan(a..k);
+        }
+        if v.is_finite() && v.abs() >= self.clip_f32 {
+            let peak = f64::from(v.abs());
+            match &mut self.clip_run {
+                Some((_, p)) => *p = p.max(peak),
+                None => self.clip_run = Some((k, peak)),
+            }
+        } else if let Some((a, peak)) = self.clip_run.take() {
+            self.push_clip(a..k, peak);
+        }
+        if k > 0 && v != x[k - 1] {
+            self.close_flat(x, k);
+            self.flat_start = k;
+        }
+    }
+
+    fn finish(&mut self, x: &[f32]) {
+        let n = x.len();
+        if let Some(a) = self.nan_start.take() {
+            self.push_nan(a..n);
+        }
+        if let Some((a, peak)) = self.clip_run.take() {
+            self.push_clip(a..n, peak);
+        }
+        if n > 0 {
+            self.close_flat(x, n);
+        }
+    }
+
+    fn close_flat(&mut self, x: &[f32], end: usize) {
+        let a = self.flat_start;
+        if end - a >= self.flat_min && x[a].is_finite() {
+            let r = a..end;
+            self.out.push(Cause {
+                text: format!(
+                    "{}: flat line, value {} for {:.2} s (limit `segmentation.flat_line_s` = {} \
+                     s): a dead sensor or a stuck logger",
+                    self.ch,
+                    x[a],
+                    (r.end - r.start) as f64 / self.fs,
+                    self.cfg.flat_line_s
+                ),
                 range: r,
             });
-        } else {
-            i += 1;
         }
     }
-    // Clipping runs (|a| at or above the sensor's range).
-    let mut i = 0;
-    while i < x.len() {
-        if f64::from(x[i].abs()) >= clip && x[i].is_finite() {
-            let a = i;
-            let mut peak = 0.0f64;
-            while i < x.len() && f64::from(x[i].abs()) >= clip && x[i].is_finite() {
-                peak = peak.max(f64::from(x[i].abs()));
-                i += 1;
-            }
-            out.push(Cause {
-                range: a..i,
-                text: format!(
-                    "{ch}: clipping, |a| up to {peak:.1} m/s^2 at or above \
-                     `segmentation.clip_level_mps2` = {clip} m/s^2 (raise it if the sensor's \
-                     range is larger)"
-                ),
-            });
-        } else {
-            i += 1;
-        }
+
+    fn push_nan(&mut self, r: Range<usize>) {
+        self.out.push(Cause {
+            text: format!(
+                "{}: {:.3} s of NaN (missing data)",
+                self.ch,
+                (r.end - r.start) as f64 / self.fs
+            ),
+            range: r,
+        });
     }
-    // Flat lines: runs of one repeated value.
-    let mut a = 0;
-    for i in 1..=x.len() {
-        if i == x.len() || x[i] != x[a] {
-            if i - a >= flat_min && x[a].is_finite() {
-                let r = a..i;
-                out.push(Cause {
-                    text: format!(
-                        "{ch}: flat line, value {} for {:.2} s (limit `segmentation.flat_line_s` \
-                         = {} s): a dead sensor or a stuck logger",
-                        x[a],
-                        dur(&r),
-                        cfg.flat_line_s
-                    ),
-                    range: r,
-                });
-            }
-            a = i;
-        }
+
+    fn push_clip(&mut self, r: Range<usize>, peak: f64) {
+        self.out.push(Cause {
+            range: r,
+            text: format!(
+                "{}: clipping, |a| up to {peak:.1} m/s^2 at or above \
+                 `segmentation.clip_level_mps2` = {} m/s^2 (raise it if the sensor's range is \
+                 larger)",
+                self.ch, self.cfg.clip_level_mps2
+            ),
+        });
     }
-    out
+}
+
+/// The smallest f32 whose value as f64 is at least `clip` (so `|v| >= it` in f32 is exactly
+/// `f64::from(|v|) >= clip`).
+fn clip_threshold_f32(clip: f64) -> f32 {
+    let mut t = clip as f32;
+    if f64::from(t) < clip {
+        t = t.next_up();
+    }
+    while f64::from(t.next_down()) >= clip {
+        t = t.next_down();
+    }
+    t
 }
 
 #[cfg(test)]
@@ -144,6 +239,47 @@ mod tests {
     use super::*;
     use crate::channel::PerChannel;
     use crate::recording::Flag;
+
+    #[test]
+    fn clip_threshold_is_exact() {
+        for c in [490.0, 0.1, 1e-3, 123.456789] {
+            let t = clip_threshold_f32(c);
+            assert!(f64::from(t) >= c && f64::from(t.next_down()) < c, "{c}");
+        }
+    }
+
+    #[test]
+    fn runs_at_block_edges_and_the_ends() {
+        // Runs straddling the 1024-sample blocks and the ends of the data.
+        let n = 5000;
+        let fs = 1000.0;
+        let noise = |k: usize| ((k * 7919) % 101) as f32 * 0.01 - 0.5;
+        let mut x: Vec<f32> = (0..n).map(noise).collect();
+        x[1020..1030].fill(f32::NAN);
+        x[2040..2050].fill(-700.0);
+        x[3000..3600].fill(1.0);
+        x[4990..].fill(f32::NAN);
+        x[0..2].fill(900.0);
+        x[3672..4096].fill(2.0); // ends at a block edge, the next block is clean
+        let cfg = SegmentationConfig::default();
+        let mut got: Vec<_> = channel_causes(Channel::Axle1, &x, fs, 400, &cfg)
+            .into_iter()
+            .map(|c| c.range)
+            .collect();
+        got.sort_by_key(|r| r.start);
+        // The -700 run is clipping; it is also flat but only 10 samples long.
+        assert_eq!(
+            got,
+            vec![
+                0..2,
+                1020..1030,
+                2040..2050,
+                3000..3600,
+                3672..4096,
+                4990..5000
+            ]
+        );
+    }
 
     #[test]
     fn finds_and_merges_each_kind() {

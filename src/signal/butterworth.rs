@@ -95,28 +95,45 @@ pub fn filtfilt(sections: &[Coefficients<f64>], x: &mut [f64]) {
 /// side by side (the single-signal recurrence is latency-bound; four lanes fill the pipeline
 /// and vectorise). Used by the pipeline for the four channels of a sequence.
 pub fn filtfilt_lanes<const L: usize>(sections: &[Coefficients<f64>], x: &mut [[f64; L]]) {
+    // A fixed section count lets the compiler keep the whole state in registers.
+    match sections.len() {
+        2 => fixed::<L, 2>(sections.try_into().expect("2"), x),
+        4 => fixed::<L, 4>(sections.try_into().expect("4"), x),
+        6 => fixed::<L, 6>(sections.try_into().expect("6"), x),
+        8 => fixed::<L, 8>(sections.try_into().expect("8"), x),
+        _ => {
+            for c in sections {
+                fixed::<L, 1>(std::slice::from_ref(c).try_into().expect("1"), x);
+            }
+        }
+    }
+}
+
+/// Forward and backward passes of `S` sections over `L` interleaved lanes.
+fn fixed<const L: usize, const S: usize>(c: &[Coefficients<f64>; S], x: &mut [[f64; L]]) {
     #[inline(always)]
-    fn pass<'a, const L: usize>(
-        sections: &[Coefficients<f64>],
+    fn pass<'a, const L: usize, const S: usize>(
+        c: &[Coefficients<f64>; S],
         it: impl Iterator<Item = &'a mut [f64; L]>,
     ) {
-        let mut state = vec![([0.0f64; L], [0.0f64; L]); sections.len()];
+        let mut s1 = [[0.0f64; L]; S];
+        let mut s2 = [[0.0f64; L]; S];
         for v in it {
             let mut y = *v;
-            for (c, (s1, s2)) in sections.iter().zip(state.iter_mut()) {
+            for k in 0..S {
                 let input = y;
                 for l in 0..L {
-                    let out = s1[l] + c.b0 * input[l];
-                    s1[l] = s2[l] + c.b1 * input[l] - c.a1 * out;
-                    s2[l] = c.b2 * input[l] - c.a2 * out;
+                    let out = s1[k][l] + c[k].b0 * input[l];
+                    s1[k][l] = s2[k][l] + c[k].b1 * input[l] - c[k].a1 * out;
+                    s2[k][l] = c[k].b2 * input[l] - c[k].a2 * out;
                     y[l] = out;
                 }
             }
             *v = y;
         }
     }
-    pass(sections, x.iter_mut());
-    pass(sections, x.iter_mut().rev());
+    pass(c, x.iter_mut());
+    pass(c, x.iter_mut().rev());
 }
 
 #[cfg(test)]
