@@ -162,8 +162,8 @@ mod tests {
         for l in 0..4 {
             let mut one: Vec<f64> = (0..n).map(|i| sig(l, i)).collect();
             filtfilt(&s, &mut one);
-            for i in 0..n {
-                assert!((one[i] - lanes[i][l]).abs() < 1e-12, "lane {l} sample {i}");
+            for (i, (a, b)) in one.iter().zip(&lanes).enumerate() {
+                assert!((a - b[l]).abs() < 1e-12, "lane {l} sample {i}");
             }
         }
     }

@@ -87,7 +87,7 @@ pub fn welch(x: &[f64], fs_hz: f64, nfft: usize, overlap: f64) -> Result<Psd, Si
         start += step;
     }
     let scale = 1.0 / (segments as f64 * fs_hz * w2);
-    let nyquist_bin = (nfft % 2 == 0).then_some(nfft / 2);
+    let nyquist_bin = nfft.is_multiple_of(2).then_some(nfft / 2);
     let density = acc
         .iter()
         .enumerate()
