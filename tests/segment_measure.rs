@@ -80,7 +80,7 @@ fn measures_the_in_band_rms_of_every_sequence() {
             let err = (got / want - 1.0).abs();
             worst = worst.max(err);
             // Full margins: start-up stays out (errors ~1e-4). Where a side has no data
-            // (recording start, after a NaN or clipped stretch) the edge costs about 1%.
+            // (recording start, after a NaN or clipped stretch) the edge costs up to ~0.6%.
             let tol = if full_margin[s.index - 1] { 1e-3 } else { 0.02 };
             assert!(err < tol, "sequence {} {c}: rms {got} vs {want}", s.index);
         }

@@ -8,8 +8,8 @@
 //!
 //! Edges: before filtering, the signal's mean is removed (the high-pass would remove it anyway;
 //! doing it first keeps an offset's start-up step out) and the signal is extended at each end by
-//! its odd reflection (2 x[0] - x[k]) over one period of the low edge (at most n - 1 samples),
-//! so it starts and ends without a step. Both are linear operations, so the filter is linear.
+//! its odd reflection (2 x[0] - x[k]) over 3 (2 S + 1) samples for S sections (as scipy's
+//! `sosfiltfilt`), so it starts and ends without a step. Both are linear operations, so the filter is linear.
 //! The pipeline also gives every sequence `filter.margin_s` of real data on each side.
 //!
 //! Sample rate: [`BandFilter::power_gain`] has no sample-rate argument, so a [`BandPass`] is
@@ -136,7 +136,7 @@ impl BandPass {
                     redesigned = design(self.band, self.order, sample_rate_hz);
                     &redesigned
                 };
-                let pad = self.pad_len(x.len(), sample_rate_hz);
+                let pad = self.pad_len(x.len(), s.len());
                 let mut ext = odd_extension(x, pad);
                 filtfilt(s, &mut ext);
                 x.copy_from_slice(&ext[pad..pad + x.len()]);
@@ -173,7 +173,7 @@ impl BandPass {
                     redesigned = design(self.band, self.order, sample_rate_hz);
                     &redesigned
                 };
-                let pad = self.pad_len(x.len(), sample_rate_hz);
+                let pad = self.pad_len(x.len(), s.len());
                 let mut ext = odd_extension_lanes(x, pad);
                 filtfilt_lanes(s, &mut ext);
                 x.copy_from_slice(&ext[pad..pad + x.len()]);
@@ -182,9 +182,12 @@ impl BandPass {
         Ok(())
     }
 
-    /// Samples of odd reflection added at each end: one period of the low edge, at most n - 1.
-    fn pad_len(&self, n: usize, sample_rate_hz: f64) -> usize {
-        ((sample_rate_hz / self.band.lo_hz).ceil() as usize).min(n - 1)
+    /// Samples of odd reflection added at each end: 3 (2 S + 1) for S sections (scipy's
+    /// `sosfiltfilt` default; 27 for order 4), at most n - 1. A longer reflection (one period
+    /// of the low edge was tried) costs a quarter more work and measured no better at an edge
+    /// without margin (worst RMS error 1.2% against 0.6% with the short pad, tests/segment_measure.rs).
+    fn pad_len(&self, n: usize, sections: usize) -> usize {
+        (3 * (2 * sections + 1)).min(n - 1)
     }
 
     fn brick_wall_gain(&self, f_hz: f64) -> f64 {
