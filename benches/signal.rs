@@ -2,6 +2,11 @@
 //! window, and `pipeline::measure` on a synthetic 1 h recording.
 //!
 //! Run: `cargo bench --bench signal` (add `-- filter` etc. to pick one).
+//!
+//! On a shared, loaded machine wall-clock figures mostly measure the neighbours. With
+//! `BOGIEVAL_CPU_TIMES=1` the bench first prints the CPU time the working thread itself spent
+//! (Linux `/proc/thread-self/schedstat`) on one single-threaded `segment`, `measure`, and 1 h
+//! filter run, which contention inflates far less.
 
 use bogieval::Config;
 use bogieval::channel::{CHANNELS, PerChannel};
@@ -63,6 +68,45 @@ fn hour_recording() -> Recording {
     }
 }
 
+/// CPU time of the calling thread, ns (Linux), or `None`.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+fn cpu_time<T>(label: &str, f: impl FnOnce() -> T) -> T {
+    let (a, t) = (thread_cpu_ns(), std::time::Instant::now());
+    let r = f();
+    if let (Some(a), Some(b)) = (a, thread_cpu_ns()) {
+        println!(
+            "cpu time {label}: {:.1} ms (wall {:.1} ms)",
+            (b - a) as f64 / 1e6,
+            t.elapsed().as_secs_f64() * 1e3
+        );
+    }
+    r
+}
+
+fn cpu_time_report(rec: &Recording, cfg: &Config, filter: &BandPass) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+    pool.install(|| {
+        cpu_time("segment 1 h", || bogieval::segment::segment(rec, cfg));
+        cpu_time("measure 1 h (1 thread)", || measure(rec, cfg).unwrap());
+        let mut x: Vec<f64> = rec.accel.axle1.iter().map(|&v| f64::from(v)).collect();
+        cpu_time("filter 1 h, 1 channel", || filter.apply(&mut x, FS));
+        let ch = CHANNELS.map(|c| rec.accel.get(c));
+        let mut lanes: Vec<[f64; 4]> = (0..HOUR)
+            .map(|i| std::array::from_fn(|k| f64::from(ch[k][i])))
+            .collect();
+        cpu_time("filter 1 h, 4 channels as lanes", || {
+            filter.try_apply_lanes(&mut lanes, FS).unwrap()
+        });
+    });
+}
+
 fn benches(c: &mut Criterion) {
     let cfg = Config::default();
     let band = Band::for_speed(117.0, 3.0, 120.0);
@@ -109,6 +153,9 @@ fn benches(c: &mut Criterion) {
     g.finish();
 
     let rec = hour_recording();
+    if std::env::var_os("BOGIEVAL_CPU_TIMES").is_some() {
+        cpu_time_report(&rec, &cfg, &filter);
+    }
     let n_seq = measure(&rec, &cfg).unwrap().sequences.len();
     println!(
         "measure bench: {n_seq} sequences in 1 h ({} channels)",
