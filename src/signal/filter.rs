@@ -8,9 +8,10 @@
 //!
 //! Edges: before filtering, the signal's mean is removed (the high-pass would remove it anyway;
 //! doing it first keeps an offset's start-up step out) and the signal is extended at each end by
-//! its odd reflection (2 x[0] - x[k]) over 3 (2 S + 1) samples for S sections (as scipy's
-//! `sosfiltfilt`), so it starts and ends without a step. Both are linear operations, so the filter is linear.
-//! The pipeline also gives every sequence `filter.margin_s` of real data on each side.
+//! its odd reflection (`2 x[0] - x[k]`) over 3 (2 S + 1) samples for S sections (as scipy's
+//! `sosfiltfilt`), so it starts and ends without a step. Both are linear operations, so the
+//! filter is linear. The pipeline also gives every sequence `filter.margin_s` of real data on
+//! each side.
 //!
 //! Sample rate: [`BandFilter::power_gain`] has no sample-rate argument, so a [`BandPass`] is
 //! designed at a *design rate* (2048 Hz unless built with [`BandPass::with_design_rate`]) and
