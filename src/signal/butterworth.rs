@@ -95,21 +95,62 @@ pub fn filtfilt(sections: &[Coefficients<f64>], x: &mut [f64]) {
 /// side by side (the single-signal recurrence is latency-bound; four lanes fill the pipeline
 /// and vectorise). Used by the pipeline for the four channels of a sequence.
 pub fn filtfilt_lanes<const L: usize>(sections: &[Coefficients<f64>], x: &mut [[f64; L]]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above. Same arithmetic (no FMA
+        // contraction), only wider registers: results are bit-identical to the plain path.
+        unsafe { filtfilt_lanes_avx2(sections, x) };
+        return;
+    }
+    filtfilt_lanes_plain(sections, x);
+}
+
+/// [`filtfilt_lanes_plain`] compiled for AVX2 (four f64 lanes in one register).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn filtfilt_lanes_avx2<const L: usize>(sections: &[Coefficients<f64>], x: &mut [[f64; L]]) {
+    filtfilt_lanes_plain(sections, x);
+}
+
+#[inline(always)]
+fn filtfilt_lanes_plain<const L: usize>(sections: &[Coefficients<f64>], x: &mut [[f64; L]]) {
     // A fixed section count lets the compiler keep the whole state in registers.
     match sections.len() {
         2 => fixed::<L, 2>(sections.try_into().expect("2"), x),
         4 => fixed::<L, 4>(sections.try_into().expect("4"), x),
         6 => fixed::<L, 6>(sections.try_into().expect("6"), x),
         8 => fixed::<L, 8>(sections.try_into().expect("8"), x),
-        _ => {
-            for c in sections {
-                fixed::<L, 1>(std::slice::from_ref(c).try_into().expect("1"), x);
-            }
-        }
+        _ => dynamic(sections, x),
     }
 }
 
+/// As [`fixed`] for any number of sections (state in a vector: slower, same arithmetic).
+fn dynamic<const L: usize>(sections: &[Coefficients<f64>], x: &mut [[f64; L]]) {
+    fn pass<'a, const L: usize>(
+        sections: &[Coefficients<f64>],
+        it: impl Iterator<Item = &'a mut [f64; L]>,
+    ) {
+        let mut state = vec![([0.0f64; L], [0.0f64; L]); sections.len()];
+        for v in it {
+            let mut y = *v;
+            for (c, (s1, s2)) in sections.iter().zip(state.iter_mut()) {
+                let input = y;
+                for l in 0..L {
+                    let out = s1[l] + c.b0 * input[l];
+                    s1[l] = s2[l] + c.b1 * input[l] - c.a1 * out;
+                    s2[l] = c.b2 * input[l] - c.a2 * out;
+                    y[l] = out;
+                }
+            }
+            *v = y;
+        }
+    }
+    pass(sections, x.iter_mut());
+    pass(sections, x.iter_mut().rev());
+}
+
 /// Forward and backward passes of `S` sections over `L` interleaved lanes.
+#[inline(always)]
 fn fixed<const L: usize, const S: usize>(c: &[Coefficients<f64>; S], x: &mut [[f64; L]]) {
     #[inline(always)]
     fn pass<'a, const L: usize, const S: usize>(
@@ -153,8 +194,31 @@ mod tests {
 
     #[test]
     fn lanes_match_the_biquad_crate() {
+        for order in [2, 4, 6, 8, 12, 16] {
+            lanes_match_at_order(order);
+        }
+    }
+
+    #[test]
+    fn wide_registers_change_no_bit() {
         let mut s = sections(true, 4, 0.3, 2048.0);
         s.extend(sections(false, 4, 11.0, 2048.0));
+        let x: Vec<[f64; 4]> = (0..3000)
+            .map(|i| std::array::from_fn(|l| (((i * (l + 5) * 104729) % 2003) as f64).sin()))
+            .collect();
+        let (mut a, mut b) = (x.clone(), x);
+        filtfilt_lanes(&s, &mut a);
+        filtfilt_lanes_plain(&s, &mut b);
+        assert!(
+            a.iter()
+                .zip(&b)
+                .all(|(p, q)| p.map(f64::to_bits) == q.map(f64::to_bits))
+        );
+    }
+
+    fn lanes_match_at_order(order: usize) {
+        let mut s = sections(true, order, 0.3, 2048.0);
+        s.extend(sections(false, order, 11.0, 2048.0));
         let n = 5000;
         let sig = |lane: usize, i: usize| ((i * (lane + 3) * 7919) % 1009) as f64 / 1009.0 - 0.5;
         let mut lanes: Vec<[f64; 4]> = (0..n).map(|i| std::array::from_fn(|l| sig(l, i))).collect();
@@ -163,7 +227,10 @@ mod tests {
             let mut one: Vec<f64> = (0..n).map(|i| sig(l, i)).collect();
             filtfilt(&s, &mut one);
             for (i, (a, b)) in one.iter().zip(&lanes).enumerate() {
-                assert!((a - b[l]).abs() < 1e-12, "lane {l} sample {i}");
+                assert!(
+                    (a - b[l]).abs() < 1e-12,
+                    "order {order} lane {l} sample {i}"
+                );
             }
         }
     }
