@@ -125,48 +125,38 @@ impl<'a> Cursor<'a> {
 /// `None` on anything that is not a JSON number.
 #[inline]
 pub fn parse_number(b: &[u8]) -> Option<(f64, usize)> {
-    let mut i = 0;
-    let neg = b.first() == Some(&b'-');
-    if neg {
-        i += 1;
-    }
-    let mut mant: u64 = 0;
-    let mut digits = 0u32;
-    let int_start = i;
-    while i < b.len() && b[i].is_ascii_digit() {
-        if digits < 19 {
-            mant = mant * 10 + (b[i] - b'0') as u64;
-            if mant != 0 {
-                digits += 1;
+    #[inline(always)]
+    fn digits(b: &[u8], mut i: usize, mant: &mut u64) -> usize {
+        while i < b.len() {
+            let d = b[i].wrapping_sub(b'0');
+            if d > 9 {
+                break;
             }
-        } else {
-            digits += 1;
+            // Wraps only past 19 digits, where the slow path takes over.
+            *mant = mant.wrapping_mul(10).wrapping_add(d as u64);
+            i += 1;
         }
-        i += 1;
+        i
     }
+    let neg = b.first() == Some(&b'-');
+    let int_start = neg as usize;
+    let mut mant: u64 = 0;
+    let mut i = digits(b, int_start, &mut mant);
     let int_len = i - int_start;
     if int_len == 0 || (int_len > 1 && b[int_start] == b'0') {
         return None;
     }
+    let mut ndig = int_len;
     let mut exp: i32 = 0;
     if i < b.len() && b[i] == b'.' {
-        i += 1;
-        let f_start = i;
-        while i < b.len() && b[i].is_ascii_digit() {
-            if digits < 19 {
-                mant = mant * 10 + (b[i] - b'0') as u64;
-                if mant != 0 {
-                    digits += 1;
-                }
-                exp -= 1;
-            } else {
-                digits += 1;
-            }
-            i += 1;
-        }
-        if i == f_start {
+        let f_start = i + 1;
+        i = digits(b, f_start, &mut mant);
+        let flen = i - f_start;
+        if flen == 0 {
             return None;
         }
+        ndig += flen;
+        exp = -(flen.min(100_000) as i32);
     }
     if i < b.len() && (b[i] == b'e' || b[i] == b'E') {
         i += 1;
@@ -186,7 +176,8 @@ pub fn parse_number(b: &[u8]) -> Option<(f64, usize)> {
         }
         exp = exp.saturating_add(if eneg { -e } else { e });
     }
-    if digits <= 19 && mant < (1u64 << 53) && (-22..=22).contains(&exp) {
+    // Clinger's fast path: an exact mantissa times or over an exact power of ten rounds once.
+    if ndig <= 19 && mant < (1u64 << 53) && (-22..=22).contains(&exp) {
         let m = mant as f64;
         let v = if exp >= 0 {
             m * POW10[exp as usize]
@@ -195,7 +186,7 @@ pub fn parse_number(b: &[u8]) -> Option<(f64, usize)> {
         };
         return Some((if neg { -v } else { v }, i));
     }
-    // Safety of from_utf8: the bytes scanned are ASCII digits, signs, '.', 'e'/'E'.
+    // The bytes scanned are ASCII digits, signs, '.', 'e'/'E', so this is valid UTF-8.
     let s = std::str::from_utf8(&b[..i]).ok()?;
     s.parse::<f64>().ok().map(|v| (v, i))
 }
