@@ -125,3 +125,86 @@ fn ulps32(a: f32, b: f32) -> u32 {
     }
     x.abs_diff(y)
 }
+
+mod damaged {
+    use bogieval::ingest::csv as icsv;
+    use bogieval::ingest::mcap::{self as imcap, McapCompression, McapWriteOptions};
+    use bogieval::{Config, PerChannel, Recording};
+    use proptest::prelude::*;
+    use std::io::Cursor;
+    use std::sync::OnceLock;
+
+    fn files() -> &'static [Vec<u8>; 3] {
+        static FILES: OnceLock<[Vec<u8>; 3]> = OnceLock::new();
+        FILES.get_or_init(|| {
+            let rec = Recording {
+                source: "f".into(),
+                sample_rate_hz: 512.0,
+                t0_abs_ns: 5,
+                accel: PerChannel::from_fn(|c| {
+                    (0..1024)
+                        .map(|i| (i * (c.index() + 1)) as f32 * 0.25)
+                        .collect()
+                }),
+                ..Default::default()
+            };
+            [
+                McapCompression::None,
+                McapCompression::Zstd,
+                McapCompression::Lz4,
+            ]
+            .map(|compression| {
+                let mut buf = Cursor::new(Vec::new());
+                let opts = McapWriteOptions {
+                    compression,
+                    chunk_size: 4096,
+                    block_len_samples: 64,
+                    ..Default::default()
+                };
+                imcap::write(&rec, &mut buf, &opts).unwrap();
+                buf.into_inner()
+            })
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        /// Cut and spoiled files give data up to the damage or a clean error, never a panic.
+        #[test]
+        fn spoiled_mcap_never_panics(
+            which in 0usize..3,
+            cut in 0.0f64..1.0,
+            flips in prop::collection::vec((0.0f64..1.0, 1u8..=255), 0..4),
+        ) {
+            let mut b = files()[which].clone();
+            let len = ((b.len() as f64 * cut) as usize).max(1);
+            b.truncate(len);
+            for (pos, x) in flips {
+                let k = ((b.len() as f64 * pos) as usize).min(b.len() - 1);
+                b[k] ^= x;
+            }
+            let cfg = Config::default();
+            if let Ok(rec) = imcap::read(&b, "s.mcap", &cfg.channels, false) {
+                // A spoiled time can open a gap (at most MAX_GAP_S, NaN-filled), nothing more.
+                prop_assert!(rec.duration_s() <= 2.0 + 2.0 * bogieval::ingest::MAX_GAP_S);
+                prop_assert!(rec.accel.axle1.len() == rec.accel.frame2.len());
+            }
+            let _ = imcap::read(&b, "s.mcap", &cfg.channels, true);
+        }
+
+        /// Arbitrary text as CSV: a recording or a clean error, never a panic.
+        #[test]
+        fn arbitrary_csv_never_panics(lines in prop::collection::vec("[0-9a-z_,;\t .#\"-]{0,40}", 0..40)) {
+            let text = format!("time_s,axle1,axle2,frame1,frame2\n{}", lines.join("\n"));
+            let _ = icsv::read(text.as_bytes(), "a.csv", &Config::default().channels);
+            let _ = icsv::read(lines.join("\r\n").as_bytes(), "a.csv", &Config::default().channels);
+        }
+
+        /// Arbitrary text as NMEA: a log or a clean error, never a panic.
+        #[test]
+        fn arbitrary_nmea_never_panics(lines in prop::collection::vec("[$*,A-Z0-9.]{0,60}", 0..30)) {
+            let _ = bogieval::ingest::nmea::parse(lines.join("\n").as_bytes(), "a.nmea");
+        }
+    }
+}

@@ -29,7 +29,7 @@ use std::collections::{BTreeSet, HashMap};
 pub const BATCH_BYTES: usize = 4 << 20;
 
 /// Largest record (or decompressed chunk) accepted, bytes: guards against absurd lengths in a
-/// damaged file.
+/// damaged file. The limit for a file is 64 times its size, at least 64 MiB, at most this.
 const RECORD_LIMIT: usize = 512 << 20;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -352,7 +352,9 @@ pub fn read(
         reader: LinearReader::new_with_options(
             LinearReaderOptions::default()
                 .with_prevalidate_chunk_crcs(true)
-                .with_record_length_limit(RECORD_LIMIT),
+                .with_record_length_limit(
+                    bytes.len().saturating_mul(64).clamp(64 << 20, RECORD_LIMIT),
+                ),
         ),
         fed: 0,
         done: false,
