@@ -187,6 +187,32 @@ fn read_recording_picks_csv_by_extension() {
     std::fs::write(&q, rows(4, ",")).unwrap();
     let e = read_recording(&q, &Config::default(), &ReadOptions::default()).unwrap_err();
     assert!(e.to_string().contains("unknown format"), "{e}");
+    // Content named .mcap that is not MCAP: a clean format error.
+    let m = dir.path().join("run.mcap");
+    std::fs::write(&m, rows(4, ",")).unwrap();
+    let e = read_recording(&m, &Config::default(), &ReadOptions::default()).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("run.mcap: not a readable MCAP file: Bad magic number"),
+        "{e}"
+    );
+    // An MCAP file named .csv is read as MCAP (content wins).
+    let rec = Recording {
+        source: "x".into(),
+        sample_rate_hz: 100.0,
+        accel: bogieval::PerChannel::from_fn(|_| vec![1.0; 50]),
+        ..Default::default()
+    };
+    let mut buf = std::io::Cursor::new(Vec::new());
+    bogieval::ingest::mcap::write(&rec, &mut buf, &Default::default()).unwrap();
+    let mc = dir.path().join("really_mcap.csv");
+    std::fs::write(&mc, buf.into_inner()).unwrap();
+    assert_eq!(
+        read_recording(&mc, &Config::default(), &ReadOptions::default())
+            .unwrap()
+            .len(),
+        50
+    );
 }
 
 #[test]

@@ -112,6 +112,13 @@ fn block_gap_is_nan_filled_and_flagged() {
     assert!(rec.accel.axle1[200..400].iter().all(|v| v.is_nan()));
     assert_eq!(rec.accel.axle1[400], 2.0);
     assert_eq!(rec.flags.len(), 4);
+    assert!(
+        rec.warnings.iter().any(|w| w.contains(
+            "channel `frame2`: 1 block gap(s), 2.000 s in all, filled with NaN and flagged"
+        )),
+        "{:?}",
+        rec.warnings
+    );
     for f in &rec.flags {
         assert!(
             f.reason

@@ -379,6 +379,15 @@ pub(crate) fn assemble(grids: PerChannel<ChannelGrid>) -> Result<Assembled, Asse
                 ),
             });
         }
+        let gaps: Vec<&GridFlag> = g.flags.iter().filter(|f| f.kind == FlagKind::Gap).collect();
+        if !gaps.is_empty() {
+            let missing: usize = gaps.iter().map(|f| f.end - f.start).sum();
+            warnings.push(format!(
+                "channel `{c}`: {} block gap(s), {:.3} s in all, filled with NaN and flagged (no sequence will use them)",
+                gaps.len(),
+                missing as f64 / rate
+            ));
+        }
         if g.overlap_discarded > 0 {
             warnings.push(format!(
                 "channel `{c}`: {} sample(s) delivered twice by overlapping blocks; the later copies were discarded and the stretches flagged",
