@@ -13,7 +13,7 @@ use crate::recording::Recording;
 use std::fmt::Write as _;
 use std::io::Write;
 
-/// How [`write`] formats the file.
+/// How [`write()`](fn@write) formats the file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CsvWriteOptions {
     /// Cell delimiter: `b','`, `b';'` or `b'\t'`.

@@ -37,7 +37,7 @@ pub enum SpeedUnit {
     Mps,
 }
 
-/// How [`write`] lays the file out.
+/// How [`write()`](fn@write) lays the file out.
 #[derive(Debug, Clone, PartialEq)]
 pub struct McapWriteOptions {
     /// Chunk compression (ignored when `chunked` is false: MCAP compresses only chunks).
