@@ -168,7 +168,7 @@ mod damaged {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
 
         /// Cut and spoiled files give data up to the damage or a clean error, never a panic.
         #[test]
