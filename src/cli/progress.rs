@@ -42,3 +42,14 @@ impl Progress for Bar {
         }
     }
 }
+
+/// A spinner with a message, for one long step whose length is not known in advance.
+pub fn spinner(message: String) -> ProgressBar {
+    let pb = ProgressBar::new_spinner();
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} {msg} {elapsed}").expect("valid template"),
+    );
+    pb.set_message(message);
+    pb.enable_steady_tick(std::time::Duration::from_millis(120));
+    pb
+}

@@ -44,9 +44,30 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         strict: args.strict,
         gps: args.gps,
     };
-    let rec = ingest::read_recording(&args.recording, &cfg, &opts)?;
-    let m = pipeline::measure(&rec, &cfg)?;
+    let size_mb = std::fs::metadata(&args.recording)
+        .map(|m| m.len() as f64 / 1e6)
+        .unwrap_or(0.0);
+    let spin = super::progress::spinner(format!(
+        "reading {} ({size_mb:.1} MB)",
+        args.recording.display()
+    ));
+    let rec = ingest::read_recording(&args.recording, &cfg, &opts);
+    let rec = match rec {
+        Ok(r) => r,
+        Err(e) => {
+            spin.finish_and_clear();
+            return Err(e.into());
+        }
+    };
+    spin.set_message(format!(
+        "measuring {:.0} s of {}",
+        rec.duration_s(),
+        args.recording.display()
+    ));
+    let m = pipeline::measure(&rec, &cfg);
+    spin.finish_and_clear();
     drop(rec);
+    let m = m?;
     let groups = pipeline::group_stats(&m, cfg.segmentation.group_width_kmh);
     match args.format {
         Format::Table => print!("{}", listing::table(&m, &groups)),
