@@ -105,7 +105,11 @@ pub struct Args {
 
 /// The measurement filter for a run at `speed_kmh` under the config.
 pub fn filter_for(cfg: &Config, speed_kmh: f64) -> anyhow::Result<BandPass> {
-    let band = Band::for_speed(speed_kmh, cfg.filter.wavelength_min_m, cfg.filter.wavelength_max_m);
+    let band = Band::for_speed(
+        speed_kmh,
+        cfg.filter.wavelength_min_m,
+        cfg.filter.wavelength_max_m,
+    );
     BandPass::with_design_rate(band, &cfg.filter, cfg.simulation.output_rate_hz)
         .with_context(|| format!("measurement filter for {speed_kmh} km/h"))
 }
@@ -189,7 +193,11 @@ fn print_table(s: &SimStats) {
         s.method.name(),
         s.realizations,
         s.seed,
-        if s.filtered { "filtered to" } else { "unfiltered, track" },
+        if s.filtered {
+            "filtered to"
+        } else {
+            "unfiltered, track"
+        },
         s.band.lo_hz,
         s.band.hi_hz
     );
@@ -198,7 +206,10 @@ fn print_table(s: &SimStats) {
         s.mean_peak_mm, s.mean_sigma_mm, s.mean_k_eta
     );
     println!("RMS acceleration, m/s^2:");
-    println!("{:<8} {:>8} {:>8} {:>8} {:>8}", "channel", "mean", "sd", "min", "max");
+    println!(
+        "{:<8} {:>8} {:>8} {:>8} {:>8}",
+        "channel", "mean", "sd", "min", "max"
+    );
     for c in CHANNELS {
         println!(
             "{:<8} {:>8.4} {:>8.4} {:>8.4} {:>8.4}",
@@ -221,10 +232,15 @@ fn write_series(
     let sys = BogieSystem::new(&cfg.vehicle)?;
     let spec = spec_for(cfg, req.speed_kmh, req.quality, req.scaling)?;
     let track = Track::synthesize(&spec, req.seed);
-    let extend = if filter.is_some() { req.speed_kmh / 3.6 * cfg.filter.margin_s } else { 0.0 };
+    let extend = if filter.is_some() {
+        req.speed_kmh / 3.6 * cfg.filter.margin_s
+    } else {
+        0.0
+    };
     let mut run = simulate_run(cfg, &sys, &track, req.speed_kmh, Method::Exact, extend)?;
     series_rms(&mut run, filter);
-    let file = std::fs::File::create(path).with_context(|| format!("cannot create `{}`", path.display()))?;
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("cannot create `{}`", path.display()))?;
     let mut w = std::io::BufWriter::new(file);
     writeln!(
         w,
@@ -236,7 +252,11 @@ fn write_series(
         req.scaling.name(),
         run.rate_hz,
         cfg.simulation.internal_rate_hz,
-        if filter.is_some() { ", outputs band-pass filtered" } else { "" },
+        if filter.is_some() {
+            ", outputs band-pass filtered"
+        } else {
+            ""
+        },
         run.window.0,
         run.window.1
     )?;
@@ -254,7 +274,8 @@ fn write_series(
             run.out.frame2[i]
         )?;
     }
-    w.flush().with_context(|| format!("cannot write `{}`", path.display()))?;
+    w.flush()
+        .with_context(|| format!("cannot write `{}`", path.display()))?;
     Ok(())
 }
 
@@ -286,7 +307,11 @@ pub fn request<'a>(
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let cfg = super::load_config(config)?;
-    let filter = if args.filtered { Some(filter_for(&cfg, args.speed)?) } else { None };
+    let filter = if args.filtered {
+        Some(filter_for(&cfg, args.speed)?)
+    } else {
+        None
+    };
     let mut req = request(
         &cfg,
         args.speed,

@@ -85,7 +85,11 @@ fn parse_speeds(s: &str) -> anyhow::Result<Vec<f64>> {
             }
             (0..=n).map(|i| a + i as f64 * c).collect()
         }
-        [_] => s.split(',').filter(|t| !t.trim().is_empty()).map(num).collect::<anyhow::Result<_>>()?,
+        [_] => s
+            .split(',')
+            .filter(|t| !t.trim().is_empty())
+            .map(num)
+            .collect::<anyhow::Result<_>>()?,
         _ => bail!("--speeds `{s}`: expected start:stop:step or a comma list"),
     };
     if v.is_empty() {
@@ -112,8 +116,20 @@ fn run_points(
     let out = points
         .par_iter()
         .map(|&(v, q)| {
-            let filter = if args.filtered { Some(filter_for(cfg, v)?) } else { None };
-            let mut req = request(cfg, v, q, args.realizations, args.seed, args.method, args.scaling);
+            let filter = if args.filtered {
+                Some(filter_for(cfg, v)?)
+            } else {
+                None
+            };
+            let mut req = request(
+                cfg,
+                v,
+                q,
+                args.realizations,
+                args.seed,
+                args.method,
+                args.scaling,
+            );
             req.filter = filter.as_ref().map(|f| f as &dyn BandFilter);
             let s = simulate(cfg, &req).with_context(|| format!("{v} km/h, {q}"))?;
             bar.inc(1);
@@ -132,7 +148,11 @@ fn print_table(stats: &[SimStats], qualities: &[Quality]) {
         first.seed,
         first.method.name(),
         first.scaling.name(),
-        if first.filtered { "filtered to the band" } else { "unfiltered" }
+        if first.filtered {
+            "filtered to the band"
+        } else {
+            "unfiltered"
+        }
     );
     let mut header = format!("{:>7}", "km/h");
     for q in qualities {
@@ -154,7 +174,15 @@ fn print_table(stats: &[SimStats], qualities: &[Quality]) {
 
 fn print_csv(stats: &[SimStats]) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(std::io::stdout());
-    let mut header = vec!["speed_kmh".to_string(), "quality".into(), "method".into(), "scaling".into(), "filtered".into(), "band_lo_hz".into(), "band_hi_hz".into()];
+    let mut header = vec![
+        "speed_kmh".to_string(),
+        "quality".into(),
+        "method".into(),
+        "scaling".into(),
+        "filtered".into(),
+        "band_lo_hz".into(),
+        "band_hi_hz".into(),
+    ];
     for c in CHANNELS {
         for k in ["mean", "sd", "min", "max"] {
             header.push(format!("{}_rms_{k}", c.name()));
@@ -199,7 +227,9 @@ fn write_plot(path: &Path, stats: &[SimStats], qualities: &[Quality]) -> anyhow:
                     .filter(|s| s.quality == *q)
                     .map(|s| (s.speed_kmh, *s.mean.get(c)))
                     .collect();
-                chart = chart.with_series(Series::new(format!("{q} mean"), pts, Style::LineMarkers).with_color(qi));
+                chart = chart.with_series(
+                    Series::new(format!("{q} mean"), pts, Style::LineMarkers).with_color(qi),
+                );
                 for s in stats.iter().filter(|s| s.quality == *q) {
                     chart = chart.with_error_bar(ErrorBar {
                         x: s.speed_kmh,
@@ -247,7 +277,12 @@ mod tests {
         assert_eq!(parse_speeds("50:140:10").unwrap().len(), 10);
         assert_eq!(parse_speeds("117, 137").unwrap(), vec![117.0, 137.0]);
         assert!(parse_speeds("50:40:10").is_err());
-        assert!(parse_speeds("fast").unwrap_err().to_string().contains("fast"));
+        assert!(
+            parse_speeds("fast")
+                .unwrap_err()
+                .to_string()
+                .contains("fast")
+        );
         assert!(parse_speeds("-5").is_err());
     }
 }

@@ -86,14 +86,22 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     }
     let n_samples = cfg.track.length_m / args.dx;
     if n_samples > 5e7 {
-        bail!("--dx {} over {} m gives {n_samples:.0} samples; expected at most 5e7", args.dx, cfg.track.length_m);
+        bail!(
+            "--dx {} over {} m gives {n_samples:.0} samples; expected at most 5e7",
+            args.dx,
+            cfg.track.length_m
+        );
     }
     let scaling = args.scaling.map_or(cfg.track.scaling, Into::into);
     let spec = spec_for(&cfg, args.speed, args.quality, scaling)?;
     let seed = args.seed.unwrap_or(cfg.simulation.seed);
     let track = Track::synthesize(&spec, seed);
     let (lo, hi) = spec.sigma_band_m;
-    let eta_mm: Vec<f64> = track.sample_grid(args.dx, spec.length_m).iter().map(|e| e * 1e3).collect();
+    let eta_mm: Vec<f64> = track
+        .sample_grid(args.dx, spec.length_m)
+        .iter()
+        .map(|e| e * 1e3)
+        .collect();
     let x_m: Vec<f64> = (0..eta_mm.len()).map(|i| i as f64 * args.dx).collect();
     let summary = format!(
         "{} seed {seed}, {} m, scaling {}, UIC class {}: peak {:.3} mm (target eta_adm {:.1} mm), \

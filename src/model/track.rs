@@ -20,7 +20,7 @@
 //! - Internally eta is in metres; names ending in `_mm` are millimetres.
 //!
 //! The peak of eq. 5 is found on an FFT grid of spacing <= lambda_min / 50 (see
-//! [`super::grid`]), and every grid local maximum within 1% of the largest is refined by Newton
+//! [`super::grid`]), and every grid local maximum within 0.5% of the largest is refined by Newton
 //! steps on the exact derivative, so the peak is the continuous maximum to rounding.
 
 use super::ModelError;
@@ -471,12 +471,19 @@ impl Track {
             let v = vals[j];
             let left = if j > 0 { vals[j - 1] } else { 0.0 };
             let right = vals.get(j + 1).copied().unwrap_or(0.0);
-            if v < 0.99 * grid_max || v < left || v < right {
+            // The grid reads a peak low by at most 1 - cos(pi h / lambda_min) = 0.18%.
+            if v < 0.995 * grid_max || v < left || v < right {
                 continue;
             }
             let x_c = j as f64 * h;
             let (lo, hi) = ((x_c - h).max(0.0), (x_c + h).min(spec.length_m));
-            let mut x = x_c;
+            // Start Newton from the vertex of the parabola through the three grid values.
+            let curv = left - 2.0 * v + right;
+            let mut x = if j > 0 && j + 1 < vals.len() && curv < 0.0 {
+                (x_c + 0.5 * h * (left - right) / curv).clamp(lo, hi)
+            } else {
+                x_c
+            };
             for _ in 0..8 {
                 let (g0, g1, g2) = self.g_derivs(x);
                 if g0.abs() > best.0 {
