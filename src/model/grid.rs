@@ -2,7 +2,7 @@
 //! `S(x) = Re sum_k c_k exp(i Omega_k x)` with `Omega_k = omega0 + k d_omega`, `k = 0..N`.
 //!
 //! Two FFT evaluators, both exact up to rounding (no interpolation):
-//! - [`PeriodicGrid`]: without the carrier `exp(i omega0 x)` the sum is periodic in
+//! - `PeriodicGrid`: without the carrier `exp(i omega0 x)` the sum is periodic in
 //!   `P = 2 pi / d_omega`; one inverse FFT of size `M` (a power of two) gives it on the grid
 //!   `x_j = j P / M` for every period at once. Used for the peak search of eq. 5, where the
 //!   grid spacing is ours to choose.
