@@ -7,7 +7,7 @@
 //! - [`freq`]: steady-state response per component (the fast path for RMS).
 //! - [`exact`]: exact discretisation (the fast path for time series); [`rk4`]: the paper's
 //!   Runge-Kutta, the reference.
-//! - [`simulate`]: realisations in parallel, statistics, and the expected response PSD.
+//! - [`simulate`](mod@simulate): realisations in parallel, statistics, and the expected response PSD.
 //!
 //! Units: SI (m, s, kg, N, rad), speeds in km/h where the name says `_kmh`, irregularity in mm
 //! where the name says `_mm`. Accelerations are vertical, positive upwards, m/s^2, in the
