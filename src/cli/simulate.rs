@@ -82,7 +82,10 @@ pub struct Args {
     /// Seed of the first realisation [default: simulation.seed, 0].
     #[arg(long)]
     seed: Option<u64>,
-    /// Solver [default: simulation.method, freq]. All three agree within 0.01% on RMS.
+    /// Solver [default: simulation.method, freq]. `freq` gives each track's long-run
+    /// (steady-state) RMS; `exact` and `rk4` give the RMS of a 2000 m run, which matches the
+    /// frequency-domain response of the same track over the same stretch to 0.01% and scatters
+    /// around the long-run value by a few percent per realisation.
     #[arg(long, value_enum)]
     method: Option<MethodArg>,
     /// Amplitude scaling [default: track.scaling, peak]. The two differ by about 1.4x.
