@@ -444,6 +444,8 @@ impl Track {
         let step = Complex64::from_polar(1.0, spec.omega0 * h);
         let mut rot = Complex64::new(1.0, 0.0);
         let mut vals = Vec::with_capacity(jmax + 1);
+        // q repeats with period m; a wrapping index instead of `j % m` (a division per point).
+        let mut iq = 0;
         for j in 0..=jmax {
             if j % 1024 == 0 {
                 rot = Complex64::from_polar(1.0, spec.omega0 * j as f64 * h);
@@ -454,8 +456,13 @@ impl Track {
             } else {
                 fade(x, spec.fade_in_m).0
             };
-            vals.push((f * (rot * q[j % m]).re).abs());
+            let z = q[iq];
+            vals.push((f * (rot.re * z.re - rot.im * z.im)).abs());
             rot *= step;
+            iq += 1;
+            if iq == m {
+                iq = 0;
+            }
         }
         let grid_max = vals.iter().cloned().fold(0.0, f64::max);
         let mut best = (grid_max, 0.0);
