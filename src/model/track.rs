@@ -20,7 +20,7 @@
 //! - Internally eta is in metres; names ending in `_mm` are millimetres.
 //!
 //! The peak of eq. 5 is found on an FFT grid of spacing <= lambda_min / 50 (see
-//! [`super::grid`]), and every grid local maximum within 1% of the largest is refined by Newton
+//! [`super::grid`]), and every grid local maximum within 0.5% of the largest is refined by Newton
 //! steps on the exact derivative, so the peak is the continuous maximum to rounding.
 
 use super::ModelError;
@@ -444,6 +444,8 @@ impl Track {
         let step = Complex64::from_polar(1.0, spec.omega0 * h);
         let mut rot = Complex64::new(1.0, 0.0);
         let mut vals = Vec::with_capacity(jmax + 1);
+        // q repeats with period m; a wrapping index instead of `j % m` (a division per point).
+        let mut iq = 0;
         for j in 0..=jmax {
             if j % 1024 == 0 {
                 rot = Complex64::from_polar(1.0, spec.omega0 * j as f64 * h);
@@ -454,8 +456,13 @@ impl Track {
             } else {
                 fade(x, spec.fade_in_m).0
             };
-            vals.push((f * (rot * q[j % m]).re).abs());
+            let z = q[iq];
+            vals.push((f * (rot.re * z.re - rot.im * z.im)).abs());
             rot *= step;
+            iq += 1;
+            if iq == m {
+                iq = 0;
+            }
         }
         let grid_max = vals.iter().cloned().fold(0.0, f64::max);
         let mut best = (grid_max, 0.0);
@@ -471,12 +478,19 @@ impl Track {
             let v = vals[j];
             let left = if j > 0 { vals[j - 1] } else { 0.0 };
             let right = vals.get(j + 1).copied().unwrap_or(0.0);
-            if v < 0.99 * grid_max || v < left || v < right {
+            // The grid reads a peak low by at most 1 - cos(pi h / lambda_min) = 0.18%.
+            if v < 0.995 * grid_max || v < left || v < right {
                 continue;
             }
             let x_c = j as f64 * h;
             let (lo, hi) = ((x_c - h).max(0.0), (x_c + h).min(spec.length_m));
-            let mut x = x_c;
+            // Start Newton from the vertex of the parabola through the three grid values.
+            let curv = left - 2.0 * v + right;
+            let mut x = if j > 0 && j + 1 < vals.len() && curv < 0.0 {
+                (x_c + 0.5 * h * (left - right) / curv).clamp(lo, hi)
+            } else {
+                x_c
+            };
             for _ in 0..8 {
                 let (g0, g1, g2) = self.g_derivs(x);
                 if g0.abs() > best.0 {
