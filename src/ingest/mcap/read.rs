@@ -15,7 +15,9 @@ use super::{ACCEL_SCHEMA, MESSAGE_ENCODING, SCHEMA_ENCODING, SPEED_SCHEMA};
 use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::config::ChannelsConfig;
 use crate::ingest::IngestError;
-use crate::ingest::grid::{AssembleError, ChannelGrid, GridError, MAX_GAP_S, assemble};
+use crate::ingest::grid::{
+    AssembleError, ChannelGrid, GridError, MAX_GAP_S, MAX_RATE_HZ, assemble,
+};
 use crate::ingest::json::parse_accel;
 use crate::recording::{Damage, Recording, SpeedSample};
 use mcap::records::Record;
@@ -50,6 +52,13 @@ struct Batch {
 }
 
 impl Batch {
+    fn with_capacity() -> Self {
+        Batch {
+            data: Vec::with_capacity(BATCH_BYTES + (256 << 10)),
+            items: Vec::new(),
+        }
+    }
+
     fn clear(&mut self) {
         self.data.clear();
         self.items.clear();
@@ -204,8 +213,7 @@ impl Stream<'_> {
         let schema_err = |what: &str, found: &str, expected: &str| IngestError::Schema {
             file: self.source.to_string(),
             topic: ch.topic.clone(),
-            what: what.to_string(),
-            found: found.to_string(),
+            found: format!("{what} `{found}`"),
             expected: expected.to_string(),
         };
         if ch.message_encoding != MESSAGE_ENCODING {
@@ -299,10 +307,10 @@ fn parse_batch(batch: &Batch, scale: f64) -> Vec<Result<Parsed, (String, String)
                         "`rate_hz` (Hz) with every block".to_string(),
                     )
                 })?;
-                if !(rate.is_finite() && rate > 0.0) {
+                if !(rate.is_finite() && rate > 0.0 && rate <= MAX_RATE_HZ) {
                     return Err((
-                        format!("`rate_hz` is {rate}"),
-                        "a positive sample rate in Hz".into(),
+                        format!("`rate_hz` is {rate:?}"),
+                        format!("a positive sample rate up to {MAX_RATE_HZ} Hz"),
                     ));
                 }
                 Ok(Parsed {
@@ -360,8 +368,8 @@ pub fn read(
         warnings: Vec::new(),
     };
     let mut grids: PerChannel<ChannelGrid> = PerChannel::from_fn(|_| ChannelGrid::new());
-    let mut cur = Batch::default();
-    let mut next = Batch::default();
+    let mut cur = Batch::with_capacity();
+    let mut next = Batch::with_capacity();
     st.fill(&mut cur);
     while !cur.items.is_empty() {
         let (parsed, ()) = rayon::join(|| parse_batch(&cur, scale), || st.fill(&mut next));
@@ -384,6 +392,9 @@ pub fn read(
         }
         std::mem::swap(&mut cur, &mut next);
         next.clear();
+    }
+    for c in CHANNELS {
+        grids.get_mut(c).shrink();
     }
     if let Some(e) = st.error.take() {
         return Err(e);
@@ -429,12 +440,14 @@ pub fn read(
                 file: source.to_string(),
                 channel: c.name().to_string(),
                 source_name: format!("topic `{}`", st.topic_of(c)),
-                problem: if defined {
-                    format!("has no samples{damage_note}")
-                } else {
-                    format!("not found{damage_note}")
-                },
-                present: format!("topics {present}"),
+                problem: format!(
+                    "{}{damage_note}; present are topics {present}",
+                    if defined {
+                        "has no samples"
+                    } else {
+                        "not found"
+                    }
+                ),
             });
         }
     }
@@ -552,6 +565,13 @@ fn grid_error(source: &str, c: Channel, e: GridError, base_ns: i128) -> IngestEr
             file,
             channel,
             found,
+        },
+        GridError::BadRate { t_ns, found_hz } => IngestError::BadRate {
+            file,
+            channel,
+            t_s: s(t_ns),
+            found_hz,
+            max_hz: MAX_RATE_HZ,
         },
     }
 }
