@@ -90,6 +90,52 @@ pub fn filtfilt(sections: &[Coefficients<f64>], x: &mut [f64]) {
     }
 }
 
+/// [`filtfilt`] on `L` signals at once, interleaved (`x[i][lane]`): the same arithmetic as
+/// `biquad`'s Direct Form 2 Transposed, written out so the `L` independent recurrences run
+/// side by side (the single-signal recurrence is latency-bound; four lanes fill the pipeline
+/// and vectorise). Used by the pipeline for the four channels of a sequence.
+pub fn filtfilt_lanes<const L: usize>(sections: &[Coefficients<f64>], x: &mut [[f64; L]]) {
+    // A fixed section count lets the compiler keep the whole state in registers.
+    match sections.len() {
+        2 => fixed::<L, 2>(sections.try_into().expect("2"), x),
+        4 => fixed::<L, 4>(sections.try_into().expect("4"), x),
+        6 => fixed::<L, 6>(sections.try_into().expect("6"), x),
+        8 => fixed::<L, 8>(sections.try_into().expect("8"), x),
+        _ => {
+            for c in sections {
+                fixed::<L, 1>(std::slice::from_ref(c).try_into().expect("1"), x);
+            }
+        }
+    }
+}
+
+/// Forward and backward passes of `S` sections over `L` interleaved lanes.
+fn fixed<const L: usize, const S: usize>(c: &[Coefficients<f64>; S], x: &mut [[f64; L]]) {
+    #[inline(always)]
+    fn pass<'a, const L: usize, const S: usize>(
+        c: &[Coefficients<f64>; S],
+        it: impl Iterator<Item = &'a mut [f64; L]>,
+    ) {
+        let mut s1 = [[0.0f64; L]; S];
+        let mut s2 = [[0.0f64; L]; S];
+        for v in it {
+            let mut y = *v;
+            for k in 0..S {
+                let input = y;
+                for l in 0..L {
+                    let out = s1[k][l] + c[k].b0 * input[l];
+                    s1[k][l] = s2[k][l] + c[k].b1 * input[l] - c[k].a1 * out;
+                    s2[k][l] = c[k].b2 * input[l] - c[k].a2 * out;
+                    y[l] = out;
+                }
+            }
+            *v = y;
+        }
+    }
+    pass(c, x.iter_mut());
+    pass(c, x.iter_mut().rev());
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,6 +149,23 @@ mod tests {
         );
         // Order 2 is the single section with Q = 1/sqrt(2).
         assert!((section_qs(2)[0] - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lanes_match_the_biquad_crate() {
+        let mut s = sections(true, 4, 0.3, 2048.0);
+        s.extend(sections(false, 4, 11.0, 2048.0));
+        let n = 5000;
+        let sig = |lane: usize, i: usize| ((i * (lane + 3) * 7919) % 1009) as f64 / 1009.0 - 0.5;
+        let mut lanes: Vec<[f64; 4]> = (0..n).map(|i| std::array::from_fn(|l| sig(l, i))).collect();
+        filtfilt_lanes(&s, &mut lanes);
+        for l in 0..4 {
+            let mut one: Vec<f64> = (0..n).map(|i| sig(l, i)).collect();
+            filtfilt(&s, &mut one);
+            for i in 0..n {
+                assert!((one[i] - lanes[i][l]).abs() < 1e-12, "lane {l} sample {i}");
+            }
+        }
     }
 
     #[test]
