@@ -113,3 +113,27 @@ fn sections_join_without_a_step() {
         );
     }
 }
+
+#[test]
+fn joins_keep_the_variance() {
+    // 80 joins: the mean square of eta over the 50 m cross-fades against the mean of the two
+    // neighbouring sections' mean squares. A constant-power fade keeps it (ratio 1); a plain
+    // linear fade of two independent draws would give 2/3. Over 80 joins of 50 m the estimate
+    // scatters by about 4 % (seeds 1, 2, 3, 77: 1.013, 1.041, 0.979, 1.071).
+    let b = route_for(Quality::QN2, 1.0, 77, 80.5 * 2000.0);
+    let r = &b.route;
+    let n_per = (2000.0 / r.dx_m).round() as usize;
+    let n_join = (50.0 / r.dx_m).round() as usize;
+    let ms = |a: &[f64]| a.iter().map(|e| e * e).sum::<f64>() / a.len() as f64;
+    let (mut join, mut around) = (0.0, 0.0);
+    for k in 1..b.sections.len() - 1 {
+        let i = k * n_per;
+        join += ms(&r.eta_m[i..i + n_join]);
+        let prev = ms(&r.eta_m[i - n_per + n_join..i]);
+        let next = ms(&r.eta_m[i + n_join..i + n_per]);
+        around += 0.5 * (prev + next);
+    }
+    let ratio = join / around;
+    println!("mean square in the joins / around them: {ratio:.3}");
+    assert!((0.88..1.12).contains(&ratio), "{ratio}");
+}
