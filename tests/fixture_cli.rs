@@ -74,6 +74,7 @@ fn bad_options_exit_2_with_the_reason() {
         (vec!["--truncate", "1.5"], "--truncate"),
         (vec!["--quality-scale", "0"], "--quality-scale"),
         (vec!["--delimiter", "|"], "--delimiter"),
+        (vec!["--profile", "0-5:117", "--dropouts"], "at least 24 s"),
     ] {
         let o = bogieval()
             .arg("fixture")
