@@ -319,3 +319,40 @@ fn existing_files_are_not_overwritten_without_force() {
     .unwrap_err();
     assert!(e.to_string().contains(".mcap or .csv"), "{e}");
 }
+
+#[test]
+fn a_csv_with_a_block_gap_reads_back_like_the_mcap() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = FixtureOptions {
+        profile: SpeedProfile::parse("0-110:117").unwrap(),
+        seed: 12,
+        effects: Effects {
+            block_gap: true,
+            ..Effects::default()
+        },
+        ..FixtureOptions::default()
+    };
+    let (tm, mm, rm) = write_and_measure(dir.path(), "gap-m.mcap", &o, &WriteOptions::default());
+    let (tc, mc, rc) = write_and_measure(dir.path(), "gap-c.csv", &o, &WriteOptions::default());
+    let gap = tm.effects.block_gap.unwrap();
+    for rec in [&rm, &rc] {
+        assert!(
+            rec.flags
+                .iter()
+                .any(|f| f.t_start_s < gap.t_end_s && f.t_end_s > gap.t_start_s),
+            "{}: {:?}",
+            rec.source,
+            rec.flags
+        );
+    }
+    assert_eq!(mm.sequences.len(), mc.sequences.len());
+    assert!(mm.sequences.len() >= 3);
+    for s in mm.sequences.iter().chain(&mc.sequences) {
+        assert!(
+            s.t_end_s <= gap.t_start_s || s.t_start_s >= gap.t_end_s,
+            "{s:?} crosses {gap:?}"
+        );
+    }
+    check_against_truth(&tm, &mm, 2e-3);
+    check_against_truth(&tc, &mc, 2e-3);
+}
