@@ -137,3 +137,30 @@ fn joins_keep_the_variance() {
     println!("mean square in the joins / around them: {ratio:.3}");
     assert!((0.88..1.12).contains(&ratio), "{ratio}");
 }
+
+#[test]
+fn the_uic_class_follows_the_speed_class_rule() {
+    // Default rule: the vehicle's top speed (140 km/h, class 120-160, QN2 peak 10 mm) whatever
+    // the run speed; under `run` each section takes the highest speed scheduled on it.
+    let mut cfg = Config::default();
+    let opts = FixtureOptions {
+        profile: SpeedProfile::parse("0-110:70,110-140:70>110,140-200:110").unwrap(),
+        ..FixtureOptions::default()
+    };
+    let length = opts.profile.length_m();
+    let b = build_route(&cfg, &opts, length).unwrap();
+    assert!(
+        b.sections
+            .iter()
+            .all(|s| s.eta_adm_mm == 10.0 && s.class_speed_kmh == 140.0)
+    );
+    cfg.track.speed_class = bogieval::config::SpeedClassRule::Run;
+    let b = build_route(&cfg, &opts, length).unwrap();
+    // 110 s at 70 km/h is 2139 m: section 0 sees only 70 km/h (class <= 80, 16 mm), section 1
+    // the ramp to 110 km/h (class 80-120, 12 mm).
+    assert_eq!(b.sections[0].class_speed_kmh, 70.0);
+    assert_eq!(b.sections[0].eta_adm_mm, 16.0);
+    assert!((b.sections[0].peak_mm - 16.0).abs() < 1e-9);
+    assert_eq!(b.sections[1].class_speed_kmh, 110.0);
+    assert_eq!(b.sections[1].eta_adm_mm, 12.0);
+}
