@@ -9,7 +9,9 @@
 //! writes what this returns.
 
 use crate::channel::{CHANNELS, PerChannel};
-use crate::compare::{self, Comparison, GroupCase, MeasuredGroup, MeasuredSequence, SimulatedLevel};
+use crate::compare::{
+    self, Comparison, GroupCase, MeasuredGroup, MeasuredSequence, SimulatedLevel,
+};
 use crate::config::{Config, Method, Quality};
 use crate::ingest::{self, ReadOptions};
 use crate::model::{self, SimRequest};
@@ -17,7 +19,7 @@ use crate::pipeline::{self, Measurement, SequenceResult};
 use crate::recording::Damage;
 use crate::report::{
     GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow, RmsCurve, RunInfo, SequenceRow,
-    SpeedProfile, Spectrum, ValidationReport,
+    Spectrum, SpeedProfile, ValidationReport,
 };
 use crate::segment;
 use crate::signal::{Band, BandPass, psd};
@@ -144,7 +146,7 @@ pub fn expand_inputs(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CampaignError> 
             .collect();
         if found.is_empty() {
             return Err(err(
-                "folder holds no recording (.mcap or .csv files)".to_string(),
+                "folder holds no recording (.mcap or .csv files)".to_string()
             ));
         }
         found.sort();
@@ -301,10 +303,10 @@ fn build_report(
     let pooled: Vec<Pooled> = measured
         .iter()
         .flat_map(|f| {
-            f.measurement.sequences.iter().map(move |seq| Pooled {
-                file: &f.path,
-                seq,
-            })
+            f.measurement
+                .sequences
+                .iter()
+                .map(move |seq| Pooled { file: &f.path, seq })
         })
         .collect();
     let speeds: Vec<f64> = pooled.iter().map(|p| p.seq.speed_kmh).collect();
@@ -550,11 +552,8 @@ fn rms_curves(
                     quality,
                     message,
                 };
-                let band = Band::for_speed(
-                    v,
-                    cfg.filter.wavelength_min_m,
-                    cfg.filter.wavelength_max_m,
-                );
+                let band =
+                    Band::for_speed(v, cfg.filter.wavelength_min_m, cfg.filter.wavelength_max_m);
                 let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz)
                     .map_err(|e| err(e.to_string()))?;
                 let mut req = SimRequest::from_config(cfg, v, quality);

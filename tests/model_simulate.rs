@@ -36,7 +36,7 @@ impl BandFilter for TestFilter {
             *s *= self.power_gain(k as f64 * fs / n as f64).sqrt() / n as f64;
         }
         spec[0].im = 0.0;
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             spec.last_mut().unwrap().im = 0.0;
         }
         inv.process(&mut spec, x).unwrap();

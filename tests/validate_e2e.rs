@@ -92,7 +92,12 @@ fn qn2_recording_passes_against_qn2_and_fails_against_qn1() {
             let qn2 = level(ch, "QN2")["deviation_pct"].as_f64().unwrap();
             // The campaign mean scatters around the ensemble mean by the sampling spread of a
             // few 2000 m sections (the realisations' sd is about 9 %, over ~3 sections).
-            assert!(qn2.abs() < 8.0, "{} {}: QN2 deviation {qn2}", g["label"], ch["channel"]);
+            assert!(
+                qn2.abs() < 8.0,
+                "{} {}: QN2 deviation {qn2}",
+                g["label"],
+                ch["channel"]
+            );
         }
     }
 
@@ -106,7 +111,10 @@ fn qn2_recording_passes_against_qn2_and_fails_against_qn1() {
             // (1 + d1/100) / (1 + d2/100) = 6/10 exactly when the realisations are shared.
             let ratio = (1.0 + d / 100.0) / (1.0 + d2 / 100.0);
             assert!((ratio - 0.6).abs() < 1e-6, "QN1/QN2 ratio {ratio}");
-            assert!((d + 40.0).abs() < 6.0, "QN1 deviation {d}, expected near -40 %");
+            assert!(
+                (d + 40.0).abs() < 6.0,
+                "QN1 deviation {d}, expected near -40 %"
+            );
         }
     }
     assert_eq!(json["comparison"]["verdict"]["passed"], false);
@@ -161,7 +169,10 @@ fn deviation_arithmetic_matches_report_json() {
     }
     assert_eq!(checks.len(), n_checks);
     let all = checks.iter().all(|c| c["passed"] == true);
-    assert_eq!(json["comparison"]["verdict"]["passed"].as_bool().unwrap(), all);
+    assert_eq!(
+        json["comparison"]["verdict"]["passed"].as_bool().unwrap(),
+        all
+    );
 
     // The JUnit file has one test case per group and channel, failures where checks failed.
     let junit = std::fs::read_to_string(tmp.path().join("r").join("junit.xml")).unwrap();
@@ -191,5 +202,10 @@ fn unreadable_file_is_reported_and_the_others_go_on() {
     let json: Value =
         serde_json::from_slice(&std::fs::read(out_dir.join("report.json")).unwrap()).unwrap();
     assert_eq!(json["inputs"].as_array().unwrap().len(), 1);
-    assert!(json["warnings"][0].as_str().unwrap().contains("broken.mcap"));
+    assert!(
+        json["warnings"][0]
+            .as_str()
+            .unwrap()
+            .contains("broken.mcap")
+    );
 }

@@ -2,13 +2,13 @@
 //! they turn arguments into the library's config structs and print what the library returns.
 
 mod config_cmd;
+mod fixture;
 mod progress;
 mod sequences;
-mod validate;
-mod fixture;
 mod simulate;
 mod sweep;
 mod track;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;

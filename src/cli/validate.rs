@@ -95,8 +95,14 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     }
     if let Some(r) = &args.reference {
         cfg.comparison.reference_quality = r.parse()?;
-        if !cfg.comparison.qualities.contains(&cfg.comparison.reference_quality) {
-            cfg.comparison.qualities.push(cfg.comparison.reference_quality);
+        if !cfg
+            .comparison
+            .qualities
+            .contains(&cfg.comparison.reference_quality)
+        {
+            cfg.comparison
+                .qualities
+                .push(cfg.comparison.reference_quality);
             cfg.comparison.qualities.sort();
         }
     }
