@@ -151,6 +151,15 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     for f in &outcome.failures {
         eprintln!("error: {}: {}", f.path, f.error);
     }
+    for f in &outcome.report.inputs {
+        for w in &f.warnings {
+            if w.contains(&f.path) {
+                eprintln!("warning: {w}");
+            } else {
+                eprintln!("warning: {}: {w}", f.path);
+            }
+        }
+    }
     for w in outcome.report.all_warnings() {
         eprintln!("warning: {w}");
     }
