@@ -483,35 +483,45 @@ fn group_psds(
     if seq_psds.len() != members.len() || seq_psds.is_empty() {
         return Ok(out);
     }
+    // One frequency grid for the group: the sequences' common Welch grid, up to the plot limit.
+    let Ok(Some(first)) = psd::average(seq_psds.iter().map(|p| p.get(CHANNELS[0]))) else {
+        return Ok(out);
+    };
+    let keep: Vec<usize> = (0..first.freqs_hz.len())
+        .filter(|&k| first.freqs_hz[k] > 0.0 && first.freqs_hz[k] <= PSD_PLOT_MAX_HZ)
+        .collect();
+    let freqs: Vec<f64> = keep.iter().map(|&k| first.freqs_hz[k]).collect();
+    // The model's PSD of all four outputs at once, per level (each call synthesises the
+    // realisations' tracks for K_eta, so it is done once per level, not per channel).
+    let mut simulated_all = Vec::new();
+    for &quality in &cfg.comparison.qualities {
+        let s = model::response_psd(cfg, speed_kmh, quality, &freqs, None).map_err(|e| {
+            CampaignError::Simulation {
+                speed_kmh,
+                quality,
+                message: e.to_string(),
+            }
+        })?;
+        simulated_all.push((quality, s));
+    }
     for c in CHANNELS {
         let Ok(Some(mean)) = psd::average(seq_psds.iter().map(|p| p.get(c))) else {
             continue;
         };
-        let keep: Vec<usize> = (0..mean.freqs_hz.len())
-            .filter(|&k| mean.freqs_hz[k] > 0.0 && mean.freqs_hz[k] <= PSD_PLOT_MAX_HZ)
-            .collect();
-        let freqs: Vec<f64> = keep.iter().map(|&k| mean.freqs_hz[k]).collect();
         let measured = Spectrum {
             freq_hz: freqs.clone(),
             density_mps2sq_per_hz: keep.iter().map(|&k| mean.density[k]).collect(),
         };
-        let mut simulated = Vec::new();
-        for &quality in &cfg.comparison.qualities {
-            let s = model::response_psd(cfg, speed_kmh, quality, &freqs, None).map_err(|e| {
-                CampaignError::Simulation {
-                    speed_kmh,
-                    quality,
-                    message: e.to_string(),
-                }
-            })?;
-            simulated.push(LevelSpectrum {
-                quality,
+        let simulated = simulated_all
+            .iter()
+            .map(|(quality, s)| LevelSpectrum {
+                quality: *quality,
                 spectrum: Spectrum {
                     freq_hz: freqs.clone(),
                     density_mps2sq_per_hz: s.get(c).clone(),
                 },
-            });
-        }
+            })
+            .collect();
         out.push(GroupPsd {
             group: label.to_string(),
             channel: c,
