@@ -255,18 +255,27 @@ fn group_label(speed_kmh: f64, taken: &[String]) -> String {
     }
 }
 
+/// One group's simulations: the band, the levels for the comparison, and each level's mean
+/// K_eta^2 (for the model PSD without synthesising the tracks again).
+struct SimulatedGroup {
+    band: Band,
+    levels: Vec<SimulatedLevel>,
+    k_eta_sq: Vec<(Quality, f64)>,
+}
+
 /// Simulate one group speed at every level, through the recordings' band-pass.
 fn simulate_group(
     cfg: &Config,
     speed_kmh: f64,
     sample_rate_hz: f64,
-) -> Result<(Band, Vec<SimulatedLevel>), CampaignError> {
+) -> Result<SimulatedGroup, CampaignError> {
     let band = Band::for_speed(
         speed_kmh,
         cfg.filter.wavelength_min_m,
         cfg.filter.wavelength_max_m,
     );
     let mut levels = Vec::new();
+    let mut k_eta_sq = Vec::new();
     for &quality in &cfg.comparison.qualities {
         let sim_err = |message: String| CampaignError::Simulation {
             speed_kmh,
@@ -278,6 +287,7 @@ fn simulate_group(
         let mut req = SimRequest::from_config(cfg, speed_kmh, quality);
         req.filter = Some(&filter);
         let s = model::simulate(cfg, &req).map_err(|e| sim_err(e.to_string()))?;
+        k_eta_sq.push((quality, s.mean_k_eta_sq));
         levels.push(SimulatedLevel {
             quality,
             speed_kmh,
@@ -290,7 +300,11 @@ fn simulate_group(
             per_realization: s.per_realization,
         });
     }
-    Ok((band, levels))
+    Ok(SimulatedGroup {
+        band,
+        levels,
+        k_eta_sq,
+    })
 }
 
 fn build_report(
@@ -334,7 +348,7 @@ fn build_report(
     }
 
     progress.stage("simulating", measured_groups.len() as u64);
-    let sims: Vec<Result<(Band, Vec<SimulatedLevel>), CampaignError>> = measured_groups
+    let sims: Vec<Result<SimulatedGroup, CampaignError>> = measured_groups
         .par_iter()
         .map(|(_, mean, _, _)| {
             let r = simulate_group(cfg, *mean, fs);
@@ -347,7 +361,11 @@ fn build_report(
     let mut cases = Vec::new();
     let mut psds = Vec::new();
     for ((label, mean, sp, members), sim) in measured_groups.iter().zip(sims) {
-        let (band, simulated) = sim?;
+        let SimulatedGroup {
+            band,
+            levels: simulated,
+            k_eta_sq,
+        } = sim?;
         let sequences = members
             .iter()
             .map(|&i| {
@@ -362,7 +380,7 @@ fn build_report(
                 }
             })
             .collect();
-        psds.extend(group_psds(cfg, label, *mean, members, &pooled)?);
+        psds.extend(group_psds(cfg, label, *mean, members, &pooled, &k_eta_sq)?);
         cases.push(GroupCase {
             measured: MeasuredGroup {
                 label: label.clone(),
@@ -474,6 +492,7 @@ fn group_psds(
     speed_kmh: f64,
     members: &[usize],
     pooled: &[Pooled],
+    k_eta_sq: &[(Quality, f64)],
 ) -> Result<Vec<GroupPsd>, CampaignError> {
     let mut out = Vec::new();
     let seq_psds: Vec<&PerChannel<psd::Psd>> = members
@@ -491,17 +510,17 @@ fn group_psds(
         .filter(|&k| first.freqs_hz[k] > 0.0 && first.freqs_hz[k] <= PSD_PLOT_MAX_HZ)
         .collect();
     let freqs: Vec<f64> = keep.iter().map(|&k| first.freqs_hz[k]).collect();
-    // The model's PSD of all four outputs at once, per level (each call synthesises the
-    // realisations' tracks for K_eta, so it is done once per level, not per channel).
+    // The model's PSD of all four outputs per level, scaled by the mean K_eta^2 of the very
+    // realisations the comparison used.
     let mut simulated_all = Vec::new();
-    for &quality in &cfg.comparison.qualities {
-        let s = model::response_psd(cfg, speed_kmh, quality, &freqs, None).map_err(|e| {
-            CampaignError::Simulation {
+    for &(quality, k2) in k_eta_sq {
+        let s = model::response_psd_with_k2(cfg, speed_kmh, quality, &freqs, None, k2).map_err(
+            |e| CampaignError::Simulation {
                 speed_kmh,
                 quality,
                 message: e.to_string(),
-            }
-        })?;
+            },
+        )?;
         simulated_all.push((quality, s));
     }
     for c in CHANNELS {

@@ -25,6 +25,8 @@ pub mod track;
 pub use error::ModelError;
 pub use exact::simulate_series;
 pub use freq::FreqResponse;
-pub use simulate::{RunSeries, SimRequest, SimStats, response_psd, simulate, simulate_run};
+pub use simulate::{
+    RunSeries, SimRequest, SimStats, response_psd, response_psd_with_k2, simulate, simulate_run,
+};
 pub use system::BogieSystem;
 pub use track::{Component, Track, TrackSpec};

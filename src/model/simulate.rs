@@ -99,6 +99,9 @@ pub struct SimStats {
     pub mean_sigma_mm: f64,
     /// Mean K_eta.
     pub mean_k_eta: f64,
+    /// Mean of K_eta^2 over the realisations: the factor [`response_psd_with_k2`] needs, so a
+    /// caller that has simulated need not synthesise the tracks again.
+    pub mean_k_eta_sq: f64,
 }
 
 /// One realisation's time series.
@@ -287,6 +290,7 @@ pub fn simulate(cfg: &Config, req: &SimRequest) -> Result<SimStats, ModelError> 
         mean_peak_mm: results.iter().map(|r| r.1).sum::<f64>() / n,
         mean_sigma_mm: results.iter().map(|r| r.2).sum::<f64>() / n,
         mean_k_eta: results.iter().map(|r| r.3).sum::<f64>() / n,
+        mean_k_eta_sq: results.iter().map(|r| r.3 * r.3).sum::<f64>() / n,
     })
 }
 
@@ -308,7 +312,6 @@ pub fn response_psd(
     freqs_hz: &[f64],
     filter: Option<&dyn BandFilter>,
 ) -> Result<PerChannel<Vec<f64>>, ModelError> {
-    let sys = BogieSystem::new(&cfg.vehicle)?;
     let spec = spec_for(cfg, speed_kmh, quality, cfg.track.scaling)?;
     let r = cfg.simulation.realizations.max(1);
     let k2 = (0..r)
@@ -322,6 +325,21 @@ pub fn response_psd(
         .iter()
         .sum::<f64>()
         / r as f64;
+    response_psd_with_k2(cfg, speed_kmh, quality, freqs_hz, filter, k2)
+}
+
+/// [`response_psd`] with the mean K_eta^2 given (e.g. [`SimStats::mean_k_eta_sq`] of the same
+/// realisations), so no track is synthesised.
+pub fn response_psd_with_k2(
+    cfg: &Config,
+    speed_kmh: f64,
+    quality: Quality,
+    freqs_hz: &[f64],
+    filter: Option<&dyn BandFilter>,
+    k2: f64,
+) -> Result<PerChannel<Vec<f64>>, ModelError> {
+    let sys = BogieSystem::new(&cfg.vehicle)?;
+    let spec = spec_for(cfg, speed_kmh, quality, cfg.track.scaling)?;
     let v = speed_kmh / 3.6;
     let tau = 2.0 * sys.a_b / v;
     let band = Band::for_speed(
