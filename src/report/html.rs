@@ -6,10 +6,8 @@
 //! text from inputs is HTML-escaped. Pass and fail are coloured and also written out, so the
 //! report reads the same in black and white.
 
-use super::text::{
-    filter_words, fix, group_summary, html as esc, judgement_words, opt, range, scaling_words,
-    signed, trim_num, yes_no,
-};
+use super::doc::{self, Align, Cell, Col, EquivalentWords, Status, Table};
+use super::text::{group_summary, html as esc, judgement_words};
 use super::{Figure, FigurePlace, OutputFile, ReportError, ReportFormat, ValidationReport};
 use crate::compare::{GroupComparison, Judgement, Verdict};
 use std::fmt::Write;
@@ -150,31 +148,95 @@ fn short_digest(d: &str) -> &str {
 
 fn verdict_box(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     let v = &r.comparison.verdict;
-    let failed = v.checks.iter().filter(|c| !c.passed).count();
-    let judged = r.comparison.groups.iter().filter(|g| g.is_judged()).count();
-    let (class, word) = if v.passed {
-        ("pass", "PASS")
-    } else {
-        ("fail", "FAIL")
-    };
+    let class = if v.passed { "pass" } else { "fail" };
     writeln!(s, "<div class=\"verdict {class}\">")?;
     writeln!(
         s,
-        "<span class=\"word\">{word}</span> &nbsp; {failed} of {} checks against {} failed; \
-         {judged} group{} judged, {} not judged.",
-        v.checks.len(),
-        v.reference_quality,
-        if judged == 1 { "" } else { "s" },
-        v.unjudged.len()
+        "<span class=\"word\">{}</span> &nbsp; {}",
+        doc::verdict_word(v),
+        doc::verdict_sentence(r)
     )?;
-    if !v.failed_reasons.is_empty() {
-        writeln!(s, "<ul>")?;
-        for reason in &v.failed_reasons {
-            writeln!(s, "<li>{}</li>", esc(reason))?;
-        }
-        writeln!(s, "</ul>")?;
+    let failed = doc::failed_items(v);
+    if !failed.is_empty() {
+        list(s, &failed)?;
     }
     writeln!(s, "</div>")
+}
+
+/// One cell's content as HTML: input text escaped with [`esc`], our own text as it is.
+fn cell(c: &Cell) -> String {
+    match c {
+        Cell::Text(t) => esc(t),
+        Cell::Lit(t) => t.clone(),
+        Cell::Code(t) => format!("<code>{}</code>", esc(t)),
+        Cell::Range(lo, hi) => format!("{lo}–{hi}"),
+        Cell::Status(st) => status_word(*st).to_string(),
+        Cell::Lines(ls) => ls.iter().map(|l| esc(l)).collect::<Vec<_>>().join("<br>"),
+        Cell::Damaged(t) => format!("<span class=\"tag fail\">damaged</span> {}", esc(t)),
+        Cell::Inline(cs) => cs.iter().map(cell).collect(),
+    }
+}
+
+fn status_word(st: Status) -> &'static str {
+    match st {
+        Status::Pass => "pass",
+        Status::Fail => "FAIL",
+        Status::NotJudged => "not judged",
+        Status::NotApplicable => "n/a",
+    }
+}
+
+/// A result cell, coloured by its class and written out.
+fn status_td(st: Status) -> String {
+    let class = match st {
+        Status::Pass => " class=\"pass\"",
+        Status::Fail => " class=\"fail\"",
+        Status::NotJudged => " class=\"skip\"",
+        Status::NotApplicable => "",
+    };
+    format!("<td{class}>{}</td>", status_word(st))
+}
+
+fn td(col: &Col, c: &Cell) -> String {
+    if let Cell::Status(st) = c {
+        return status_td(*st);
+    }
+    let class = match (col.align, col.nowrap) {
+        (Align::Right, _) => " class=\"num\"",
+        (Align::Left, true) => " class=\"nw\"",
+        (Align::Left, false) => "",
+    };
+    format!("<td{class}>{}</td>", cell(c))
+}
+
+/// A table in a horizontally scrolling box.
+fn table(s: &mut String, t: &Table) -> std::fmt::Result {
+    let class = t.class.map(|c| format!(" class=\"{c}\"")).unwrap_or_default();
+    write!(s, "<div class=\"wide\"><table{class}><thead><tr>")?;
+    for c in &t.cols {
+        match c.align {
+            Align::Right => write!(s, "<th class=\"num\">{}</th>", c.head)?,
+            Align::Left => write!(s, "<th>{}</th>", c.head)?,
+        }
+    }
+    writeln!(s, "</tr></thead><tbody>")?;
+    for row in &t.rows {
+        s.push_str("<tr>");
+        for (c, v) in t.cols.iter().zip(row) {
+            s.push_str(&td(c, v));
+        }
+        writeln!(s, "</tr>")?;
+    }
+    writeln!(s, "</tbody></table></div>")
+}
+
+/// A bullet list.
+fn list(s: &mut String, items: &[Cell]) -> std::fmt::Result {
+    writeln!(s, "<ul>")?;
+    for it in items {
+        writeln!(s, "<li>{}</li>", cell(it))?;
+    }
+    writeln!(s, "</ul>")
 }
 
 fn figure(s: &mut String, f: &Figure) -> std::fmt::Result {
@@ -290,57 +352,37 @@ fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         )?;
     }
     writeln!(s, "</tr></thead>\n<tbody>")?;
-    for ch in &g.channels {
-        let m = &ch.measured;
+    for ch in doc::channel_rows(g, verdict) {
         write!(
             s,
             "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td>",
             ch.channel,
-            m.n,
-            range(m.min_mps2, m.max_mps2, 2).replace('-', "–"),
-            fix(m.mean_mps2, 3),
-            opt(m.sd_mps2, 3),
-            m.ci95_mps2.map_or_else(
-                || "n/a".to_string(),
-                |[lo, hi]| format!("[{}, {}]", fix(lo, 3), fix(hi, 3))
-            ),
+            ch.n,
+            cell(&ch.range),
+            ch.mean,
+            ch.sd,
+            ch.ci95,
         )?;
         for l in &ch.levels {
             write!(
                 s,
-                "<td class=\"num\">{} ± {}</td><td class=\"num\">{} {}</td>",
-                fix(l.simulated.mean_mps2, 3),
-                opt(l.simulated.sd_mps2, 3),
-                signed(l.deviation_pct, 1),
+                "<td class=\"num\">{}</td><td class=\"num\">{} {}</td>",
+                l.simulated,
+                l.deviation,
                 if l.inside { "inside" } else { "outside" }
             )?;
         }
-        let cell = match &g.judgement {
-            Judgement::NotJudged { .. } => "<td class=\"skip\">not judged</td>",
-            Judgement::Judged => match verdict.check_for(&g.label, ch.channel) {
-                Some(c) if c.passed => "<td class=\"pass\">pass</td>",
-                Some(_) => "<td class=\"fail\">FAIL</td>",
-                None => "<td>n/a</td>",
-            },
-        };
-        writeln!(s, "{cell}</tr>")?;
+        writeln!(s, "{}</tr>", status_td(ch.check))?;
     }
     writeln!(s, "</tbody></table></div>")?;
 
-    let scores = g
-        .best_fit
-        .scores
-        .iter()
-        .map(|sc| format!("{} {} %", sc.quality, fix(sc.mean_abs_deviation_pct, 1)))
-        .collect::<Vec<_>>()
-        .join(", ");
     writeln!(
         s,
         "<p>Best-fitting level: <strong>{}</strong> (mean |deviation| over the channels: {}).</p>",
         g.best_fit.quality,
-        esc(&scores)
+        esc(&doc::best_fit_scores(g))
     )?;
-    let e = &g.equivalent;
+    let e = EquivalentWords::of(g);
     writeln!(
         s,
         "<p>Equivalent track against {} (UIC class {}, η<sub>adm</sub> {} mm, σ {} mm, {} scaling): \
@@ -348,21 +390,21 @@ fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
          (QN1 {} mm, QN2 {} mm). σ<sub>eq</sub> {} mm, {} (QN1 {} mm, QN2 {} mm).</p>",
         e.reference,
         esc(&e.class_label),
-        fix(e.eta_adm_ref_mm, 1),
-        fix(e.sigma_ref_mm, 2),
-        e.scaling.name(),
-        fix(e.eta_eq_mm.axle1, 2),
-        fix(e.eta_eq_mm.axle2, 2),
-        fix(e.eta_eq_mm.frame1, 2),
-        fix(e.eta_eq_mm.frame2, 2),
-        fix(e.eta_eq_mean_mm, 2),
-        e.eta_placement.describe(),
-        fix(e.eta_limit_qn1_mm, 1),
-        fix(e.eta_limit_qn2_mm, 1),
-        fix(e.sigma_eq_mean_mm, 2),
-        e.sigma_placement.describe(),
-        fix(e.sigma_limit_qn1_mm, 2),
-        fix(e.sigma_limit_qn2_mm, 2),
+        e.eta_adm_ref_mm,
+        e.sigma_ref_mm,
+        e.scaling,
+        e.eta_eq_mm[0],
+        e.eta_eq_mm[1],
+        e.eta_eq_mm[2],
+        e.eta_eq_mm[3],
+        e.eta_eq_mean_mm,
+        e.eta_placement,
+        e.eta_limit_qn1_mm,
+        e.eta_limit_qn2_mm,
+        e.sigma_eq_mean_mm,
+        e.sigma_placement,
+        e.sigma_limit_qn1_mm,
+        e.sigma_limit_qn2_mm,
     )
 }
 
@@ -388,60 +430,21 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         s,
         "<p><span class=\"tag {}\">{}</span> against {}.</p>",
         if v.passed { "pass" } else { "fail" },
-        if v.passed { "PASS" } else { "FAIL" },
+        doc::verdict_word(v),
         v.reference_quality
     )?;
-    if !v.checks.is_empty() {
-        writeln!(
-            s,
-            "<div class=\"wide\"><table><thead><tr><th>group</th><th>channel</th><th class=\"num\">measured mean (m/s²)</th><th class=\"num\">measured range (m/s²)</th><th class=\"num\">{} simulated (m/s²)</th><th class=\"num\">deviation (%)</th><th class=\"num\">limit (%)</th><th>inside</th><th>result</th></tr></thead><tbody>",
-            v.reference_quality
-        )?;
-        for c in &v.checks {
-            writeln!(
-                s,
-                "<tr><td class=\"nw\">{}</td><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}{}</td>{}</tr>",
-                esc(&c.group),
-                c.channel,
-                fix(c.measured_mean_mps2, 3),
-                range(c.measured_min_mps2, c.measured_max_mps2, 2).replace('-', "–"),
-                fix(c.simulated_mean_mps2, 3),
-                signed(c.deviation_pct, 1),
-                trim_num(c.threshold_pct),
-                yes_no(c.inside),
-                if c.require_inside {
-                    ""
-                } else {
-                    " (not required)"
-                },
-                if c.passed {
-                    "<td class=\"pass\">pass</td>"
-                } else {
-                    "<td class=\"fail\">FAIL</td>"
-                }
-            )?;
-        }
-        writeln!(s, "</tbody></table></div>")?;
+    if let Some(t) = doc::checks_table(v) {
+        table(s, &t)?;
     }
-    if !v.failed_reasons.is_empty() {
-        writeln!(s, "<p>Failed:</p><ul>")?;
-        for reason in &v.failed_reasons {
-            writeln!(s, "<li>{}</li>", esc(reason))?;
-        }
-        writeln!(s, "</ul>")?;
+    let failed = doc::failed_items(v);
+    if !failed.is_empty() {
+        write!(s, "<p>Failed:</p>")?;
+        list(s, &failed)?;
     }
-    if !v.unjudged.is_empty() {
-        writeln!(s, "<p>Not judged:</p><ul>")?;
-        for u in &v.unjudged {
-            writeln!(
-                s,
-                "<li>{} ({} km/h): {}</li>",
-                esc(&u.group),
-                fix(u.speed_kmh, 1),
-                esc(&u.reason)
-            )?;
-        }
-        writeln!(s, "</ul>")?;
+    let unjudged = doc::unjudged_items(v);
+    if !unjudged.is_empty() {
+        write!(s, "<p>Not judged:</p>")?;
+        list(s, &unjudged)?;
     }
     writeln!(
         s,
@@ -451,110 +454,24 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
 }
 
 fn run_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
-    let run = &r.run;
-    let cmp = &r.comparison.settings;
     writeln!(s, "<h2 id=\"run\">Run</h2>\n<table><tbody>")?;
-    let row = |s: &mut String, k: &str, v: String| writeln!(s, "<tr><th>{k}</th><td>{v}</td></tr>");
-    row(s, "tool", format!("bogieval {}", esc(&run.tool_version)))?;
-    row(
-        s,
-        "command",
-        format!("<code>{}</code>", esc(&run.command_line.join(" "))),
-    )?;
-    row(s, "time (UTC)", esc(&run.timestamp_utc))?;
-    row(
-        s,
-        "config digest (SHA-256)",
-        format!("<code>{}</code>", esc(&run.config_digest)),
-    )?;
-    row(
-        s,
-        "simulation",
-        format!(
-            "method {}, {} realisations per level, seeds {}–{} (realisation r uses seed + r)",
-            run.method.name(),
-            run.realizations,
-            run.seed,
-            run.seed + run.realizations.saturating_sub(1) as u64
-        ),
-    )?;
-    row(s, "track scaling", esc(scaling_words(run.scaling)))?;
-    row(
-        s,
-        "UIC speed class",
-        match run.speed_class {
-            crate::config::SpeedClassRule::Vehicle => "class of the vehicle's top speed".into(),
-            crate::config::SpeedClassRule::Run => "class of each group's speed".into(),
-        },
-    )?;
-    row(
-        s,
-        "filter",
-        esc(&filter_words(
-            run.filter_kind,
-            run.filter_order,
-            &run.band_rule,
-        )),
-    )?;
-    row(
-        s,
-        "verdict rule",
-        esc(&format!(
-            "against {}: axle-box |deviation| <= {} %, frame |deviation| <= {} %{}; groups need >= {} sequences",
-            cmp.reference_quality,
-            trim_num(cmp.axle_threshold_pct),
-            trim_num(cmp.frame_threshold_pct),
-            if cmp.require_inside {
-                ", and the simulation within the measured range"
-            } else {
-                ""
-            },
-            cmp.min_sequences
-        )),
-    )?;
+    for (k, v) in doc::run_items(r) {
+        writeln!(s, "<tr><th>{k}</th><td>{}</td></tr>", cell(&v))?;
+    }
     writeln!(s, "</tbody></table>")
 }
 
-fn inputs_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::fmt::Result {
-    writeln!(s, "<h2 id=\"inputs\">Input files</h2>")?;
-    if r.inputs.is_empty() {
-        writeln!(s, "<p>None.</p>")?;
-    } else {
-        writeln!(
-            s,
-            "<div class=\"wide\"><table><thead><tr><th>file</th><th>format</th><th class=\"num\">sample rate (Hz)</th><th class=\"num\">duration (s)</th><th class=\"num\">sequences</th><th>damage</th><th>warnings</th></tr></thead><tbody>"
-        )?;
-        for f in &r.inputs {
-            let damage = match &f.damage {
-                Some(d) => format!(
-                    "<span class=\"tag fail\">damaged</span> read stopped at byte {} (last good data at {} s): {}",
-                    d.byte_offset,
-                    fix(d.last_good_t_s, 3),
-                    esc(&d.message)
-                ),
-                None => "none".into(),
-            };
-            let warnings = if f.warnings.is_empty() {
-                "none".to_string()
-            } else {
-                f.warnings
-                    .iter()
-                    .map(|w| esc(w))
-                    .collect::<Vec<_>>()
-                    .join("<br>")
-            };
-            writeln!(
-                s,
-                "<tr><td><code>{}</code></td><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{damage}</td><td>{warnings}</td></tr>",
-                esc(&f.path),
-                esc(&f.format),
-                fix(f.sample_rate_hz, 1),
-                fix(f.duration_s, 1),
-                f.n_sequences
-            )?;
-        }
-        writeln!(s, "</tbody></table></div>")?;
+/// "<h2>", then the table, or "None." when there is no table.
+fn table_section(s: &mut String, id: &str, title: &str, t: Option<Table>) -> std::fmt::Result {
+    writeln!(s, "<h2 id=\"{id}\">{title}</h2>")?;
+    match t {
+        Some(t) => table(s, &t),
+        None => writeln!(s, "<p>None.</p>"),
     }
+}
+
+fn inputs_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::fmt::Result {
+    table_section(s, "inputs", "Input files", doc::inputs_table(r))?;
     for f in figures.iter().filter(|f| f.place == FigurePlace::Inputs) {
         figure(s, f)?;
     }
@@ -562,69 +479,20 @@ fn inputs_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> s
 }
 
 fn rejected_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
-    writeln!(s, "<h2 id=\"rejected\">Rejected windows</h2>")?;
-    if r.rejected.is_empty() {
-        return writeln!(s, "<p>None.</p>");
-    }
-    writeln!(
-        s,
-        "<div class=\"wide\"><table><thead><tr><th>file</th><th class=\"num\">from (s)</th><th class=\"num\">to (s)</th><th>channel</th><th>reason</th></tr></thead><tbody>"
-    )?;
-    for w in &r.rejected {
-        writeln!(
-            s,
-            "<tr><td class=\"nw\"><code>{}</code></td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td><td>{}</td></tr>",
-            esc(&w.file),
-            fix(w.t_start_s, 2),
-            fix(w.t_end_s, 2),
-            w.channel.map_or("all", |c| c.name()),
-            esc(&w.reason)
-        )?;
-    }
-    writeln!(s, "</tbody></table></div>")
+    table_section(s, "rejected", "Rejected windows", doc::rejected_table(r))
 }
 
 fn warnings_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     writeln!(s, "<h2 id=\"warnings\">Warnings</h2>")?;
-    let ws: Vec<_> = r.all_warnings().collect();
-    if ws.is_empty() {
+    let items = doc::warning_items(r);
+    if items.is_empty() {
         return writeln!(s, "<p>None.</p>");
     }
-    writeln!(s, "<ul>")?;
-    for w in ws {
-        writeln!(s, "<li>{}</li>", esc(w))?;
-    }
-    writeln!(s, "</ul>")
+    list(s, &items)
 }
 
 fn sequences_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
-    writeln!(s, "<h2 id=\"sequences\">Sequences</h2>")?;
-    if r.sequences.is_empty() {
-        return writeln!(s, "<p>None.</p>");
-    }
-    writeln!(
-        s,
-        "<div class=\"wide\"><table class=\"compact\"><thead><tr><th class=\"num\">#</th><th>file</th><th class=\"num\">start (s)</th><th class=\"num\">end (s)</th><th class=\"num\">speed (km/h)</th><th class=\"num\">spread (km/h)</th><th class=\"num\">band (Hz)</th><th class=\"num\">axle1 (m/s²)</th><th class=\"num\">axle2 (m/s²)</th><th class=\"num\">frame1 (m/s²)</th><th class=\"num\">frame2 (m/s²)</th><th>group</th></tr></thead><tbody>"
-    )?;
-    for q in &r.sequences {
-        writeln!(
-            s,
-            "<tr><td class=\"num\">{}</td><td class=\"nw\"><code>{}</code></td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"nw\">{}</td></tr>",
-            q.index,
-            esc(&q.file),
-            fix(q.t_start_s, 2),
-            fix(q.t_end_s, 2),
-            fix(q.speed_kmh, 1),
-            fix(q.speed_spread_kmh, 2),
-            range(q.band_lo_hz, q.band_hi_hz, 2).replace('-', "–"),
-            fix(q.rms_mps2.axle1, 3),
-            fix(q.rms_mps2.axle2, 3),
-            fix(q.rms_mps2.frame1, 3),
-            fix(q.rms_mps2.frame2, 3),
-            q.group.as_deref().map_or_else(|| "none".to_string(), esc),
-        )?;
-    }
-    writeln!(s, "</tbody></table></div>")
+    table_section(s, "sequences", "Sequences", doc::sequences_table(r))
 }
 
 #[cfg(test)]

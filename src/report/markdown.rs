@@ -3,13 +3,10 @@
 //! Every number has its unit, in the column header or next to it. Text from inputs (file
 //! names, reasons, warnings) is escaped so it cannot break a table or start markup.
 
-use super::text::{
-    filter_words, fix, group_summary, judgement_words, md, opt, range, scaling_words, signed,
-    trim_num, yes_no,
-};
+use super::doc::{self, Align, Cell, EquivalentWords, Status, Table};
+use super::text::{group_summary, judgement_words, md, yes_no};
 use super::{FigurePlace, OutputFile, ReportError, ReportFormat, ValidationReport};
-use crate::compare::{GroupComparison, Judgement, Verdict};
-use crate::config::Quality;
+use crate::compare::{GroupComparison, Verdict};
 use std::fmt::Write;
 
 /// The Markdown report, `report.md`.
@@ -49,124 +46,96 @@ fn write_all(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     Ok(())
 }
 
+/// One cell as Markdown: input text escaped with [`md`], our own text as it is.
+fn cell(c: &Cell) -> String {
+    match c {
+        Cell::Text(t) | Cell::Code(t) | Cell::Damaged(t) => md(t),
+        Cell::Lit(t) => t.clone(),
+        Cell::Range(lo, hi) => format!("{lo}-{hi}"),
+        Cell::Status(st) => status(*st).to_string(),
+        Cell::Lines(ls) => ls.iter().map(|l| md(l)).collect::<Vec<_>>().join("; "),
+        Cell::Inline(cs) => cs.iter().map(cell).collect(),
+    }
+}
+
+fn status(st: Status) -> &'static str {
+    match st {
+        Status::Pass => "pass",
+        Status::Fail => "**FAIL**",
+        Status::NotJudged => "not judged",
+        Status::NotApplicable => "n/a",
+    }
+}
+
+/// A GitHub-flavoured table: header, alignment rule, one line per row.
+fn table(s: &mut String, t: &Table) -> std::fmt::Result {
+    let heads: Vec<&str> = t.cols.iter().map(|c| c.head.as_str()).collect();
+    writeln!(s, "| {} |", heads.join(" | "))?;
+    let mut rule = String::from("|");
+    for c in &t.cols {
+        rule.push_str(match c.align {
+            Align::Left => "---|",
+            Align::Right => "---:|",
+        });
+    }
+    writeln!(s, "{rule}")?;
+    for row in &t.rows {
+        let cells: Vec<String> = row.iter().map(cell).collect();
+        writeln!(s, "| {} |", cells.join(" | "))?;
+    }
+    Ok(())
+}
+
+/// A bullet list, one line per item.
+fn list(s: &mut String, items: &[Cell]) -> std::fmt::Result {
+    for it in items {
+        writeln!(s, "- {}", cell(it))?;
+    }
+    Ok(())
+}
+
 fn verdict_summary(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     let v = &r.comparison.verdict;
-    let failed = v.checks.iter().filter(|c| !c.passed).count();
-    let judged = r.comparison.groups.iter().filter(|g| g.is_judged()).count();
-    let word = if v.passed { "PASS" } else { "FAIL" };
     writeln!(
         s,
-        "**Verdict: {word}**: {} of {} checks against {} failed; {judged} group{} judged, {} not \
-         judged.\n",
-        failed,
-        v.checks.len(),
-        v.reference_quality,
-        if judged == 1 { "" } else { "s" },
-        v.unjudged.len(),
+        "**Verdict: {}**: {}\n",
+        doc::verdict_word(v),
+        doc::verdict_sentence(r)
     )?;
-    for reason in &v.failed_reasons {
-        writeln!(s, "- {}", md(reason))?;
-    }
-    if !v.failed_reasons.is_empty() {
+    let failed = doc::failed_items(v);
+    list(s, &failed)?;
+    if !failed.is_empty() {
         writeln!(s)?;
     }
     Ok(())
 }
 
 fn run_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
-    let run = &r.run;
-    let cmp = &r.comparison.settings;
     writeln!(s, "## Run\n")?;
-    writeln!(s, "| item | value |\n|---|---|")?;
-    writeln!(s, "| tool | bogieval {} |", md(&run.tool_version))?;
-    writeln!(s, "| command | {} |", md(&run.command_line.join(" ")))?;
-    writeln!(s, "| time (UTC) | {} |", md(&run.timestamp_utc))?;
-    writeln!(
-        s,
-        "| config digest (SHA-256) | {} |",
-        md(&run.config_digest)
-    )?;
-    writeln!(
-        s,
-        "| simulation | method {}, {} realisations per level, seeds {}-{} (realisation r uses seed + r) |",
-        run.method.name(),
-        run.realizations,
-        run.seed,
-        run.seed + run.realizations.saturating_sub(1) as u64,
-    )?;
-    writeln!(s, "| track scaling | {} |", md(scaling_words(run.scaling)))?;
-    writeln!(
-        s,
-        "| UIC speed class | {} |",
-        match run.speed_class {
-            crate::config::SpeedClassRule::Vehicle => "class of the vehicle's top speed",
-            crate::config::SpeedClassRule::Run => "class of each group's speed",
-        }
-    )?;
-    writeln!(
-        s,
-        "| filter | {} |",
-        md(&filter_words(
-            run.filter_kind,
-            run.filter_order,
-            &run.band_rule
-        ))
-    )?;
-    let rule = format!(
-        "against {}: axle-box |deviation| <= {} %, frame |deviation| <= {} %{}; groups need >= {} sequences",
-        cmp.reference_quality,
-        trim_num(cmp.axle_threshold_pct),
-        trim_num(cmp.frame_threshold_pct),
-        if cmp.require_inside {
-            ", and the simulation within the measured range"
-        } else {
-            ""
-        },
-        cmp.min_sequences,
-    );
-    writeln!(s, "| verdict rule | {} |", md(&rule))?;
+    let t = Table {
+        cols: vec![doc::Col::left("item"), doc::Col::left("value")],
+        rows: doc::run_items(r)
+            .into_iter()
+            .map(|(k, v)| vec![Cell::lit(k), v])
+            .collect(),
+        class: None,
+    };
+    table(s, &t)?;
+    writeln!(s)
+}
+
+/// "## title", then the table and a blank line, or "None." when there is no table.
+fn table_section(s: &mut String, title: &str, t: Option<Table>) -> std::fmt::Result {
+    writeln!(s, "## {title}\n")?;
+    match t {
+        Some(t) => table(s, &t)?,
+        None => writeln!(s, "None.")?,
+    }
     writeln!(s)
 }
 
 fn inputs_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
-    writeln!(s, "## Input files\n")?;
-    if r.inputs.is_empty() {
-        return writeln!(s, "None.\n");
-    }
-    writeln!(
-        s,
-        "| file | format | sample rate (Hz) | duration (s) | sequences | damage | warnings |\n|---|---|---:|---:|---:|---|---|"
-    )?;
-    for f in &r.inputs {
-        let damage = match &f.damage {
-            Some(d) => md(&format!(
-                "read stopped at byte {} (last good data at {:.3} s): {}",
-                d.byte_offset, d.last_good_t_s, d.message
-            )),
-            None => "none".into(),
-        };
-        let warnings = if f.warnings.is_empty() {
-            "none".to_string()
-        } else {
-            f.warnings
-                .iter()
-                .map(|w| md(w))
-                .collect::<Vec<_>>()
-                .join("; ")
-        };
-        writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            md(&f.path),
-            md(&f.format),
-            fix(f.sample_rate_hz, 1),
-            fix(f.duration_s, 1),
-            f.n_sequences,
-            damage,
-            warnings
-        )?;
-    }
-    writeln!(s)
+    table_section(s, "Input files", doc::inputs_table(r))
 }
 
 fn groups_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
@@ -221,11 +190,7 @@ fn group_table(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         md(&group_summary(g)),
         md(&judgement_words(&g.judgement))
     )?;
-    let levels: Vec<Quality> = g
-        .channels
-        .first()
-        .map(|c| c.levels.iter().map(|l| l.quality).collect())
-        .unwrap_or_default();
+    let levels = doc::group_levels(g);
     let mut head = String::from(
         "| channel | n | measured min-max (m/s²) | measured mean (m/s²) | sd (m/s²) | 95 % CI of mean (m/s²) |",
     );
@@ -240,56 +205,36 @@ fn group_table(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
     write!(head, " check vs {reference} |")?;
     rule.push_str("---|");
     writeln!(s, "{head}\n{rule}")?;
-    for ch in &g.channels {
-        let m = &ch.measured;
+    for ch in doc::channel_rows(g, verdict) {
         let mut row = format!(
             "| {} | {} | {} | {} | {} | {} |",
             ch.channel,
-            m.n,
-            range(m.min_mps2, m.max_mps2, 2),
-            fix(m.mean_mps2, 3),
-            opt(m.sd_mps2, 3),
-            m.ci95_mps2.map_or_else(
-                || "n/a".to_string(),
-                |[lo, hi]| format!("[{}, {}]", fix(lo, 3), fix(hi, 3))
-            ),
+            ch.n,
+            cell(&ch.range),
+            ch.mean,
+            ch.sd,
+            ch.ci95
         );
         for l in &ch.levels {
             write!(
                 row,
-                " {} ± {} | {} | {} |",
-                fix(l.simulated.mean_mps2, 3),
-                opt(l.simulated.sd_mps2, 3),
-                signed(l.deviation_pct, 1),
+                " {} | {} | {} |",
+                l.simulated,
+                l.deviation,
                 yes_no(l.inside)
             )?;
         }
-        let check = match &g.judgement {
-            Judgement::NotJudged { .. } => "not judged",
-            Judgement::Judged => match verdict.check_for(&g.label, ch.channel) {
-                Some(c) if c.passed => "pass",
-                Some(_) => "**FAIL**",
-                None => "n/a",
-            },
-        };
-        write!(row, " {check} |")?;
-        writeln!(s, "{row}")?;
+        writeln!(s, "{row} {} |", status(ch.check))?;
     }
     writeln!(s)?;
 
-    let scores = g
-        .best_fit
-        .scores
-        .iter()
-        .map(|sc| format!("{} {} %", sc.quality, fix(sc.mean_abs_deviation_pct, 1)))
-        .collect::<Vec<_>>()
-        .join(", ");
     writeln!(
         s,
-        "Best-fitting level: **{}** (mean |deviation| over the channels: {scores}).\n",
-        g.best_fit.quality
+        "Best-fitting level: **{}** (mean |deviation| over the channels: {}).\n",
+        g.best_fit.quality,
+        doc::best_fit_scores(g)
     )?;
-    let e = &g.equivalent;
+    let e = EquivalentWords::of(g);
     writeln!(
         s,
         "Equivalent track against {} (UIC class {}, eta_adm {} mm, sigma {} mm, {} scaling): \
@@ -297,21 +242,21 @@ fn group_table(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
          (QN1 {} mm, QN2 {} mm). sigma_eq {} mm, {} (QN1 {} mm, QN2 {} mm).\n",
         e.reference,
         md(&e.class_label),
-        fix(e.eta_adm_ref_mm, 1),
-        fix(e.sigma_ref_mm, 2),
-        e.scaling.name(),
-        fix(e.eta_eq_mm.axle1, 2),
-        fix(e.eta_eq_mm.axle2, 2),
-        fix(e.eta_eq_mm.frame1, 2),
-        fix(e.eta_eq_mm.frame2, 2),
-        fix(e.eta_eq_mean_mm, 2),
-        e.eta_placement.describe(),
-        fix(e.eta_limit_qn1_mm, 1),
-        fix(e.eta_limit_qn2_mm, 1),
-        fix(e.sigma_eq_mean_mm, 2),
-        e.sigma_placement.describe(),
-        fix(e.sigma_limit_qn1_mm, 2),
-        fix(e.sigma_limit_qn2_mm, 2),
+        e.eta_adm_ref_mm,
+        e.sigma_ref_mm,
+        e.scaling,
+        e.eta_eq_mm[0],
+        e.eta_eq_mm[1],
+        e.eta_eq_mm[2],
+        e.eta_eq_mm[3],
+        e.eta_eq_mean_mm,
+        e.eta_placement,
+        e.eta_limit_qn1_mm,
+        e.eta_limit_qn2_mm,
+        e.sigma_eq_mean_mm,
+        e.sigma_placement,
+        e.sigma_limit_qn1_mm,
+        e.sigma_limit_qn2_mm,
     )
 }
 
@@ -321,29 +266,21 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     writeln!(
         s,
         "**{}** against {}.\n",
-        if v.passed { "PASS" } else { "FAIL" },
+        doc::verdict_word(v),
         v.reference_quality
     )?;
-    if v.failed_reasons.is_empty() {
+    let failed = doc::failed_items(v);
+    if failed.is_empty() {
         writeln!(s, "Every check passed.\n")?;
     } else {
         writeln!(s, "Failed:\n")?;
-        for reason in &v.failed_reasons {
-            writeln!(s, "- {}", md(reason))?;
-        }
+        list(s, &failed)?;
         writeln!(s)?;
     }
-    if !v.unjudged.is_empty() {
+    let unjudged = doc::unjudged_items(v);
+    if !unjudged.is_empty() {
         writeln!(s, "Not judged:\n")?;
-        for u in &v.unjudged {
-            writeln!(
-                s,
-                "- {} ({} km/h): {}",
-                md(&u.group),
-                fix(u.speed_kmh, 1),
-                md(&u.reason)
-            )?;
-        }
+        list(s, &unjudged)?;
         writeln!(s)?;
     }
     writeln!(
@@ -354,67 +291,23 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
 }
 
 fn rejected_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
-    writeln!(s, "## Rejected windows\n")?;
-    if r.rejected.is_empty() {
-        return writeln!(s, "None.\n");
-    }
-    writeln!(
-        s,
-        "| file | from (s) | to (s) | channel | reason |\n|---|---:|---:|---|---|"
-    )?;
-    for w in &r.rejected {
-        writeln!(
-            s,
-            "| {} | {} | {} | {} | {} |",
-            md(&w.file),
-            fix(w.t_start_s, 2),
-            fix(w.t_end_s, 2),
-            w.channel.map_or("all", |c| c.name()),
-            md(&w.reason)
-        )?;
-    }
-    writeln!(s)
+    table_section(s, "Rejected windows", doc::rejected_table(r))
 }
 
 fn warnings_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     writeln!(s, "## Warnings\n")?;
-    let mut any = false;
-    for w in r.all_warnings() {
-        writeln!(s, "- {}", md(w))?;
-        any = true;
-    }
-    if !any {
+    let items = doc::warning_items(r);
+    if items.is_empty() {
         writeln!(s, "None.")?;
     }
+    list(s, &items)?;
     writeln!(s)
 }
 
 fn sequences_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     writeln!(s, "## Sequences\n")?;
-    if r.sequences.is_empty() {
-        return writeln!(s, "None.");
+    match doc::sequences_table(r) {
+        Some(t) => table(s, &t),
+        None => writeln!(s, "None."),
     }
-    writeln!(
-        s,
-        "| # | file | start (s) | end (s) | speed (km/h) | spread (km/h) | band (Hz) | axle1 (m/s²) | axle2 (m/s²) | frame1 (m/s²) | frame2 (m/s²) | group |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"
-    )?;
-    for q in &r.sequences {
-        writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            q.index,
-            md(&q.file),
-            fix(q.t_start_s, 2),
-            fix(q.t_end_s, 2),
-            fix(q.speed_kmh, 1),
-            fix(q.speed_spread_kmh, 2),
-            range(q.band_lo_hz, q.band_hi_hz, 2),
-            fix(q.rms_mps2.axle1, 3),
-            fix(q.rms_mps2.axle2, 3),
-            fix(q.rms_mps2.frame1, 3),
-            fix(q.rms_mps2.frame2, 3),
-            q.group.as_deref().map_or_else(|| "none".to_string(), md),
-        )?;
-    }
-    Ok(())
 }

@@ -19,6 +19,7 @@
 
 mod csv_out;
 mod data;
+mod doc;
 pub mod html;
 pub mod json;
 pub mod listing;
