@@ -72,7 +72,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     match args.format {
         Format::Table => print!("{}", listing::table(&m, &groups)),
         Format::Json => print!("{}", listing::json(&m, &groups)),
-        Format::Csv => print!("{}", listing::csv(&m)?),
+        Format::Csv => print!("{}", listing::csv(&m, &groups)?),
     }
     if m.sequences.is_empty() {
         eprintln!(

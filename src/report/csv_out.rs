@@ -1,11 +1,12 @@
-//! `sequences.csv`: one row per sequence, the columns of the `sequences` listing.
+//! `sequences.csv`: one row per sequence; the `sequences --format csv` listing writes the same
+//! columns with the same writer ([`write_sequences`]).
 //!
 //! Columns: `index, file, t_start_s, t_end_s, speed_kmh, speed_spread_kmh, band_lo_hz,
 //! band_hi_hz, axle1_rms_mps2, axle2_rms_mps2, frame1_rms_mps2, frame2_rms_mps2, group`.
 //! Numbers are written in full (shortest form that reads back to the same `f64`); `group` is
 //! empty for a sequence in no group. Quoting follows RFC 4180 (the `csv` crate).
 
-use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
+use super::{OutputFile, ReportError, ReportFormat, SequenceRow, ValidationReport};
 
 /// The header row.
 pub const COLUMNS: [&str; 13] = [
@@ -29,10 +30,15 @@ pub struct SequencesCsv;
 
 /// The CSV bytes.
 pub fn render_csv(r: &ValidationReport) -> Result<Vec<u8>, ReportError> {
-    let err = |e: csv::Error| ReportError::render("sequences CSV", e);
+    write_sequences(&r.sequences).map_err(|e| ReportError::render("sequences CSV", e))
+}
+
+/// [`COLUMNS`] and one row per sequence: the writer of `sequences.csv` and of the
+/// `sequences --format csv` listing.
+pub fn write_sequences(rows: &[SequenceRow]) -> Result<Vec<u8>, csv::Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(COLUMNS).map_err(err)?;
-    for q in &r.sequences {
+    w.write_record(COLUMNS)?;
+    for q in rows {
         let num = |v: f64| v.to_string();
         w.write_record([
             q.index.to_string(),
@@ -48,11 +54,9 @@ pub fn render_csv(r: &ValidationReport) -> Result<Vec<u8>, ReportError> {
             num(q.rms_mps2.frame1),
             num(q.rms_mps2.frame2),
             q.group.clone().unwrap_or_default(),
-        ])
-        .map_err(err)?;
+        ])?;
     }
-    w.into_inner()
-        .map_err(|e| ReportError::render("sequences CSV", e.error()))
+    w.into_inner().map_err(|e| e.into_error().into())
 }
 
 impl ReportFormat for SequencesCsv {

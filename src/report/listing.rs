@@ -1,6 +1,11 @@
 //! The `sequences` listing of one recording: its sequences, rejected windows and speed groups,
 //! as a table for people, JSON for scripts or CSV for spreadsheets.
 //!
+//! CSV: the columns of a report's `sequences.csv` (`index, file, t_start_s, t_end_s,
+//! speed_kmh, speed_spread_kmh, band_lo_hz, band_hi_hz, axle1_rms_mps2, .., frame2_rms_mps2,
+//! group`), written by the same code; `file` is the recording, `group` the label of the
+//! sequence's speed group ("117 km/h"), empty when it is in none.
+//!
 //! JSON shape (keys are stable; more may be added):
 //! `{"recording", "sample_rate_hz", "duration_s", "sequences": [{"index", "t_start_s",
 //! "t_end_s", "speed_kmh", "speed_spread_kmh", "band_hz": [lo, hi], "rms": {"axle1", ..}}],
@@ -9,7 +14,8 @@
 //! Times in s from the recording's first sample, speeds in km/h, RMS in m/s^2 (band-passed to
 //! the band of each sequence's own speed), sequence indices 1-based in time order.
 
-use crate::channel::{CHANNELS, PerChannel};
+use super::SequenceRow;
+use crate::channel::PerChannel;
 use crate::pipeline::{GroupStats, Measurement, Stats};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -95,37 +101,53 @@ pub fn json(m: &Measurement, groups: &[GroupStats]) -> String {
     serde_json::to_string_pretty(&out).expect("listing serialises") + "\n"
 }
 
-/// The sequences as CSV, one row per sequence (the columns of the table).
-pub fn csv(m: &Measurement) -> Result<String, csv::Error> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "index",
-        "t_start_s",
-        "t_end_s",
-        "speed_kmh",
-        "speed_spread_kmh",
-        "band_lo_hz",
-        "band_hi_hz",
-        "axle1_rms_mps2",
-        "axle2_rms_mps2",
-        "frame1_rms_mps2",
-        "frame2_rms_mps2",
-    ])?;
-    for s in &m.sequences {
-        let mut row = vec![
-            s.index.to_string(),
-            s.t_start_s.to_string(),
-            s.t_end_s.to_string(),
-            s.speed_kmh.to_string(),
-            s.speed_spread_kmh.to_string(),
-            s.band.lo_hz.to_string(),
-            s.band.hi_hz.to_string(),
-        ];
-        row.extend(CHANNELS.iter().map(|&c| s.rms.get(c).to_string()));
-        w.write_record(&row)?;
+/// The sequences as CSV, one row per sequence: the columns of a report's `sequences.csv`
+/// (written by the same code), with `file` the recording and `group` the label of the speed
+/// group the sequence is in ("117 km/h"), empty when it is in none.
+pub fn csv(m: &Measurement, groups: &[GroupStats]) -> Result<String, csv::Error> {
+    let labels = group_labels(groups);
+    // `members` holds sequence indices, not positions.
+    let group_of = |index: usize| {
+        groups
+            .iter()
+            .zip(&labels)
+            .find(|(g, _)| g.members.contains(&index))
+            .map(|(_, l)| l.clone())
+    };
+    let rows: Vec<SequenceRow> = m
+        .sequences
+        .iter()
+        .map(|s| SequenceRow {
+            index: s.index,
+            file: m.source.clone(),
+            t_start_s: s.t_start_s,
+            t_end_s: s.t_end_s,
+            speed_kmh: s.speed_kmh,
+            speed_spread_kmh: s.speed_spread_kmh,
+            band_lo_hz: s.band.lo_hz,
+            band_hi_hz: s.band.hi_hz,
+            rms_mps2: s.rms,
+            group: group_of(s.index),
+        })
+        .collect();
+    let bytes = super::csv_out::write_sequences(&rows)?;
+    Ok(String::from_utf8(bytes).expect("CSV of UTF-8 strings and numbers is UTF-8"))
+}
+
+/// The groups' labels as a validation report names them: the mean speed rounded to km/h, or
+/// to 0.1 km/h where that name is taken already.
+fn group_labels(groups: &[GroupStats]) -> Vec<String> {
+    let mut labels: Vec<String> = Vec::with_capacity(groups.len());
+    for g in groups {
+        let l = format!("{:.0} km/h", g.speed_mean_kmh);
+        let l = if labels.contains(&l) {
+            format!("{:.1} km/h", g.speed_mean_kmh)
+        } else {
+            l
+        };
+        labels.push(l);
     }
-    let bytes = w.into_inner().map_err(|e| e.into_error())?;
-    Ok(String::from_utf8(bytes).expect("CSV of numbers is UTF-8"))
+    labels
 }
 
 /// The listing as an aligned text table for a terminal.
