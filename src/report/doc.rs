@@ -12,9 +12,7 @@
 //! character of either format).
 
 use super::ValidationReport;
-use super::text::{
-    filter_words, fix, opt, scaling_words, signed, trim_num, yes_no,
-};
+use super::text::{filter_words, fix, opt, scaling_words, signed, trim_num, yes_no};
 use crate::compare::{GroupComparison, Judgement, Verdict};
 use crate::config::SpeedClassRule;
 
@@ -177,7 +175,10 @@ pub fn run_items(r: &ValidationReport) -> Vec<(&'static str, Cell)> {
         ("tool", Cell::Text(format!("bogieval {}", run.tool_version))),
         ("command", Cell::Code(run.command_line.join(" "))),
         ("time (UTC)", Cell::text(&run.timestamp_utc)),
-        ("config digest (SHA-256)", Cell::Code(run.config_digest.clone())),
+        (
+            "config digest (SHA-256)",
+            Cell::Code(run.config_digest.clone()),
+        ),
         (
             "simulation",
             Cell::Inline(vec![
@@ -329,7 +330,11 @@ pub fn sequences_table(r: &ValidationReport) -> Option<Table> {
             for c in crate::channel::CHANNELS {
                 row.push(Cell::Lit(fix(*q.rms_mps2.get(c), 3)));
             }
-            row.push(q.group.as_ref().map_or_else(|| Cell::lit("none"), Cell::text));
+            row.push(
+                q.group
+                    .as_ref()
+                    .map_or_else(|| Cell::lit("none"), Cell::text),
+            );
             row
         })
         .collect();

@@ -211,7 +211,10 @@ fn td(col: &Col, c: &Cell) -> String {
 
 /// A table in a horizontally scrolling box.
 fn table(s: &mut String, t: &Table) -> std::fmt::Result {
-    let class = t.class.map(|c| format!(" class=\"{c}\"")).unwrap_or_default();
+    let class = t
+        .class
+        .map(|c| format!(" class=\"{c}\""))
+        .unwrap_or_default();
     write!(s, "<div class=\"wide\"><table{class}><thead><tr>")?;
     for c in &t.cols {
         match c.align {

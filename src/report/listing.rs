@@ -166,7 +166,16 @@ pub fn table(m: &Measurement, groups: &[GroupStats]) -> String {
         let _ = writeln!(
             s,
             "\n{:>4} {:>9} {:>9} {:>8} {:>7} {:>14} {:>7} {:>7} {:>7} {:>7}",
-            "#", "start s", "end s", "km/h", "spread", "band Hz", "axle1", "axle2", "frame1", "frame2"
+            "#",
+            "start s",
+            "end s",
+            "km/h",
+            "spread",
+            "band Hz",
+            "axle1",
+            "axle2",
+            "frame1",
+            "frame2"
         );
         let _ = writeln!(s, "{:>104}", "RMS m/s^2, band-passed");
         for q in &m.sequences {
