@@ -477,49 +477,48 @@ pub fn best_fit_scores(g: &GroupComparison) -> String {
         .join(", ")
 }
 
-/// The equivalent-track figures of a group, formatted once (mm).
-pub struct EquivalentWords {
-    pub reference: String,
-    /// Input-derived class label: escape it.
-    pub class_label: String,
-    pub eta_adm_ref_mm: String,
-    pub sigma_ref_mm: String,
-    pub scaling: &'static str,
-    /// axle1, axle2, frame1, frame2.
-    pub eta_eq_mm: [String; 4],
-    pub eta_eq_mean_mm: String,
-    pub eta_placement: &'static str,
-    pub eta_limit_qn1_mm: String,
-    pub eta_limit_qn2_mm: String,
-    pub sigma_eq_mean_mm: String,
-    pub sigma_placement: &'static str,
-    pub sigma_limit_qn1_mm: String,
-    pub sigma_limit_qn2_mm: String,
+/// How a backend writes the symbols and the emphasis of the equivalent-track sentence.
+pub struct Notation {
+    pub eta_adm: &'static str,
+    pub sigma: &'static str,
+    pub eta_eq: &'static str,
+    pub sigma_eq: &'static str,
+    /// Around the mean eta_eq and its unit.
+    pub strong: (&'static str, &'static str),
+    /// The backend's escaping of input text (the class label).
+    pub escape: fn(&str) -> String,
 }
 
-impl EquivalentWords {
-    pub fn of(g: &GroupComparison) -> EquivalentWords {
-        let e = &g.equivalent;
-        EquivalentWords {
-            reference: e.reference.to_string(),
-            class_label: e.class_label.clone(),
-            eta_adm_ref_mm: fix(e.eta_adm_ref_mm, 1),
-            sigma_ref_mm: fix(e.sigma_ref_mm, 2),
-            scaling: e.scaling.name(),
-            eta_eq_mm: [
-                fix(e.eta_eq_mm.axle1, 2),
-                fix(e.eta_eq_mm.axle2, 2),
-                fix(e.eta_eq_mm.frame1, 2),
-                fix(e.eta_eq_mm.frame2, 2),
-            ],
-            eta_eq_mean_mm: fix(e.eta_eq_mean_mm, 2),
-            eta_placement: e.eta_placement.describe(),
-            eta_limit_qn1_mm: fix(e.eta_limit_qn1_mm, 1),
-            eta_limit_qn2_mm: fix(e.eta_limit_qn2_mm, 1),
-            sigma_eq_mean_mm: fix(e.sigma_eq_mean_mm, 2),
-            sigma_placement: e.sigma_placement.describe(),
-            sigma_limit_qn1_mm: fix(e.sigma_limit_qn1_mm, 2),
-            sigma_limit_qn2_mm: fix(e.sigma_limit_qn2_mm, 2),
-        }
-    }
+/// The equivalent track of a group in one sentence, amplitudes in mm: eta_eq per channel and
+/// its mean, sigma_eq, and where they fall against the UIC QN1 and QN2 limits.
+pub fn equivalent_sentence(g: &GroupComparison, n: &Notation) -> String {
+    let e = &g.equivalent;
+    format!(
+        "Equivalent track against {} (UIC class {}, {} {} mm, {} {} mm, {} scaling): \
+         {} axle1 {} mm, axle2 {} mm, frame1 {} mm, frame2 {} mm; mean {}{} mm{}, {} \
+         (QN1 {} mm, QN2 {} mm). {} {} mm, {} (QN1 {} mm, QN2 {} mm).",
+        e.reference,
+        (n.escape)(&e.class_label),
+        n.eta_adm,
+        fix(e.eta_adm_ref_mm, 1),
+        n.sigma,
+        fix(e.sigma_ref_mm, 2),
+        e.scaling.name(),
+        n.eta_eq,
+        fix(e.eta_eq_mm.axle1, 2),
+        fix(e.eta_eq_mm.axle2, 2),
+        fix(e.eta_eq_mm.frame1, 2),
+        fix(e.eta_eq_mm.frame2, 2),
+        n.strong.0,
+        fix(e.eta_eq_mean_mm, 2),
+        n.strong.1,
+        e.eta_placement.describe(),
+        fix(e.eta_limit_qn1_mm, 1),
+        fix(e.eta_limit_qn2_mm, 1),
+        n.sigma_eq,
+        fix(e.sigma_eq_mean_mm, 2),
+        e.sigma_placement.describe(),
+        fix(e.sigma_limit_qn1_mm, 2),
+        fix(e.sigma_limit_qn2_mm, 2),
+    )
 }

@@ -6,7 +6,7 @@
 //! text from inputs is HTML-escaped. Pass and fail are coloured and also written out, so the
 //! report reads the same in black and white.
 
-use super::doc::{self, Align, Cell, Col, EquivalentWords, Status, Table};
+use super::doc::{self, Align, Cell, Col, Status, Table};
 use super::text::{group_summary, html as esc, judgement_words};
 use super::{Figure, FigurePlace, OutputFile, ReportError, ReportFormat, ValidationReport};
 use crate::compare::{GroupComparison, Judgement, Verdict};
@@ -385,30 +385,15 @@ fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         g.best_fit.quality,
         esc(&doc::best_fit_scores(g))
     )?;
-    let e = EquivalentWords::of(g);
-    writeln!(
-        s,
-        "<p>Equivalent track against {} (UIC class {}, η<sub>adm</sub> {} mm, σ {} mm, {} scaling): \
-         η<sub>eq</sub> axle1 {} mm, axle2 {} mm, frame1 {} mm, frame2 {} mm; mean <strong>{} mm</strong>, {} \
-         (QN1 {} mm, QN2 {} mm). σ<sub>eq</sub> {} mm, {} (QN1 {} mm, QN2 {} mm).</p>",
-        e.reference,
-        esc(&e.class_label),
-        e.eta_adm_ref_mm,
-        e.sigma_ref_mm,
-        e.scaling,
-        e.eta_eq_mm[0],
-        e.eta_eq_mm[1],
-        e.eta_eq_mm[2],
-        e.eta_eq_mm[3],
-        e.eta_eq_mean_mm,
-        e.eta_placement,
-        e.eta_limit_qn1_mm,
-        e.eta_limit_qn2_mm,
-        e.sigma_eq_mean_mm,
-        e.sigma_placement,
-        e.sigma_limit_qn1_mm,
-        e.sigma_limit_qn2_mm,
-    )
+    let n = doc::Notation {
+        eta_adm: "η<sub>adm</sub>",
+        sigma: "σ",
+        eta_eq: "η<sub>eq</sub>",
+        sigma_eq: "σ<sub>eq</sub>",
+        strong: ("<strong>", "</strong>"),
+        escape: esc,
+    };
+    writeln!(s, "<p>{}</p>", doc::equivalent_sentence(g, &n))
 }
 
 fn overview_section(s: &mut String, figures: &[Figure]) -> std::fmt::Result {

@@ -3,7 +3,7 @@
 //! Every number has its unit, in the column header or next to it. Text from inputs (file
 //! names, reasons, warnings) is escaped so it cannot break a table or start markup.
 
-use super::doc::{self, Align, Cell, EquivalentWords, Status, Table};
+use super::doc::{self, Align, Cell, Status, Table};
 use super::text::{group_summary, judgement_words, md, yes_no};
 use super::{FigurePlace, OutputFile, ReportError, ReportFormat, ValidationReport};
 use crate::compare::{GroupComparison, Verdict};
@@ -234,30 +234,15 @@ fn group_table(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         g.best_fit.quality,
         doc::best_fit_scores(g)
     )?;
-    let e = EquivalentWords::of(g);
-    writeln!(
-        s,
-        "Equivalent track against {} (UIC class {}, eta_adm {} mm, sigma {} mm, {} scaling): \
-         eta_eq axle1 {} mm, axle2 {} mm, frame1 {} mm, frame2 {} mm; mean {} mm, {} \
-         (QN1 {} mm, QN2 {} mm). sigma_eq {} mm, {} (QN1 {} mm, QN2 {} mm).\n",
-        e.reference,
-        md(&e.class_label),
-        e.eta_adm_ref_mm,
-        e.sigma_ref_mm,
-        e.scaling,
-        e.eta_eq_mm[0],
-        e.eta_eq_mm[1],
-        e.eta_eq_mm[2],
-        e.eta_eq_mm[3],
-        e.eta_eq_mean_mm,
-        e.eta_placement,
-        e.eta_limit_qn1_mm,
-        e.eta_limit_qn2_mm,
-        e.sigma_eq_mean_mm,
-        e.sigma_placement,
-        e.sigma_limit_qn1_mm,
-        e.sigma_limit_qn2_mm,
-    )
+    let n = doc::Notation {
+        eta_adm: "eta_adm",
+        sigma: "sigma",
+        eta_eq: "eta_eq",
+        sigma_eq: "sigma_eq",
+        strong: ("", ""),
+        escape: md,
+    };
+    writeln!(s, "{}\n", doc::equivalent_sentence(g, &n))
 }
 
 fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
