@@ -133,7 +133,7 @@ pub fn verdict_word(v: &Verdict) -> &'static str {
 
 /// The verdict's failed reasons, one list item each.
 pub fn failed_items(v: &Verdict) -> Vec<Cell> {
-    v.failed_reasons.iter().map(|x| Cell::text(x)).collect()
+    v.failed_reasons.iter().map(Cell::text).collect()
 }
 
 /// The groups not judged: "group (speed km/h): reason".
@@ -152,7 +152,7 @@ pub fn unjudged_items(v: &Verdict) -> Vec<Cell> {
 
 /// Every warning of the run, one list item each.
 pub fn warning_items(r: &ValidationReport) -> Vec<Cell> {
-    r.all_warnings().map(|w| Cell::text(w)).collect()
+    r.all_warnings().map(Cell::text).collect()
 }
 
 /// The run information: (item, value) pairs.
