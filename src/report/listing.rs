@@ -233,3 +233,27 @@ pub fn table(m: &Measurement, groups: &[GroupStats]) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn group(speed_kmh: f64) -> GroupStats {
+        let st = Stats::of(&[1.0]);
+        GroupStats {
+            members: vec![1],
+            n: 1,
+            speed_mean_kmh: speed_kmh,
+            speed_min_kmh: speed_kmh,
+            speed_max_kmh: speed_kmh,
+            rms: PerChannel::from_fn(|_| st),
+            psd_mean: None,
+        }
+    }
+
+    #[test]
+    fn group_labels_follow_the_report_and_stay_unique() {
+        let labels = group_labels(&[group(117.2), group(116.8), group(137.0)]);
+        assert_eq!(labels, ["117 km/h", "116.8 km/h", "137 km/h"]);
+    }
+}
