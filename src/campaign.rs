@@ -246,15 +246,6 @@ struct Pooled<'a> {
     seq: &'a SequenceResult,
 }
 
-fn group_label(speed_kmh: f64, taken: &[String]) -> String {
-    let l = format!("{speed_kmh:.0} km/h");
-    if taken.contains(&l) {
-        format!("{speed_kmh:.1} km/h")
-    } else {
-        l
-    }
-}
-
 /// One group's simulations: the band, the levels for the comparison, and each level's mean
 /// K_eta^2 (for the model PSD without synthesising the tracks again).
 struct SimulatedGroup {
@@ -339,7 +330,7 @@ fn build_report(
     for members in &groups {
         let sp: Vec<f64> = members.iter().map(|&i| speeds[i]).collect();
         let mean = sp.iter().sum::<f64>() / sp.len() as f64;
-        let label = group_label(mean, &labels);
+        let label = segment::group_label(mean, &labels);
         labels.push(label.clone());
         for &i in members {
             group_of[i] = Some(label.clone());
@@ -653,8 +644,8 @@ mod tests {
 
     #[test]
     fn labels_stay_unique() {
-        let a = group_label(117.2, &[]);
-        let b = group_label(116.8, std::slice::from_ref(&a));
+        let a = segment::group_label(117.2, &[]);
+        let b = segment::group_label(116.8, std::slice::from_ref(&a));
         assert_eq!(a, "117 km/h");
         assert_eq!(b, "116.8 km/h");
     }

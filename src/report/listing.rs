@@ -139,12 +139,7 @@ pub fn csv(m: &Measurement, groups: &[GroupStats]) -> Result<String, csv::Error>
 fn group_labels(groups: &[GroupStats]) -> Vec<String> {
     let mut labels: Vec<String> = Vec::with_capacity(groups.len());
     for g in groups {
-        let l = format!("{:.0} km/h", g.speed_mean_kmh);
-        let l = if labels.contains(&l) {
-            format!("{:.1} km/h", g.speed_mean_kmh)
-        } else {
-            l
-        };
+        let l = crate::segment::group_label(g.speed_mean_kmh, &labels);
         labels.push(l);
     }
     labels

@@ -67,6 +67,17 @@ pub fn group(speeds_kmh: &[f64], width_kmh: f64) -> Vec<Vec<usize>> {
         .collect()
 }
 
+/// The name a group goes by in reports and listings: its mean speed rounded to the km/h
+/// ("117 km/h"), or to 0.1 km/h when an earlier group in `taken` has that name already.
+pub fn label(speed_kmh: f64, taken: &[String]) -> String {
+    let l = format!("{speed_kmh:.0} km/h");
+    if taken.contains(&l) {
+        format!("{speed_kmh:.1} km/h")
+    } else {
+        l
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

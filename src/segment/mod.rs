@@ -19,7 +19,7 @@ pub mod quality;
 mod scan;
 pub mod speed;
 
-pub use group::group;
+pub use group::{group, label as group_label};
 pub use speed::{SpeedPiece, SpeedTrack};
 
 use crate::channel::CHANNELS;
