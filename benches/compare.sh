@@ -1,0 +1,171 @@
+#!/usr/bin/env bash
+# bogieval against the Python peer (mcap + numpy + scipy sosfiltfilt) on synthetic campaigns.
+#
+#   benches/compare.sh [--full] [--runs N] [--no-build]
+#
+#   --full      also the 4 h campaign
+#   --runs N    repetitions of each single-file run (default 3; the table shows the median)
+#   --no-build  use target/release/bogieval as it is
+#
+# Cache (campaign files, the peer's venv, the last run's outputs):
+#   ${BOGIEVAL_BENCH_CACHE:-$HOME/.cache/bogieval-bench}
+# Exit: 0 all runs succeeded and the peer and bogieval agree; 1 a run failed or they disagree;
+# 2 usage or setup error.
+set -euo pipefail
+
+full=0 runs=3 build=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --full) full=1 ;;
+    --runs) runs="${2:?--runs needs a number}"; shift ;;
+    --no-build) build=0 ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "compare.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
+  esac
+  shift
+done
+case "$runs" in ''|*[!0-9]*|0) echo "compare.sh: --runs needs a positive integer, got '$runs'" >&2; exit 2 ;; esac
+
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+peer_dir="$repo/benches/peer"
+cache="${BOGIEVAL_BENCH_CACHE:-$HOME/.cache/bogieval-bench}"
+bin="$repo/target/release/bogieval"
+mkdir -p "$cache"
+say() { printf '%s\n' "$*" >&2; }
+
+# --- 1. bogieval -------------------------------------------------------------------------------
+if [ "$build" = 1 ]; then
+  say "== cargo build --release"
+  (cd "$repo" && cargo build --release --bin bogieval) >&2
+fi
+[ -x "$bin" ] || { say "compare.sh: $bin missing (build it, or drop --no-build)"; exit 2; }
+has_cmd() { "$bin" "$1" --help >/dev/null 2>&1; }
+has_fixture=0; has_sequences=0; has_validate=0
+has_cmd fixture && has_fixture=1
+has_cmd sequences && has_sequences=1
+has_cmd validate && has_validate=1
+
+# --- time -v -------------------------------------------------------------------------------------
+if ! /usr/bin/time -v true >/dev/null 2>&1; then
+  say "== installing GNU time"
+  (apt-get install -y time || { apt-get update && apt-get install -y time; }) >&2
+fi
+
+# --- 3. the peer's venv -------------------------------------------------------------------------
+venv="$cache/venv"
+py_deps="mcap numpy scipy zstandard lz4"
+if [ ! -f "$venv/.ready" ]; then
+  say "== creating the peer's venv in $venv ($py_deps)"
+  rm -rf "$venv"
+  python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet --disable-pip-version-check $py_deps >&2
+  touch "$venv/.ready"
+fi
+py="$venv/bin/python"
+
+# --- 2. campaigns --------------------------------------------------------------------------------
+if [ "$has_fixture" = 1 ]; then
+  generator="bogieval fixture"
+  # The cache key follows the fixture code, so a changed generator makes new files.
+  gen_key="bv-$( (cd "$repo" && git ls-files -s src | grep -i fixture || true; "$bin" --version 2>/dev/null || true) | sha256sum | cut -c1-10)"
+else
+  generator="benches/peer/make_mcap.py"
+  gen_key="py-$(sha256sum "$peer_dir/make_mcap.py" | cut -c1-10)"
+fi
+say "== campaigns from $generator (cache $cache)"
+
+# make_campaign SECONDS SEED -> prints the path
+make_campaign() {
+  local secs="$1" seed="$2" f
+  f="$cache/campaign-${secs}s-seed${seed}-${gen_key}.mcap"
+  if [ ! -s "$f" ]; then
+    say "   generating $f"
+    if [ "$has_fixture" = 1 ]; then
+      "$bin" fixture --out "$f.tmp" --profile "campaign:${secs}" --seed "$seed" >&2
+    else
+      "$py" "$peer_dir/make_mcap.py" --out "$f.tmp" --duration-s "$secs" --seed "$seed" >&2
+    fi
+    mv "$f.tmp" "$f"
+  fi
+  printf '%s\n' "$f"
+}
+
+lengths="600 3600"
+[ "$full" = 1 ] && lengths="$lengths 14400"
+declare -A file
+for s in $lengths; do file[$s]="$(make_campaign "$s" 1)"; done
+pair_b="$(make_campaign 3600 2)"
+
+# --- 4. runs -------------------------------------------------------------------------------------
+out="$cache/last-run"
+rm -rf "$out"; mkdir -p "$out"
+tsv="$out/runs.tsv"
+: > "$tsv"
+label_of() { if [ "$1" -ge 3600 ]; then echo "$(( $1 / 3600 )) h"; else echo "$(( $1 / 60 )) min"; fi; }
+now() { date +%s.%N; }
+elapsed() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", b - a }'; }
+
+# run_one LABEL SECS BYTES TOOL REP JSON_OUT -- CMD...   (stdout of CMD goes to JSON_OUT or /dev/null)
+run_one() {
+  local label="$1" secs="$2" bytes="$3" tool="$4" rep="$5" json="$6"; shift 7
+  local tv="$out/time-$(echo "$tool-$secs-$rep" | tr -c 'a-zA-Z0-9-' _).txt" code=0 t0 t1
+  t0=$(now)
+  /usr/bin/time -v -o "$tv" "$@" > "${json:-/dev/null}" 2> "$tv.stderr" || code=$?
+  t1=$(now)
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$label" "$secs" "$bytes" "$tool" "$rep" "$code" \
+    "$(elapsed "$t0" "$t1")" "$tv" "$json" >> "$tsv"
+  if [ "$code" != 0 ]; then say "   $tool on $label: exit $code ($(tail -n 3 "$tv.stderr" | tr '\n' ' '))"; fi
+}
+
+for s in $lengths; do
+  f="${file[$s]}"; label="$(label_of "$s")"; bytes="$(stat -c %s "$f")"
+  say "== $label ($f)"
+  for rep in $(seq 1 "$runs"); do
+    if [ "$has_sequences" = 1 ]; then
+      run_one "$label" "$s" "$bytes" "bogieval sequences" "$rep" "$out/bogieval-$s.json" -- "$bin" sequences "$f" --format json
+      run_one "$label" "$s" "$bytes" "bogieval sequences, 1 thread" "$rep" "" -- env RAYON_NUM_THREADS=1 "$bin" sequences "$f" --format json
+    fi
+    if [ "$has_validate" = 1 ]; then
+      rm -rf "$out/validate-$s"
+      run_one "$label" "$s" "$bytes" "bogieval validate" "$rep" "" -- "$bin" validate "$f" --out "$out/validate-$s"
+    fi
+    run_one "$label" "$s" "$bytes" "peer" "$rep" "$out/peer-$s.json" -- "$py" "$peer_dir/pipeline.py" "$f"
+  done
+done
+
+# Two 1 h files side by side: bogieval in one process, the peer as two processes.
+a="${file[3600]}" b="$pair_b"
+both=$(( $(stat -c %s "$a") + $(stat -c %s "$b") ))
+say "== two 1 h files in parallel"
+if [ "$has_validate" = 1 ]; then
+  rm -rf "$out/validate-pair"
+  run_one "2 x 1 h" 7200 "$both" "bogieval validate a b" 1 "" -- "$bin" validate "$a" "$b" --out "$out/validate-pair"
+fi
+t0=$(now)
+/usr/bin/time -v -o "$out/time-peer-pair-a.txt" "$py" "$peer_dir/pipeline.py" "$a" > /dev/null 2> "$out/peer-pair-a.stderr" & pa=$!
+/usr/bin/time -v -o "$out/time-peer-pair-b.txt" "$py" "$peer_dir/pipeline.py" "$b" > /dev/null 2> "$out/peer-pair-b.stderr" & pb=$!
+ca=0; cb=0
+wait "$pa" || ca=$?
+wait "$pb" || cb=$?
+t1=$(now)
+printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "2 x 1 h" 7200 "$both" "peer x2 parallel" 1 "$(( ca > cb ? ca : cb ))" \
+  "$(elapsed "$t0" "$t1")" "$out/time-peer-pair-a.txt,$out/time-peer-pair-b.txt" "" >> "$tsv"
+
+# --- 5. and 6. the table, the agreement, the machine ----------------------------------------------
+echo "## bogieval vs Python peer"
+echo
+echo "campaigns: $generator (default MCAP layout, zstd chunks); runs: $tsv"
+echo
+status=0
+"$py" "$peer_dir/report.py" "$tsv" || status=$?
+echo
+for c in fixture sequences validate; do
+  v="has_$c"
+  if [ "${!v}" = 1 ]; then echo "- \`bogieval $c\`: available"; else echo "- \`bogieval $c\`: not in this build, not run"; fi
+done
+echo
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), \
+$(free -g | awk '/^Mem:/ {print $2}') GiB RAM, load average at the end $(cut -d' ' -f1-3 /proc/loadavg)"
+py_versions="$("$py" -c 'import sys, numpy, scipy, importlib.metadata as m; print("Python", sys.version.split()[0] + ", numpy", numpy.__version__ + ", scipy", scipy.__version__ + ", mcap", m.version("mcap"))')"
+echo "software: bogieval $(cd "$repo" && git rev-parse --short HEAD 2>/dev/null || echo '?') ($("$bin" --version 2>/dev/null || echo '?')); $py_versions"
+exit "$status"

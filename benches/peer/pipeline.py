@@ -1,0 +1,318 @@
+#!/usr/bin/env python3
+"""The benchmark peer: bogieval's `sequences` job done the way a test engineer does it in Python.
+
+Reads an MCAP recording in bogieval's default layout with the official `mcap` package, decodes
+the JSON acceleration blocks with `json.loads`, assembles the four channels as numpy arrays,
+segments the run into constant-speed sequences by the rules of DESIGN.md section 3, band-passes
+each sequence with scipy (`butter` high-pass + low-pass, `sosfiltfilt`, 5 s margins) and prints
+the per-channel RMS as JSON in the shape of `bogieval sequences --format json`.
+
+Conventions (the same as bogieval's): times in s from the first acceleration sample, speeds in
+km/h, accelerations in m/s^2, band [V / wavelength_max_m, V / wavelength_min_m] with V in m/s.
+Segmentation:
+  * GPS fixes are taken in time order; a fix implying an acceleration over
+    --max-speed-jump-mps2 from the last kept fix is dropped (and counted);
+  * a gap of more than --max-gps-gap-s between kept fixes breaks the speed track;
+  * speed is linearly interpolated between fixes at every acceleration sample;
+  * along each unbroken stretch, windows of --sequence-s are taken greedily: the earliest
+    start (at sample resolution) where max - min of the speed over the window is at most
+    --speed-band-kmh and its mean at least --min-speed-kmh is a candidate, the next search
+    starts at its end (non-overlapping);
+  * a candidate with a sample gap, a NaN, clipping or a flat line on any channel is listed
+    under "rejected" with the reason, and not filtered;
+  * the sequence speed is the time-weighted mean over the window.
+"""
+
+import argparse
+import json
+import math
+import sys
+import time
+
+import numpy as np
+from mcap.reader import make_reader
+from scipy import ndimage, signal
+
+CHANNELS = ("axle1", "axle2", "frame1", "frame2")
+
+
+class InputError(Exception):
+    """Bad or unusable input: reported on stderr, exit code 2."""
+
+
+def read_recording(path, topics, speed_topic):
+    """Decode the file. Returns (fs_hz, t0_ns, data[4, n] with NaN where no sample, gps_t_s,
+    gps_kmh, warnings)."""
+    topic_to_index = {t: i for i, t in enumerate(topics)}
+    blocks = [[] for _ in topics]  # per channel: (t0_ns, rate_hz, values)
+    gps_ns, gps_kmh = [], []
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        # Blocks are placed by their own t0_ns below, so file order is as good as log-time
+        # order and spares the reader's merge queue.
+        for _schema, channel, message in reader.iter_messages(
+            topics=list(topics) + [speed_topic], log_time_order=False
+        ):
+            try:
+                obj = json.loads(message.data)
+            except ValueError as e:
+                raise InputError(f"{path}: topic {channel.topic} at log_time {message.log_time} ns: bad JSON: {e}")
+            if channel.topic == speed_topic:
+                if "speed_kmh" in obj:
+                    v = float(obj["speed_kmh"])
+                elif "speed_mps" in obj:
+                    v = float(obj["speed_mps"]) * 3.6
+                else:
+                    raise InputError(f"{path}: {speed_topic} at {message.log_time} ns: no speed_kmh or speed_mps")
+                gps_ns.append(message.log_time)
+                gps_kmh.append(v)
+            else:
+                try:
+                    values = np.asarray(obj["values"], dtype=np.float64)
+                    blocks[topic_to_index[channel.topic]].append((obj["t0_ns"], obj["rate_hz"], values))
+                except KeyError as e:
+                    raise InputError(f"{path}: topic {channel.topic} at {message.log_time} ns: missing field {e}")
+
+    for topic, bl in zip(topics, blocks):
+        if not bl:
+            raise InputError(f"{path}: no messages on {topic}")
+    if not gps_ns:
+        raise InputError(f"{path}: no messages on {speed_topic}")
+    fs = float(blocks[0][0][1])
+    for topic, bl in zip(topics, blocks):
+        bad = next((r for _, r, _ in bl if float(r) != fs), None)
+        if bad is not None:
+            raise InputError(f"{path}: {topic}: sample rate {bad} Hz, expected {fs} Hz")
+
+    warnings = []
+    for bl in blocks:
+        bl.sort(key=lambda b: b[0])
+    t0_ns = min(bl[0][0] for bl in blocks)
+    ns_per_sample = 1e9 / fs
+    n = max(int(round((bl[-1][0] - t0_ns) / ns_per_sample)) + len(bl[-1][2]) for bl in blocks)
+    data = np.full((len(topics), n), np.nan)
+    for c, (topic, bl) in enumerate(zip(topics, blocks)):
+        expected = None
+        for b_t0, _, values in bl:
+            i = int(round((b_t0 - t0_ns) / ns_per_sample))
+            if expected is not None and i != expected:
+                kind = "gap" if i > expected else "overlap"
+                warnings.append(f"{topic}: {kind} of {abs(i - expected)} samples at {i / fs:.3f} s")
+            data[c, i : i + len(values)] = values
+            expected = i + len(values)
+
+    order = np.argsort(gps_ns, kind="stable")
+    gps_t = (np.asarray(gps_ns, dtype=np.int64)[order] - t0_ns) / 1e9
+    gps_v = np.asarray(gps_kmh)[order]
+    return fs, t0_ns, data, gps_t, gps_v, warnings
+
+
+def clean_speed(gps_t, gps_v, max_jump_mps2):
+    """Drop fixes that imply an impossible acceleration from the last kept fix."""
+    keep = np.zeros(len(gps_t), dtype=bool)
+    last = None
+    for i in range(len(gps_t)):
+        if not math.isfinite(gps_v[i]):
+            continue
+        if last is not None:
+            dt = gps_t[i] - gps_t[last]
+            if dt <= 0 or abs(gps_v[i] - gps_v[last]) / 3.6 / dt > max_jump_mps2:
+                continue
+        keep[i] = True
+        last = i
+    return gps_t[keep], gps_v[keep], int((~keep).sum())
+
+
+def stretches(gps_t, max_gap_s):
+    """Index ranges [a, b) of fixes not separated by more than max_gap_s."""
+    breaks = np.flatnonzero(np.diff(gps_t) > max_gap_s) + 1
+    edges = np.concatenate([[0], breaks, [len(gps_t)]])
+    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b - a >= 2]
+
+
+def flat_runs(x, min_len):
+    """Start and end (exclusive) sample indices of runs of at least min_len identical values."""
+    same = np.concatenate([[False], x[1:] == x[:-1], [False]])
+    d = np.diff(same.astype(np.int8))
+    starts = np.flatnonzero(d == 1)  # the run includes the sample before its first repeat
+    ends = np.flatnonzero(d == -1) + 1
+    long = ends - starts >= min_len
+    return starts[long], ends[long]
+
+
+def window_fault(data, s, e, clip_level, flats, flat_len):
+    """Reason a window [s, e) cannot be used, or None. `flats` per channel: flat_runs()."""
+    w = data[:, s:e]
+    if np.isnan(w).any():
+        return "gap or NaN"
+    if (np.abs(w) >= clip_level).any():
+        return "clipping"
+    for c, (fs_, fe) in enumerate(flats):
+        # A run of min_len identical samples lying inside the window.
+        if np.any((np.minimum(fe, e) - np.maximum(fs_, s)) >= flat_len):
+            return f"flat line on {CHANNELS[c]}"
+    return None
+
+
+def segment(fs, n, gps_t, gps_v, args):
+    """Candidate windows (start sample, end sample, mean speed km/h), greedy per stretch."""
+    win = int(round(args.sequence_s * fs))
+    out = []
+    for a, b in stretches(gps_t, args.max_gps_gap_s):
+        lo = max(0, math.ceil(gps_t[a] * fs))
+        hi = min(n, math.floor(gps_t[b - 1] * fs) + 1)
+        if hi - lo < win:
+            continue
+        v = np.interp(np.arange(lo, hi) / fs, gps_t[a:b], gps_v[a:b])
+        m = len(v) - win + 1  # number of possible starts
+        # Sliding max/min over [k, k + win): a centred filter read at k + win // 2.
+        vmax = ndimage.maximum_filter1d(v, win, mode="nearest")[win // 2 : win // 2 + m]
+        vmin = ndimage.minimum_filter1d(v, win, mode="nearest")[win // 2 : win // 2 + m]
+        csum = np.concatenate([[0.0], np.cumsum(v)])
+        mean = (csum[win:] - csum[:-win]) / win
+        ok = np.flatnonzero((vmax - vmin <= args.speed_band_kmh) & (mean >= args.min_speed_kmh))
+        k = 0
+        while True:
+            j = np.searchsorted(ok, k)
+            if j == len(ok):
+                break
+            k = int(ok[j])
+            out.append((lo + k, lo + k + win, float(mean[k])))
+            k += win
+    return out
+
+
+def band_rms(data, fs, s, e, speed_kmh, args):
+    """Zero-phase Butterworth band-pass of [s, e) with margins; RMS per channel and the band."""
+    v = speed_kmh / 3.6
+    f_lo, f_hi = v / args.wavelength_max_m, v / args.wavelength_min_m
+    sos = np.vstack([
+        signal.butter(args.order, f_lo, "highpass", output="sos", fs=fs),
+        signal.butter(args.order, f_hi, "lowpass", output="sos", fs=fs),
+    ])
+    margin = int(round(args.margin_s * fs))
+    a, b = max(0, s - margin), min(data.shape[1], e + margin)
+    # Keep the margins inside the finite data around the window (a gap ends the margin).
+    before = np.flatnonzero(np.isnan(data[:, a:s]).any(axis=0))
+    if len(before):
+        a += int(before[-1]) + 1
+    after = np.flatnonzero(np.isnan(data[:, e:b]).any(axis=0))
+    if len(after):
+        b = e + int(after[0])
+    if args.filter_edges == "scipy":
+        y = signal.sosfiltfilt(sos, data[:, a:b], axis=1)
+    else:
+        # Forward then backward, each from rest: a biquad cascade after reset_state().
+        y = signal.sosfilt(sos, data[:, a:b], axis=1)
+        y = signal.sosfilt(sos, y[:, ::-1], axis=1)[:, ::-1]
+    y = y[:, s - a : e - a]
+    return np.sqrt(np.mean(y * y, axis=1)), (f_lo, f_hi)
+
+
+def groups_of(sequences, width_kmh):
+    """Sequences within width_kmh of the slowest member of their group, by ascending speed."""
+    order = sorted(range(len(sequences)), key=lambda i: sequences[i]["speed_kmh"])
+    groups, cur = [], []
+    for i in order:
+        if cur and sequences[i]["speed_kmh"] - sequences[cur[0]]["speed_kmh"] > width_kmh:
+            groups.append(cur)
+            cur = []
+        cur.append(i)
+    if cur:
+        groups.append(cur)
+    return [{"speed_kmh": float(np.mean([sequences[i]["speed_kmh"] for i in g])), "sequences": g} for g in groups]
+
+
+def run(args):
+    timing = {}
+    t = time.perf_counter()
+    topics = [args.axle1_topic, args.axle2_topic, args.frame1_topic, args.frame2_topic]
+    fs, _t0_ns, data, gps_t, gps_v, warnings = read_recording(args.recording, topics, args.speed_topic)
+    n = data.shape[1]
+    timing["read_decode_s"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    gps_t, gps_v, dropped = clean_speed(gps_t, gps_v, args.max_speed_jump_mps2)
+    if dropped:
+        warnings.append(f"{dropped} GPS fixes dropped as impossible speed jumps or non-finite")
+    flat_len = max(2, int(round(args.flat_line_s * fs)))
+    flats = [flat_runs(data[c], flat_len) for c in range(data.shape[0])]
+    candidates = segment(fs, n, gps_t, gps_v, args)
+    timing["segment_s"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    sequences, rejected = [], []
+    for s, e, speed in candidates:
+        fault = window_fault(data, s, e, args.clip_level_mps2, flats, flat_len)
+        if fault:
+            rejected.append({"t_start_s": s / fs, "t_end_s": e / fs, "speed_kmh": speed, "reason": fault})
+            continue
+        rms, band = band_rms(data, fs, s, e, speed, args)
+        sequences.append({
+            "index": len(sequences),
+            "t_start_s": s / fs,
+            "t_end_s": e / fs,
+            "speed_kmh": speed,
+            "band_hz": [band[0], band[1]],
+            "rms": {c: float(r) for c, r in zip(CHANNELS, rms)},
+        })
+    timing["filter_rms_s"] = time.perf_counter() - t
+
+    out = {
+        "recording": args.recording,
+        "sample_rate_hz": fs,
+        "duration_s": n / fs,
+        "sequences": sequences,
+        "rejected": rejected,
+        "groups": groups_of(sequences, args.group_width_kmh),
+        "warnings": warnings,
+    }
+    return out, timing
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0],
+        epilog="Prints JSON on stdout; exit 0 on success, 2 on bad input.",
+    )
+    p.add_argument("recording", help="MCAP file (default layout: JSON blocks on /accel/*, /gps/speed)")
+    p.add_argument("--sequence-s", type=float, default=20.0, help="sequence length, s (20)")
+    p.add_argument("--speed-band-kmh", type=float, default=2.0, help="max - min speed over a sequence (2)")
+    p.add_argument("--min-speed-kmh", type=float, default=30.0, help="minimum mean speed (30)")
+    p.add_argument("--max-gps-gap-s", type=float, default=3.0, help="a longer GPS gap breaks the track (3)")
+    p.add_argument("--max-speed-jump-mps2", type=float, default=2.0, help="GPS steps steeper than this are dropped (2)")
+    p.add_argument("--group-width-kmh", type=float, default=4.0, help="speed width of a group (4)")
+    p.add_argument("--clip-level-mps2", type=float, default=490.0, help="|a| at or above this is clipping (490)")
+    p.add_argument("--flat-line-s", type=float, default=0.5, help="a channel unchanged this long is dead (0.5)")
+    p.add_argument("--order", type=int, default=4, help="Butterworth order of the high-pass and the low-pass (4)")
+    p.add_argument("--wavelength-min-m", type=float, default=3.0, help="band top = V / this (3)")
+    p.add_argument("--wavelength-max-m", type=float, default=120.0, help="band bottom = V / this (120)")
+    p.add_argument("--margin-s", type=float, default=5.0, help="data filtered on each side, then cut (5)")
+    p.add_argument(
+        "--filter-edges", choices=("scipy", "rest"), default="scipy",
+        help="scipy: sosfiltfilt as it comes (odd padding, steady-state start); rest: sosfilt forward "
+             "and backward from a zero state, like biquad sections after a reset (default scipy)")
+    p.add_argument("--axle1-topic", default="/accel/axle1")
+    p.add_argument("--axle2-topic", default="/accel/axle2")
+    p.add_argument("--frame1-topic", default="/accel/frame1")
+    p.add_argument("--frame2-topic", default="/accel/frame2")
+    p.add_argument("--speed-topic", default="/gps/speed")
+    p.add_argument("--timing", action="store_true", help="print the time of each phase on stderr")
+    args = p.parse_args(argv)
+    try:
+        out, timing = run(args)
+    except (InputError, OSError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except Exception as e:  # the mcap package's own errors (bad magic, bad chunk, ...)
+        print(f"error: {args.recording}: {type(e).__name__}: {e}", file=sys.stderr)
+        return 2
+    json.dump(out, sys.stdout, indent=1)
+    sys.stdout.write("\n")
+    if args.timing:
+        print(" ".join(f"{k}={v:.3f}" for k, v in timing.items()), file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

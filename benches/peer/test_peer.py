@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""Checks of the benchmark peer against slow obvious references and analytic cases.
+
+Run: python3 -m unittest discover -s benches/peer -p 'test_*.py'
+"""
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+from types import SimpleNamespace
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pipeline  # noqa: E402
+
+
+def seg_args(**kw):
+    a = dict(sequence_s=20.0, speed_band_kmh=2.0, min_speed_kmh=30.0, max_gps_gap_s=3.0,
+             order=4, wavelength_min_m=3.0, wavelength_max_m=120.0, margin_s=5.0, filter_edges="scipy")
+    a.update(kw)
+    return SimpleNamespace(**a)
+
+
+def brute_segment(fs, n, gps_t, gps_v, args):
+    """Greedy windows by testing every start one by one (the slow reference)."""
+    win = int(round(args.sequence_s * fs))
+    out = []
+    for a, b in pipeline.stretches(gps_t, args.max_gps_gap_s):
+        lo = max(0, math.ceil(gps_t[a] * fs))
+        hi = min(n, math.floor(gps_t[b - 1] * fs) + 1)
+        v = np.interp(np.arange(lo, hi) / fs, gps_t[a:b], gps_v[a:b])
+        k = 0
+        while k + win <= len(v):
+            w = v[k : k + win]
+            if w.max() - w.min() <= args.speed_band_kmh and w.mean() >= args.min_speed_kmh:
+                out.append((lo + k, lo + k + win, float(w.mean())))
+                k += win
+            else:
+                k += 1
+    return out
+
+
+class Segmentation(unittest.TestCase):
+    def test_matches_brute_force_on_random_profiles(self):
+        rng = np.random.default_rng(7)
+        fs = 16.0
+        for _ in range(20):
+            t = np.cumsum(rng.uniform(0.5, 2.0, 300))
+            t[rng.integers(0, 300, 3)] += 5.0  # some gaps over 3 s
+            t = np.sort(t)
+            v = 60.0 + np.cumsum(rng.normal(0.0, 0.3, 300)) + rng.choice([0.0, 3.0], 300, p=[0.97, 0.03])
+            n = int(t[-1] * fs) + 10
+            args = seg_args(sequence_s=10.0)
+            fast = pipeline.segment(fs, n, t, v, args)
+            slow = brute_segment(fs, n, t, v, args)
+            self.assertEqual([(s, e) for s, e, _ in fast], [(s, e) for s, e, _ in slow])
+            for (_, _, a), (_, _, b) in zip(fast, slow):
+                self.assertAlmostEqual(a, b, places=9)
+
+    def test_constant_speed_gives_back_to_back_windows(self):
+        fs = 32.0
+        t = np.arange(0.0, 101.0)
+        v = np.full_like(t, 100.0)
+        got = pipeline.segment(fs, int(100 * fs), t, v, seg_args())
+        self.assertEqual([(s / fs, e / fs) for s, e, _ in got], [(0, 20), (20, 40), (40, 60), (60, 80), (80, 100)])
+        self.assertTrue(all(abs(sp - 100.0) < 1e-12 for _, _, sp in got))
+
+    def test_slow_run_gives_nothing(self):
+        t = np.arange(0.0, 101.0)
+        got = pipeline.segment(32.0, 3200, t, np.full_like(t, 29.0), seg_args())
+        self.assertEqual(got, [])
+
+    def test_gap_breaks_the_track(self):
+        t = np.concatenate([np.arange(0.0, 30.0), np.arange(34.0, 60.0)])
+        self.assertEqual(pipeline.stretches(t, 3.0), [(0, 30), (30, 56)])
+        got = pipeline.segment(8.0, 480, t, np.full_like(t, 80.0), seg_args())
+        # 0..29 s holds one 20 s window; 34..59 s holds one.
+        self.assertEqual([(s / 8.0, e / 8.0) for s, e, _ in got], [(0.0, 20.0), (34.0, 54.0)])
+
+    def test_speed_spike_is_dropped(self):
+        t = np.arange(0.0, 10.0)
+        v = np.full(10, 100.0)
+        v[4] = 130.0  # 8.3 m/s^2 from its neighbours
+        tt, vv, dropped = pipeline.clean_speed(t, v, 2.0)
+        self.assertEqual(dropped, 1)
+        self.assertNotIn(4.0, tt)
+        self.assertTrue(np.all(vv == 100.0))
+
+
+class Quality(unittest.TestCase):
+    def test_flat_runs(self):
+        x = np.arange(100.0)
+        x[10:40] = 5.0
+        x[60:65] = 1.0
+        s, e = pipeline.flat_runs(x, 20)
+        self.assertEqual(list(zip(s, e)), [(10, 40)])
+
+    def test_window_faults(self):
+        fs = 100.0
+        data = np.random.default_rng(1).standard_normal((4, 1000))
+        flats = [pipeline.flat_runs(data[c], 50) for c in range(4)]
+        self.assertIsNone(pipeline.window_fault(data, 0, 500, 490.0, flats, 50))
+        d = data.copy(); d[2, 100] = np.nan
+        self.assertEqual(pipeline.window_fault(d, 0, 500, 490.0, flats, 50), "gap or NaN")
+        d = data.copy(); d[1, 300] = 500.0
+        self.assertEqual(pipeline.window_fault(d, 0, 500, 490.0, flats, 50), "clipping")
+        d = data.copy(); d[3, 200:260] = 0.25
+        fl = [pipeline.flat_runs(d[c], 50) for c in range(4)]
+        self.assertEqual(pipeline.window_fault(d, 0, 500, 490.0, fl, 50), "flat line on frame2")
+        self.assertIsNone(pipeline.window_fault(d, 500, 1000, 490.0, fl, 50))
+        del fs
+
+
+class Filter(unittest.TestCase):
+    def test_sine_in_band_keeps_its_rms_and_out_of_band_is_removed(self):
+        fs = 2048.0
+        speed = 117.0
+        v = speed / 3.6
+        f_lo, f_hi = v / 120.0, v / 3.0
+        t = np.arange(int(60 * fs)) / fs
+        f_mid = math.sqrt(f_lo * f_hi)
+        data = np.vstack([
+            2.0 * np.sin(2 * np.pi * f_mid * t),
+            2.0 * np.sin(2 * np.pi * 10 * f_hi * t),   # far above the band
+            2.0 * np.sin(2 * np.pi * f_lo / 10 * t),   # far below the band
+            np.full_like(t, 3.0),                      # DC
+        ])
+        s, e = int(20 * fs), int(40 * fs)
+        rms, band = pipeline.band_rms(data, fs, s, e, speed, seg_args())
+        self.assertAlmostEqual(band[0], f_lo)
+        self.assertAlmostEqual(band[1], f_hi)
+        self.assertLess(abs(rms[0] - 2.0 / math.sqrt(2)) / (2.0 / math.sqrt(2)), 0.005)
+        self.assertLess(rms[1], 2e-3)  # the high-pass start-up, not the sine: 5 s margins do not absorb it all
+        self.assertLess(rms[2], 2e-3)
+        self.assertLess(rms[3], 1e-3)
+
+    def test_edge_treatments_against_long_margins(self):
+        # Broadband noise with a bias, like an axle-box: the in-band RMS is a small part of the
+        # whole, so a start-up transient shows. Reference: margins of 120 s (transients gone).
+        from scipy import signal
+        fs = 2048.0
+        rng = np.random.default_rng(5)
+        n = int(300 * fs)
+        sos = signal.butter(2, [0.2, 200.0], "bandpass", output="sos", fs=fs)
+        data = 0.02 + np.vstack([signal.sosfilt(sos, rng.standard_normal(n)) for _ in range(4)])
+        s, e = int(140 * fs), int(160 * fs)
+        worst = {}
+        for speed in (40.0, 117.0):
+            ref, _ = pipeline.band_rms(data, fs, s, e, speed, seg_args(margin_s=120.0))
+            for edges in ("scipy", "rest"):
+                rms, _ = pipeline.band_rms(data, fs, s, e, speed, seg_args(filter_edges=edges))
+                worst[(edges, speed)] = float(np.max(np.abs(rms - ref) / ref))
+        # From rest, 5 s margins are enough at both speeds.
+        self.assertLess(worst[("rest", 40.0)], 0.01)
+        self.assertLess(worst[("rest", 117.0)], 0.01)
+        self.assertLess(worst[("scipy", 117.0)], 0.01)
+        print(f"\n  relative RMS error of 5 s margins against 120 s: {worst}", file=sys.stderr)
+
+
+class RoundTrip(unittest.TestCase):
+    def test_make_mcap_then_pipeline(self):
+        here = os.path.dirname(os.path.abspath(__file__))
+        with tempfile.TemporaryDirectory() as d:
+            f = os.path.join(d, "r.mcap")
+            subprocess.run([sys.executable, os.path.join(here, "make_mcap.py"), "--out", f,
+                            "--duration-s", "240", "--block", "1000", "--seed", "3"], check=True,
+                           stderr=subprocess.DEVNULL)
+            fs, _t0, data, gps_t, gps_v, warnings = pipeline.read_recording(
+                f, ["/accel/axle1", "/accel/axle2", "/accel/frame1", "/accel/frame2"], "/gps/speed")
+            self.assertEqual(fs, 2048.0)
+            self.assertEqual(data.shape, (4, 240 * 2048))
+            self.assertFalse(np.isnan(data).any())
+            self.assertEqual(warnings, [])  # blocks of 1000 samples at 2048 Hz: contiguous, no rounding slip
+            self.assertEqual(len(gps_t), 241)
+            out = subprocess.run([sys.executable, os.path.join(here, "pipeline.py"), f],
+                                 check=True, capture_output=True, text=True).stdout
+            import json
+            seqs = json.loads(out)["sequences"]
+            self.assertGreater(len(seqs), 0)
+            for s in seqs:
+                self.assertAlmostEqual(s["t_end_s"] - s["t_start_s"], 20.0)
+                self.assertGreaterEqual(s["speed_kmh"], 30.0)
+                self.assertTrue(all(r > 0 for r in s["rms"].values()))
+
+    def test_bad_file_is_exit_2(self):
+        here = os.path.dirname(os.path.abspath(__file__))
+        with tempfile.NamedTemporaryFile(suffix=".mcap") as f:
+            f.write(b"not an mcap file")
+            f.flush()
+            r = subprocess.run([sys.executable, os.path.join(here, "pipeline.py"), f.name],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn(f.name, r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
