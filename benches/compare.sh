@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # bogieval against the Python peer (mcap + numpy + scipy sosfiltfilt) on synthetic campaigns.
 #
-#   benches/compare.sh [--full] [--runs N] [--no-build]
+#   benches/compare.sh [--full] [--runs N] [--no-build] [--edges E]
 #
 #   --full      also the 4 h campaign
 #   --runs N    repetitions of each single-file run (default 3; the table shows the median)
 #   --no-build  use target/release/bogieval as it is
+#   --edges E   the peer's filter-edge convention that must agree with bogieval within 1%:
+#               odd-period (bogieval's signal module, the default), rest or scipy
 #
 # Cache (campaign files, the peer's venv, the last run's outputs):
 #   ${BOGIEVAL_BENCH_CACHE:-$HOME/.cache/bogieval-bench}
@@ -13,17 +15,19 @@
 # 2 usage or setup error.
 set -euo pipefail
 
-full=0 runs=3 build=1
+full=0 runs=3 build=1 edges=odd-period
 while [ $# -gt 0 ]; do
   case "$1" in
     --full) full=1 ;;
     --runs) runs="${2:?--runs needs a number}"; shift ;;
     --no-build) build=0 ;;
-    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --edges) edges="${2:?--edges needs scipy, rest or odd-period}"; shift ;;
+    -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "compare.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
   shift
 done
+case "$edges" in scipy|rest|odd-period) ;; *) echo "compare.sh: --edges must be scipy, rest or odd-period, got '$edges'" >&2; exit 2 ;; esac
 case "$runs" in ''|*[!0-9]*|0) echo "compare.sh: --runs needs a positive integer, got '$runs'" >&2; exit 2 ;; esac
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -131,6 +135,14 @@ for s in $lengths; do
     fi
     run_one "$label" "$s" "$bytes" "peer" "$rep" "$out/peer-$s.json" -- "$py" "$peer_dir/pipeline.py" "$f"
   done
+  # Untimed checks: the peer with other filter-edge conventions, and a reference whose 120 s
+  # margins leave no filter start-up in the window.
+  for e in rest odd-period; do
+    run_one "$label" "$s" "$bytes" "check: peer $e" 1 "$out/peer-$e-$s.json" -- \
+      "$py" "$peer_dir/pipeline.py" "$f" --filter-edges "$e"
+  done
+  run_one "$label" "$s" "$bytes" "check: reference" 1 "$out/reference-$s.json" -- \
+    "$py" "$peer_dir/pipeline.py" "$f" --filter-edges rest --margin-s 120
 done
 
 # Two 1 h files side by side: bogieval in one process, the peer as two processes.
@@ -157,7 +169,8 @@ echo
 echo "campaigns: $generator (default MCAP layout, zstd chunks); runs: $tsv"
 echo
 status=0
-"$py" "$peer_dir/report.py" "$tsv" || status=$?
+gate="check: peer $edges"; [ "$edges" = scipy ] && gate="peer"
+"$py" "$peer_dir/report.py" "$tsv" --gate-tool "$gate" || status=$?
 echo
 for c in fixture sequences validate; do
   v="has_$c"

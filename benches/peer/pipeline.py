@@ -182,6 +182,36 @@ def segment(fs, n, gps_t, gps_v, args):
     return out
 
 
+def filtfilt_from_rest(sos, x):
+    """Forward then backward, each from a zero state: a biquad cascade after reset_state()."""
+    y = signal.sosfilt(sos, x, axis=1)
+    return signal.sosfilt(sos, y[:, ::-1], axis=1)[:, ::-1]
+
+
+def filter_zero_phase(sos, x, fs, f_lo, edges):
+    """Zero-phase filtering of the rows of x with one of three treatments of the ends.
+
+    scipy:      sosfiltfilt as it comes (odd extension of a few samples, start in the steady
+                state of the first value): what a scipy user writes.
+    rest:       mean removed, then forward-backward from rest.
+    odd-period: mean removed, odd reflection (2 x[0] - x[k]) over one period of the low band
+                edge at each end (at most len - 1 samples), forward-backward from rest: the
+                convention of bogieval's signal module (src/signal/filter.rs).
+    """
+    if edges == "scipy":
+        return signal.sosfiltfilt(sos, x, axis=1)
+    x = x - x.mean(axis=1, keepdims=True)
+    if edges == "rest":
+        return filtfilt_from_rest(sos, x)
+    n = x.shape[1]
+    pad = min(math.ceil(fs / f_lo), n - 1)
+    if pad <= 0:
+        return filtfilt_from_rest(sos, x)
+    head = 2.0 * x[:, :1] - x[:, pad:0:-1]
+    tail = 2.0 * x[:, -1:] - x[:, -2 : -pad - 2 : -1]
+    return filtfilt_from_rest(sos, np.concatenate([head, x, tail], axis=1))[:, pad : pad + n]
+
+
 def band_rms(data, fs, s, e, speed_kmh, args):
     """Zero-phase Butterworth band-pass of [s, e) with margins; RMS per channel and the band."""
     v = speed_kmh / 3.6
@@ -199,12 +229,7 @@ def band_rms(data, fs, s, e, speed_kmh, args):
     after = np.flatnonzero(np.isnan(data[:, e:b]).any(axis=0))
     if len(after):
         b = e + int(after[0])
-    if args.filter_edges == "scipy":
-        y = signal.sosfiltfilt(sos, data[:, a:b], axis=1)
-    else:
-        # Forward then backward, each from rest: a biquad cascade after reset_state().
-        y = signal.sosfilt(sos, data[:, a:b], axis=1)
-        y = signal.sosfilt(sos, y[:, ::-1], axis=1)[:, ::-1]
+    y = filter_zero_phase(sos, data[:, a:b], fs, f_lo, args.filter_edges)
     y = y[:, s - a : e - a]
     return np.sqrt(np.mean(y * y, axis=1)), (f_lo, f_hi)
 
@@ -289,9 +314,11 @@ def main(argv=None):
     p.add_argument("--wavelength-max-m", type=float, default=120.0, help="band bottom = V / this (120)")
     p.add_argument("--margin-s", type=float, default=5.0, help="data filtered on each side, then cut (5)")
     p.add_argument(
-        "--filter-edges", choices=("scipy", "rest"), default="scipy",
-        help="scipy: sosfiltfilt as it comes (odd padding, steady-state start); rest: sosfilt forward "
-             "and backward from a zero state, like biquad sections after a reset (default scipy)")
+        "--filter-edges", choices=("scipy", "rest", "odd-period"), default="scipy",
+        help="ends of each filtered stretch: scipy = sosfiltfilt as it comes (the default); rest = "
+             "mean removed, forward-backward sosfilt from a zero state; odd-period = mean removed, "
+             "odd reflection over one period of the low band edge, then as rest (bogieval's "
+             "signal module)")
     p.add_argument("--axle1-topic", default="/accel/axle1")
     p.add_argument("--axle2-topic", default="/accel/axle2")
     p.add_argument("--frame1-topic", default="/accel/frame1")

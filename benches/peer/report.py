@@ -96,6 +96,8 @@ def main():
     ap.add_argument("runs_tsv")
     ap.add_argument("--match-tol-s", type=float, default=0.5, help="start times this close match (0.5 s)")
     ap.add_argument("--rms-tol", type=float, default=0.01, help="allowed relative RMS difference (0.01)")
+    ap.add_argument("--gate-tool", default="check: peer odd-period",
+                    help="the peer run whose agreement with bogieval decides the exit code")
     args = ap.parse_args()
     rows = load_runs(args.runs_tsv)
 
@@ -122,6 +124,8 @@ def main():
     print("|---|---:|---|---:|---:|---:|---:|")
     failed = False
     for s in summary:
+        if s["tool"].startswith("check: "):
+            continue
         peer = peer_of(s)
         if s["tool"].startswith("peer") or peer is None or not s["ok"] or not peer["ok"]:
             ratio_w = ratio_m = "-"
@@ -136,24 +140,46 @@ def main():
     print(f"\nwall and RSS: median of {'/'.join(map(str, reps))} run(s) each; parallel rows: wall of the pair, "
           f"RSS summed over the processes alive together.\n")
 
-    print("Agreement (peer vs `bogieval sequences`, per-channel RMS):")
+    # Agreement: bogieval against each peer variant, and everyone against the long-margin reference.
+    print("Agreement of per-channel sequence RMS (`bogieval sequences` vs the peer; the line marked "
+          "[gate] decides the exit code):")
     any_pair = False
-    for s in summary:
-        if s["tool"] != "peer" or not s["ok"]:
-            continue
-        bv = next((b for b in summary if b["label"] == s["label"] and b["tool"] == "bogieval sequences"), None)
+    labels = list(OrderedDict((s["label"], None) for s in summary if s["tool"] == "peer"))
+    for label in labels:
+        by_tool = {s["tool"]: s for s in summary if s["label"] == label}
+        bv = by_tool.get("bogieval sequences")
+        variants = [("peer", "peer (scipy sosfiltfilt edges)")] + [
+            (t, t[len("check: "):]) for t in by_tool if t.startswith("check: peer")]
         if bv is None or not bv["ok"] or not bv["json"]:
-            print(f"- {s['label']}: bogieval sequences not run; no comparison")
-            continue
-        any_pair = True
-        c = compare(s["json"], bv["json"], args.match_tol_s, args.rms_tol)
-        verdict = "agree" if c["agree"] else "**DISAGREE**"
-        print(f"- {s['label']}: {verdict}: {c['matched']} matched of {c['peer']} (peer) / {c['bogieval']} (bogieval); "
-              f"max relative RMS difference {100 * c['max_rel']:.4f}%" + (f" ({c['worst']})" if c["worst"] else "")
-              + f"; max |start difference| {c['max_dt']:.4f} s; max |speed difference| {c['max_dv']:.4f} km/h")
-        failed |= not c["agree"]
+            print(f"- {label}: bogieval sequences not run; no comparison with bogieval")
+            variants = []
+        for tool, name in variants:
+            p = by_tool[tool]
+            if not p["ok"]:
+                continue
+            any_pair = True
+            c = compare(p["json"], bv["json"], args.match_tol_s, args.rms_tol)
+            gate = tool == args.gate_tool
+            verdict = "agree" if c["agree"] else "**DISAGREE**"
+            print(f"- {label}, bogieval vs {name}{' [gate]' if gate else ''}: {verdict}: {c['matched']} matched of "
+                  f"{c['peer']} (peer) / {c['bogieval']} (bogieval); max relative RMS difference "
+                  f"{100 * c['max_rel']:.4f}%" + (f" ({c['worst']})" if c["worst"] else "")
+                  + f"; max |start difference| {c['max_dt']:.4f} s; max |speed difference| {c['max_dv']:.4f} km/h")
+            if gate:
+                failed |= not c["agree"]
+        ref = by_tool.get("check: reference")
+        if ref is not None and ref["ok"]:
+            parts = []
+            for tool, name in [("bogieval sequences", "bogieval")] + [
+                    (t, t[len("check: "):]) for t in ["peer"] + [x for x in by_tool if x.startswith("check: peer")]]:
+                if tool in by_tool and by_tool[tool]["ok"] and by_tool[tool]["json"]:
+                    c = compare(by_tool[tool]["json"], ref["json"], args.match_tol_s, args.rms_tol)
+                    parts.append(f"{name if tool != 'peer' else 'peer (scipy)'} {100 * c['max_rel']:.3f}%"
+                                 + (f" ({c['worst']})" if c["max_rel"] > args.rms_tol else ""))
+            print(f"- {label}, accuracy: max relative RMS error against 120 s margins (filter start-up gone): "
+                  + "; ".join(parts))
     if not any_pair:
-        print("- no pair compared")
+        print("- bogieval and the peer not compared")
     sys.exit(1 if failed else 0)
 
 

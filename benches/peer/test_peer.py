@@ -151,7 +151,7 @@ class Filter(unittest.TestCase):
         worst = {}
         for speed in (40.0, 117.0):
             ref, _ = pipeline.band_rms(data, fs, s, e, speed, seg_args(margin_s=120.0))
-            for edges in ("scipy", "rest"):
+            for edges in ("scipy", "rest", "odd-period"):
                 rms, _ = pipeline.band_rms(data, fs, s, e, speed, seg_args(filter_edges=edges))
                 worst[(edges, speed)] = float(np.max(np.abs(rms - ref) / ref))
         # From rest, 5 s margins are enough at both speeds.
@@ -159,6 +159,26 @@ class Filter(unittest.TestCase):
         self.assertLess(worst[("rest", 117.0)], 0.01)
         self.assertLess(worst[("scipy", 117.0)], 0.01)
         print(f"\n  relative RMS error of 5 s margins against 120 s: {worst}", file=sys.stderr)
+
+
+class OddPeriod(unittest.TestCase):
+    def test_matches_a_plain_loop_reference(self):
+        # The reflection written out sample by sample, as in bogieval's filter.rs.
+        from scipy import signal
+        fs, f_lo = 100.0, 2.0
+        rng = np.random.default_rng(2)
+        x = rng.standard_normal((2, 300)) + 0.5
+        sos = signal.butter(2, f_lo, "highpass", output="sos", fs=fs)
+        got = pipeline.filter_zero_phase(sos, x, fs, f_lo, "odd-period")
+        pad = math.ceil(fs / f_lo)
+        for r in range(2):
+            m = x[r].mean()
+            xr = x[r] - m
+            ext = [2 * xr[0] - xr[k] for k in range(pad, 0, -1)] + list(xr) + \
+                  [2 * xr[-1] - xr[len(xr) - 1 - k] for k in range(1, pad + 1)]
+            y = signal.sosfilt(sos, np.array(ext))
+            y = signal.sosfilt(sos, y[::-1])[::-1]
+            np.testing.assert_allclose(got[r], y[pad : pad + len(xr)], rtol=0, atol=1e-12)
 
 
 class RoundTrip(unittest.TestCase):
