@@ -173,7 +173,8 @@ def main():
             for tool, name in [("bogieval sequences", "bogieval")] + [
                     (t, t[len("check: "):]) for t in ["peer"] + [x for x in by_tool if x.startswith("check: peer")]]:
                 if tool in by_tool and by_tool[tool]["ok"] and by_tool[tool]["json"]:
-                    c = compare(by_tool[tool]["json"], ref["json"], args.match_tol_s, args.rms_tol)
+                    # Relative to the reference's value.
+                    c = compare(ref["json"], by_tool[tool]["json"], args.match_tol_s, args.rms_tol)
                     parts.append(f"{name if tool != 'peer' else 'peer (scipy)'} {100 * c['max_rel']:.3f}%"
                                  + (f" ({c['worst']})" if c["max_rel"] > args.rms_tol else ""))
             print(f"- {label}, accuracy: max relative RMS error against 120 s margins (filter start-up gone): "
