@@ -71,7 +71,8 @@ py="$venv/bin/python"
 if [ "$has_fixture" = 1 ]; then
   generator="bogieval fixture"
   # The cache key follows the fixture code, so a changed generator makes new files.
-  gen_key="bv-$( (cd "$repo" && git ls-files -s src | grep -i fixture || true; "$bin" --version 2>/dev/null || true) | sha256sum | cut -c1-10)"
+  gen_key="bv-$( (cd "$repo" && git ls-files -s src/fixture src/model src/ingest src/config; \
+    cat "$peer_dir/schedule.py"; "$bin" --version 2>/dev/null || true) | sha256sum | cut -c1-10)"
 else
   generator="benches/peer/make_mcap.py"
   gen_key="py-$(sha256sum "$peer_dir/make_mcap.py" | cut -c1-10)"
@@ -80,16 +81,19 @@ say "== campaigns from $generator (cache $cache)"
 
 # make_campaign SECONDS SEED -> prints the path
 make_campaign() {
-  local secs="$1" seed="$2" f
+  local secs="$1" seed="$2" f part
   f="$cache/campaign-${secs}s-seed${seed}-${gen_key}.mcap"
+  part="$cache/partial-${secs}s-seed${seed}-${gen_key}.mcap"   # the generators want .mcap
   if [ ! -s "$f" ]; then
     say "   generating $f"
+    rm -f "$part" "${part%.mcap}.truth.json"
     if [ "$has_fixture" = 1 ]; then
-      "$bin" fixture --out "$f.tmp" --profile "campaign:${secs}" --seed "$seed" >&2
+      "$bin" fixture --out "$part" --profile "$("$py" "$peer_dir/schedule.py" "$secs")" --seed "$seed" >&2
+      if [ -f "${part%.mcap}.truth.json" ]; then mv "${part%.mcap}.truth.json" "${f%.mcap}.truth.json"; fi
     else
-      "$py" "$peer_dir/make_mcap.py" --out "$f.tmp" --duration-s "$secs" --seed "$seed" >&2
+      "$py" "$peer_dir/make_mcap.py" --out "$part" --duration-s "$secs" --seed "$seed" >&2
     fi
-    mv "$f.tmp" "$f"
+    mv "$part" "$f"
   fi
   printf '%s\n' "$f"
 }

@@ -217,5 +217,25 @@ class RoundTrip(unittest.TestCase):
             self.assertIn(f.name, r.stderr)
 
 
+class Schedule(unittest.TestCase):
+    def test_tiles_the_run_continuously(self):
+        import schedule
+        for d in (1, 100, 600, 3600, 14400, 3571):
+            segs = []
+            for part in schedule.schedule(d).split(","):
+                span, sp = part.split(":")
+                t0, t1 = map(float, span.split("-"))
+                v0, v1 = (map(float, sp.split(">")) if ">" in sp else (float(sp), float(sp)))
+                segs.append((t0, t1, v0, v1))
+            self.assertEqual(segs[0][0], 0.0)
+            self.assertEqual(segs[-1][1], float(d))
+            for a, b in zip(segs, segs[1:]):
+                self.assertEqual(a[1], b[0])
+                self.assertAlmostEqual(a[3], b[2], places=3)
+            for t0, t1, v0, v1 in segs:
+                self.assertGreater(t1, t0)
+                self.assertLessEqual(abs(v1 - v0) / 3.6 / (t1 - t0), 0.4 + 1e-9)
+
+
 if __name__ == "__main__":
     unittest.main()
