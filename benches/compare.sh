@@ -174,7 +174,12 @@ echo "campaigns: $generator (default MCAP layout, zstd chunks); runs: $tsv"
 echo
 status=0
 gate="check: peer $edges"; [ "$edges" = scipy ] && gate="peer"
-"$py" "$peer_dir/report.py" "$tsv" --gate-tool "$gate" || status=$?
+truth_args=()
+for s in $lengths; do
+  t="${file[$s]%.mcap}.truth.json"
+  [ -f "$t" ] && truth_args+=(--truth "$(label_of "$s")=$t")
+done
+"$py" "$peer_dir/report.py" "$tsv" --gate-tool "$gate" "${truth_args[@]}" || status=$?
 echo
 for c in fixture sequences validate; do
   v="has_$c"

@@ -87,6 +87,27 @@ def compare(peer_json, bv_json, match_tol_s, rms_tol):
     }
 
 
+def truth_windows(path):
+    """The windows of a `bogieval fixture` truth file, as sequences with `rms`."""
+    t = json.load(open(path))
+    ws = [w for st in t.get("stretches", []) for w in st.get("windows", [])] + t.get("other_windows", [])
+    return [{"t_start_s": w["t_start_s"], "speed_kmh": w["speed_kmh"], "rms": w["rms_mps2"]} for w in ws]
+
+
+def against_truth(json_path, truth_path, match_tol_s):
+    """(matched, truth windows, tool sequences, max and median relative RMS difference)."""
+    truth = truth_windows(truth_path)
+    seqs = json.load(open(json_path))["sequences"]
+    rels, matched = [], 0
+    for w in truth:
+        q = min(seqs, key=lambda s: abs(s["t_start_s"] - w["t_start_s"]), default=None)
+        if q is None or abs(q["t_start_s"] - w["t_start_s"]) > match_tol_s:
+            continue
+        matched += 1
+        rels += [abs(q["rms"][c] - w["rms"][c]) / abs(w["rms"][c]) for c in CHANNELS if w["rms"][c]]
+    return matched, len(truth), len(seqs), max(rels, default=0.0), statistics.median(rels) if rels else 0.0
+
+
 def fmt_len(s):
     return f"{s / 3600:g} h" if s >= 3600 else f"{s / 60:g} min"
 
@@ -96,6 +117,8 @@ def main():
     ap.add_argument("runs_tsv")
     ap.add_argument("--match-tol-s", type=float, default=0.5, help="start times this close match (0.5 s)")
     ap.add_argument("--rms-tol", type=float, default=0.01, help="allowed relative RMS difference (0.01)")
+    ap.add_argument("--truth", action="append", default=[], metavar="LABEL=PATH",
+                    help="fixture truth file of a campaign, e.g. '1 h=/c/run.truth.json' (informative)")
     ap.add_argument("--gate-tool", default="check: peer odd-period",
                     help="the peer run whose agreement with bogieval decides the exit code")
     args = ap.parse_args()
@@ -179,6 +202,17 @@ def main():
                                  + (f" ({c['worst']})" if c["max_rel"] > args.rms_tol else ""))
             print(f"- {label}, accuracy: max relative RMS error against 120 s margins (filter start-up gone): "
                   + "; ".join(parts))
+        truth = dict(t.split("=", 1) for t in args.truth).get(label)
+        if truth:
+            parts = []
+            for tool in ["bogieval sequences", "peer"] + [x for x in by_tool if x.startswith("check: ")]:
+                r = by_tool.get(tool)
+                if r is not None and r["ok"] and r["json"]:
+                    m, nt, ns, mx, med = against_truth(r["json"], truth, args.match_tol_s)
+                    name = tool[len("check: "):] if tool.startswith("check: ") else tool
+                    parts.append(f"{name}: {m} of {nt} truth windows found ({ns} sequences), "
+                                 f"RMS off by max {100 * mx:.2f}%, median {100 * med:.2f}%")
+            print(f"- {label}, against the fixture's truth (clean signal; informative): " + "; ".join(parts))
     if not any_pair:
         print("- bogieval and the peer not compared")
     sys.exit(1 if failed else 0)

@@ -50,6 +50,21 @@ class Agreement(unittest.TestCase):
             self.assertFalse(report.compare(peer, shifted, 0.5, 0.01)["agree"])
 
 
+class Truth(unittest.TestCase):
+    def test_against_truth(self):
+        with tempfile.TemporaryDirectory() as d:
+            w = lambda t0, r: {"t_start_s": t0, "t_end_s": t0 + 20, "speed_kmh": 117.0, "band_lo_hz": 0.27,
+                               "band_hi_hz": 10.8, "rms_mps2": {c: r for c in report.CHANNELS}}
+            truth = os.path.join(d, "t.json")
+            json.dump({"stretches": [{"windows": [w(0.0, 1.0), w(20.0, 2.0)]}], "other_windows": [w(50.0, 1.0)]},
+                      open(truth, "w"))
+            seqs = os.path.join(d, "s.json")
+            json.dump({"sequences": [seq(0.0, 117.0, 1.1), seq(20.0, 117.0, 2.0)]}, open(seqs, "w"))
+            m, nt, ns, mx, _ = report.against_truth(seqs, truth, 0.5)
+            self.assertEqual((m, nt, ns), (2, 3, 2))
+            self.assertAlmostEqual(mx, (4 * 1.1 - 1.0) / 1.0)  # frame2 of the first: 4 x 1.1 against 1.0
+
+
 class TimeV(unittest.TestCase):
     def test_parse(self):
         with tempfile.NamedTemporaryFile("w", suffix=".txt", delete=False) as f:
