@@ -9,18 +9,17 @@ the per-channel RMS as JSON in the shape of `bogieval sequences --format json`.
 
 Conventions (the same as bogieval's): times in s from the first acceleration sample, speeds in
 km/h, accelerations in m/s^2, band [V / wavelength_max_m, V / wavelength_min_m] with V in m/s.
-Segmentation:
-  * GPS fixes are taken in time order; a fix implying an acceleration over
-    --max-speed-jump-mps2 from the last kept fix is dropped (and counted);
+Segmentation (the same rules as bogieval's src/segment, so that sequences match one for one):
+  * GPS fixes are sorted; non-finite or negative ones and repeated times are dropped, and so is
+    a fix implying more than --max-speed-jump-mps2 from the last kept fix (within the gap limit);
   * a gap of more than --max-gps-gap-s between kept fixes breaks the speed track;
-  * speed is linearly interpolated between fixes at every acceleration sample;
-  * along each unbroken stretch, windows of --sequence-s are taken greedily: the earliest
-    start (at sample resolution) where max - min of the speed over the window is at most
-    --speed-band-kmh and its mean at least --min-speed-kmh is a candidate, the next search
-    starts at its end (non-overlapping);
-  * a candidate with a sample gap, a NaN, clipping or a flat line on any channel is listed
-    under "rejected" with the reason, and not filtered;
-  * the sequence speed is the time-weighted mean over the window.
+  * speed is linearly interpolated between fixes;
+  * along each unbroken piece, a --sequence-s window is tried every --scan-step-s (0.1 s); it
+    passes when max - min of the speed over it is at most --speed-band-kmh and its
+    time-weighted mean is at least --min-speed-kmh. A passing window touching NaN (gaps are
+    NaN), clipping or a flat line on any channel goes to "rejected" and the scan resumes after
+    the bad data; a clean one is a sequence and the scan resumes at its end;
+  * each sequence is filtered with up to --margin-s of clean data on each side.
 """
 
 import argparse
@@ -107,31 +106,36 @@ def read_recording(path, topics, speed_topic):
     return fs, t0_ns, data, gps_t, gps_v, warnings
 
 
-def clean_speed(gps_t, gps_v, max_jump_mps2):
-    """Drop fixes that imply an impossible acceleration from the last kept fix."""
-    keep = np.zeros(len(gps_t), dtype=bool)
+def clean_speed(gps_t, gps_v, max_jump_mps2, max_gap_s):
+    """Usable GPS fixes in time order: non-finite or negative ones dropped, repeated times
+    dropped, and a fix implying more than max_jump_mps2 from the last kept one within
+    max_gap_s dropped (across a longer gap any change is believable). Returns (t, v, dropped)."""
+    ok = np.isfinite(gps_t) & np.isfinite(gps_v) & (gps_v >= 0.0)
+    order = np.argsort(gps_t[ok], kind="stable")
+    t, v = gps_t[ok][order], gps_v[ok][order]
+    keep = np.zeros(len(t), dtype=bool)
+    max_kmh_per_s = max_jump_mps2 * 3.6
     last = None
-    for i in range(len(gps_t)):
-        if not math.isfinite(gps_v[i]):
-            continue
+    for i in range(len(t)):  # a sequential rule: each fix is judged against the last kept one
         if last is not None:
-            dt = gps_t[i] - gps_t[last]
-            if dt <= 0 or abs(gps_v[i] - gps_v[last]) / 3.6 / dt > max_jump_mps2:
+            dt = t[i] - t[last]
+            if dt <= 0.0 or (dt <= max_gap_s and abs(v[i] - v[last]) > max_kmh_per_s * dt):
                 continue
         keep[i] = True
         last = i
-    return gps_t[keep], gps_v[keep], int((~keep).sum())
+    return t[keep], v[keep], int(len(gps_t) - keep.sum())
 
 
 def stretches(gps_t, max_gap_s):
     """Index ranges [a, b) of fixes not separated by more than max_gap_s."""
     breaks = np.flatnonzero(np.diff(gps_t) > max_gap_s) + 1
     edges = np.concatenate([[0], breaks, [len(gps_t)]])
-    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b - a >= 2]
+    return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
 
 
 def flat_runs(x, min_len):
-    """Start and end (exclusive) sample indices of runs of at least min_len identical values."""
+    """Start and end (exclusive) sample indices of runs of at least min_len identical values
+    (NaN never equals itself, so NaN runs are not flat lines)."""
     same = np.concatenate([[False], x[1:] == x[:-1], [False]])
     d = np.diff(same.astype(np.int8))
     starts = np.flatnonzero(d == 1)  # the run includes the sample before its first repeat
@@ -140,46 +144,91 @@ def flat_runs(x, min_len):
     return starts[long], ends[long]
 
 
-def window_fault(data, s, e, clip_level, flats, flat_len):
-    """Reason a window [s, e) cannot be used, or None. `flats` per channel: flat_runs()."""
+def runs_of(mask):
+    """Start and end (exclusive) indices of the runs of True in a boolean array."""
+    d = np.diff(np.concatenate([[0], mask.view(np.int8), [0]]))
+    return np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+
+
+def bad_stretches(data, clip_level, flat_len):
+    """Sorted, disjoint sample ranges (starts, ends) no sequence may touch: NaN (a gap in the
+    blocks is NaN too), clipping or a flat line on any channel."""
+    n = data.shape[1]
+    bad = np.zeros(n, dtype=bool)
+    for x in data:
+        bad |= ~np.isfinite(x)
+        with np.errstate(invalid="ignore"):
+            bad |= np.abs(x) >= clip_level
+        fs_, fe = flat_runs(x, flat_len)
+        if len(fs_):
+            mark = np.zeros(n + 1, dtype=np.int32)
+            np.add.at(mark, fs_, 1)
+            np.add.at(mark, fe, -1)
+            bad |= np.cumsum(mark[:n]) > 0
+    return runs_of(bad)
+
+
+def fault_reason(data, s, e, clip_level):
+    """What is wrong in data[:, s:e], in words."""
     w = data[:, s:e]
-    if np.isnan(w).any():
-        return "gap or NaN"
-    if (np.abs(w) >= clip_level).any():
-        return "clipping"
-    for c, (fs_, fe) in enumerate(flats):
-        # A run of min_len identical samples lying inside the window.
-        if np.any((np.minimum(fe, e) - np.maximum(fs_, s)) >= flat_len):
-            return f"flat line on {CHANNELS[c]}"
-    return None
+    causes = []
+    for c, x in enumerate(w):
+        if not np.isfinite(x).all():
+            causes.append(f"{CHANNELS[c]}: NaN or gap")
+        elif (np.abs(x) >= clip_level).any():
+            causes.append(f"{CHANNELS[c]}: clipping")
+    return "; ".join(causes) if causes else "flat line"
 
 
-def segment(fs, n, gps_t, gps_v, args):
-    """Candidate windows (start sample, end sample, mean speed km/h), greedy per stretch."""
-    win = int(round(args.sequence_s * fs))
-    out = []
+def segment(fs, n, gps_t, gps_v, bad, args):
+    """Greedy scan for sequences along each unbroken piece of the speed track.
+
+    A candidate window [i, i + N) is tried every scan step; it passes the speed test when
+    max - min of the interpolated speed over [i / fs, (i + N) / fs] is at most the band and the
+    time-weighted (trapezoid) mean at least the minimum. A passing window that touches a bad
+    stretch is rejected and the scan resumes at the end of the bad data; a clean one is a
+    sequence and the scan resumes at its end. Returns (sequences, rejected) with sequences as
+    (start, end, mean speed km/h, spread km/h, context start, context end)."""
+    win = max(1, int(round(args.sequence_s * fs)))
+    step = max(1, int(round(args.scan_step_s * fs)))
+    margin = int(round(args.margin_s * fs))
+    bad_s, bad_e = bad
+    seqs, rejected = [], []
     for a, b in stretches(gps_t, args.max_gps_gap_s):
-        lo = max(0, math.ceil(gps_t[a] * fs))
-        hi = min(n, math.floor(gps_t[b - 1] * fs) + 1)
-        if hi - lo < win:
+        first = min(n, math.ceil(max(gps_t[a], 0.0) * fs))
+        last = min(n, max(0, math.floor(gps_t[b - 1] * fs + 1e-9)))
+        if last - first < win:
             continue
-        v = np.interp(np.arange(lo, hi) / fs, gps_t[a:b], gps_v[a:b])
-        m = len(v) - win + 1  # number of possible starts
-        # Sliding max/min over [k, k + win): a centred filter read at k + win // 2.
-        vmax = ndimage.maximum_filter1d(v, win, mode="nearest")[win // 2 : win // 2 + m]
-        vmin = ndimage.minimum_filter1d(v, win, mode="nearest")[win // 2 : win // 2 + m]
+        # Speed at every sample time first..last; a window from sample j covers j..j + win.
+        v = np.interp(np.arange(first, last + 1) / fs, gps_t[a:b], gps_v[a:b])
+        m = len(v) - win  # possible starts
+        size = win + 1
+        vmax = ndimage.maximum_filter1d(v, size, mode="nearest")[size // 2 : size // 2 + m]
+        vmin = ndimage.minimum_filter1d(v, size, mode="nearest")[size // 2 : size // 2 + m]
         csum = np.concatenate([[0.0], np.cumsum(v)])
-        mean = (csum[win:] - csum[:-win]) / win
-        ok = np.flatnonzero((vmax - vmin <= args.speed_band_kmh) & (mean >= args.min_speed_kmh))
-        k = 0
-        while True:
-            j = np.searchsorted(ok, k)
-            if j == len(ok):
+        mean = (csum[win + 1 : win + 1 + m] - csum[:m] - 0.5 * (v[:m] + v[win : win + m])) / win
+        spread = vmax - vmin
+        ok = (spread <= args.speed_band_kmh + 1e-9) & (mean >= args.min_speed_kmh)
+        j = 0
+        while j < m:
+            hits = np.flatnonzero(ok[j::step])
+            if not len(hits):
                 break
-            k = int(ok[j])
-            out.append((lo + k, lo + k + win, float(mean[k])))
-            k += win
-    return out
+            j += int(hits[0]) * step
+            s = first + j
+            k = int(np.searchsorted(bad_e, s, side="right"))  # first bad stretch ending after s
+            if k < len(bad_s) and bad_s[k] < s + win:
+                k2 = int(np.searchsorted(bad_s, s + win, side="left"))
+                bad_end = int(bad_e[k2 - 1])
+                rejected.append((s, max(s + win, bad_end), float(mean[j])))
+                j = max(bad_end - first, j + 1)
+                continue
+            left = int(bad_e[k - 1]) if k > 0 else 0
+            right = min(int(bad_s[k]), n) if k < len(bad_s) else n
+            seqs.append((s, s + win, float(mean[j]), float(spread[j]),
+                         max(s - margin, left), min(s + win + margin, right)))
+            j += win
+    return seqs, rejected
 
 
 def filtfilt_from_rest(sos, x):
@@ -212,25 +261,16 @@ def filter_zero_phase(sos, x, fs, f_lo, edges):
     return filtfilt_from_rest(sos, np.concatenate([head, x, tail], axis=1))[:, pad : pad + n]
 
 
-def band_rms(data, fs, s, e, speed_kmh, args):
-    """Zero-phase Butterworth band-pass of [s, e) with margins; RMS per channel and the band."""
+def band_rms(data, fs, s, e, ctx_a, ctx_b, speed_kmh, args):
+    """Zero-phase Butterworth band-pass of the context [ctx_a, ctx_b) cut to the window
+    [s, e); RMS per channel (m/s^2) and the band (Hz)."""
     v = speed_kmh / 3.6
     f_lo, f_hi = v / args.wavelength_max_m, v / args.wavelength_min_m
     sos = np.vstack([
         signal.butter(args.order, f_lo, "highpass", output="sos", fs=fs),
         signal.butter(args.order, f_hi, "lowpass", output="sos", fs=fs),
     ])
-    margin = int(round(args.margin_s * fs))
-    a, b = max(0, s - margin), min(data.shape[1], e + margin)
-    # Keep the margins inside the finite data around the window (a gap ends the margin).
-    before = np.flatnonzero(np.isnan(data[:, a:s]).any(axis=0))
-    if len(before):
-        a += int(before[-1]) + 1
-    after = np.flatnonzero(np.isnan(data[:, e:b]).any(axis=0))
-    if len(after):
-        b = e + int(after[0])
-    y = filter_zero_phase(sos, data[:, a:b], fs, f_lo, args.filter_edges)
-    y = y[:, s - a : e - a]
+    y = filter_zero_phase(sos, data[:, ctx_a:ctx_b], fs, f_lo, args.filter_edges)[:, s - ctx_a : e - ctx_a]
     return np.sqrt(np.mean(y * y, axis=1)), (f_lo, f_hi)
 
 
@@ -257,27 +297,26 @@ def run(args):
     timing["read_decode_s"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    gps_t, gps_v, dropped = clean_speed(gps_t, gps_v, args.max_speed_jump_mps2)
+    gps_t, gps_v, dropped = clean_speed(gps_t, gps_v, args.max_speed_jump_mps2, args.max_gps_gap_s)
     if dropped:
-        warnings.append(f"{dropped} GPS fixes dropped as impossible speed jumps or non-finite")
+        warnings.append(f"{dropped} GPS fixes dropped (impossible jumps, repeated times, non-finite)")
     flat_len = max(2, int(round(args.flat_line_s * fs)))
-    flats = [flat_runs(data[c], flat_len) for c in range(data.shape[0])]
-    candidates = segment(fs, n, gps_t, gps_v, args)
+    bad = bad_stretches(data, args.clip_level_mps2, flat_len)
+    candidates, bad_windows = segment(fs, n, gps_t, gps_v, bad, args)
+    rejected = [{"t_start_s": s / fs, "t_end_s": e / fs, "speed_kmh": sp,
+                 "reason": fault_reason(data, s, e, args.clip_level_mps2)} for s, e, sp in bad_windows]
     timing["segment_s"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    sequences, rejected = [], []
-    for s, e, speed in candidates:
-        fault = window_fault(data, s, e, args.clip_level_mps2, flats, flat_len)
-        if fault:
-            rejected.append({"t_start_s": s / fs, "t_end_s": e / fs, "speed_kmh": speed, "reason": fault})
-            continue
-        rms, band = band_rms(data, fs, s, e, speed, args)
+    sequences = []
+    for s, e, speed, spread, ca, cb in candidates:
+        rms, band = band_rms(data, fs, s, e, ca, cb, speed, args)
         sequences.append({
-            "index": len(sequences),
+            "index": len(sequences) + 1,
             "t_start_s": s / fs,
             "t_end_s": e / fs,
             "speed_kmh": speed,
+            "speed_spread_kmh": spread,
             "band_hz": [band[0], band[1]],
             "rms": {c: float(r) for c, r in zip(CHANNELS, rms)},
         })
@@ -306,6 +345,8 @@ def main(argv=None):
     p.add_argument("--min-speed-kmh", type=float, default=30.0, help="minimum mean speed (30)")
     p.add_argument("--max-gps-gap-s", type=float, default=3.0, help="a longer GPS gap breaks the track (3)")
     p.add_argument("--max-speed-jump-mps2", type=float, default=2.0, help="GPS steps steeper than this are dropped (2)")
+    p.add_argument("--scan-step-s", type=float, default=0.1,
+                   help="candidate windows are tried this often, s (0.1, bogieval's SCAN_STEP_S)")
     p.add_argument("--group-width-kmh", type=float, default=4.0, help="speed width of a group (4)")
     p.add_argument("--clip-level-mps2", type=float, default=490.0, help="|a| at or above this is clipping (490)")
     p.add_argument("--flat-line-s", type=float, default=0.5, help="a channel unchanged this long is dead (0.5)")

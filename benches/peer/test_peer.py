@@ -20,75 +20,121 @@ import pipeline  # noqa: E402
 
 def seg_args(**kw):
     a = dict(sequence_s=20.0, speed_band_kmh=2.0, min_speed_kmh=30.0, max_gps_gap_s=3.0,
-             order=4, wavelength_min_m=3.0, wavelength_max_m=120.0, margin_s=5.0, filter_edges="scipy")
+             order=4, wavelength_min_m=3.0, wavelength_max_m=120.0, margin_s=5.0, filter_edges="scipy",
+             scan_step_s=0.1)
     a.update(kw)
     return SimpleNamespace(**a)
 
 
-def brute_segment(fs, n, gps_t, gps_v, args):
-    """Greedy windows by testing every start one by one (the slow reference)."""
+def exact_window_speed(gt, gv, t0, t1):
+    """(min, max, mean) of the piecewise-linear speed over [t0, t1], from its vertices."""
+    inside = (gt > t0) & (gt < t1)
+    ts = np.concatenate([[t0], gt[inside], [t1]])
+    vs = np.interp(ts, gt, gv)
+    return vs.min(), vs.max(), np.trapezoid(vs, ts) / (t1 - t0)
+
+
+def brute_segment(fs, n, gps_t, gps_v, bad, args):
+    """The scan written out one candidate at a time with the exact window speed."""
     win = int(round(args.sequence_s * fs))
-    out = []
+    step = max(1, int(round(args.scan_step_s * fs)))
+    bad_ranges = list(zip(*bad))
+    seqs, rejected = [], []
     for a, b in pipeline.stretches(gps_t, args.max_gps_gap_s):
-        lo = max(0, math.ceil(gps_t[a] * fs))
-        hi = min(n, math.floor(gps_t[b - 1] * fs) + 1)
-        v = np.interp(np.arange(lo, hi) / fs, gps_t[a:b], gps_v[a:b])
-        k = 0
-        while k + win <= len(v):
-            w = v[k : k + win]
-            if w.max() - w.min() <= args.speed_band_kmh and w.mean() >= args.min_speed_kmh:
-                out.append((lo + k, lo + k + win, float(w.mean())))
-                k += win
+        first = min(n, math.ceil(gps_t[a] * fs))
+        last = min(n, math.floor(gps_t[b - 1] * fs + 1e-9))
+        i = first
+        while i + win <= last:
+            lo, hi, mean = exact_window_speed(gps_t[a:b], gps_v[a:b], i / fs, (i + win) / fs)
+            if hi - lo > args.speed_band_kmh + 1e-9 or mean < args.min_speed_kmh:
+                i += step
+                continue
+            hits = [(s, e) for s, e in bad_ranges if s < i + win and e > i]
+            if hits:
+                end = max(e for _, e in hits)
+                rejected.append((i, max(i + win, end)))
+                i = max(end, i + 1)
             else:
-                k += 1
-    return out
+                seqs.append((i, i + win, mean))
+                i += win
+    return seqs, rejected
 
 
 class Segmentation(unittest.TestCase):
     def test_matches_brute_force_on_random_profiles(self):
         rng = np.random.default_rng(7)
         fs = 16.0
-        for _ in range(20):
-            t = np.cumsum(rng.uniform(0.5, 2.0, 300))
-            t[rng.integers(0, 300, 3)] += 5.0  # some gaps over 3 s
+        for trial in range(30):
+            # Fixes on the sample grid, so the sampled speed has every vertex.
+            t = np.cumsum(rng.integers(8, 32, 200)) / fs
+            t[rng.integers(0, 200, 3)] += 5.0  # some gaps over 3 s
             t = np.sort(t)
-            v = 60.0 + np.cumsum(rng.normal(0.0, 0.3, 300)) + rng.choice([0.0, 3.0], 300, p=[0.97, 0.03])
+            v = 60.0 + np.cumsum(rng.normal(0.0, 0.3, 200)) + rng.choice([0.0, 3.0], 200, p=[0.97, 0.03])
+            t, v, _ = pipeline.clean_speed(t, v, 2.0, 3.0)
             n = int(t[-1] * fs) + 10
-            args = seg_args(sequence_s=10.0)
-            fast = pipeline.segment(fs, n, t, v, args)
-            slow = brute_segment(fs, n, t, v, args)
-            self.assertEqual([(s, e) for s, e, _ in fast], [(s, e) for s, e, _ in slow])
-            for (_, _, a), (_, _, b) in zip(fast, slow):
+            data = rng.standard_normal((4, n))
+            for _ in range(4):
+                s0 = int(rng.integers(0, n - 20))
+                data[int(rng.integers(0, 4)), s0 : s0 + int(rng.integers(1, 20))] = np.nan
+            bad = pipeline.bad_stretches(data, 490.0, 8)
+            args = seg_args(sequence_s=10.0, scan_step_s=0.5)
+            fast, fast_rej = pipeline.segment(fs, n, t, v, bad, args)
+            slow, slow_rej = brute_segment(fs, n, t, v, bad, args)
+            self.assertEqual([(s, e) for s, e, *_ in fast], [(s, e) for s, e, _ in slow], trial)
+            self.assertEqual([(s, e) for s, e, _ in fast_rej], slow_rej, trial)
+            for (_, _, a, *_), (_, _, b) in zip(fast, slow):
                 self.assertAlmostEqual(a, b, places=9)
+            for s, e, _, _, ca, cb in fast:
+                self.assertTrue(np.isfinite(data[:, ca:cb]).all())
+                self.assertTrue(0 <= ca <= s and e <= cb <= n and s - ca <= 5 * fs and cb - e <= 5 * fs)
 
     def test_constant_speed_gives_back_to_back_windows(self):
         fs = 32.0
         t = np.arange(0.0, 101.0)
         v = np.full_like(t, 100.0)
-        got = pipeline.segment(fs, int(100 * fs), t, v, seg_args())
-        self.assertEqual([(s / fs, e / fs) for s, e, _ in got], [(0, 20), (20, 40), (40, 60), (60, 80), (80, 100)])
-        self.assertTrue(all(abs(sp - 100.0) < 1e-12 for _, _, sp in got))
+        n = int(100 * fs)
+        got, rej = pipeline.segment(fs, n, t, v, pipeline.bad_stretches(np.zeros((4, 1)) + np.sin(np.arange(n)), 490, 16),
+                                    seg_args())
+        self.assertEqual([(s / fs, e / fs) for s, e, *_ in got], [(0, 20), (20, 40), (40, 60), (60, 80), (80, 100)])
+        self.assertEqual(rej, [])
+        self.assertTrue(all(abs(sp - 100.0) < 1e-12 for _, _, sp, *_ in got))
+        # Contexts: 5 s each side where the recording has it.
+        self.assertEqual([(a / fs, b / fs) for *_, a, b in got], [(0, 25), (15, 45), (35, 65), (55, 85), (75, 100)])
 
     def test_slow_run_gives_nothing(self):
         t = np.arange(0.0, 101.0)
-        got = pipeline.segment(32.0, 3200, t, np.full_like(t, 29.0), seg_args())
+        nobad = (np.zeros(0, int), np.zeros(0, int))
+        got, _ = pipeline.segment(32.0, 3200, t, np.full_like(t, 29.0), nobad, seg_args())
         self.assertEqual(got, [])
 
     def test_gap_breaks_the_track(self):
         t = np.concatenate([np.arange(0.0, 30.0), np.arange(34.0, 60.0)])
         self.assertEqual(pipeline.stretches(t, 3.0), [(0, 30), (30, 56)])
-        got = pipeline.segment(8.0, 480, t, np.full_like(t, 80.0), seg_args())
+        nobad = (np.zeros(0, int), np.zeros(0, int))
+        got, _ = pipeline.segment(8.0, 480, t, np.full_like(t, 80.0), nobad, seg_args())
         # 0..29 s holds one 20 s window; 34..59 s holds one.
-        self.assertEqual([(s / 8.0, e / 8.0) for s, e, _ in got], [(0.0, 20.0), (34.0, 54.0)])
+        self.assertEqual([(s / 8.0, e / 8.0) for s, e, *_ in got], [(0.0, 20.0), (34.0, 54.0)])
 
-    def test_speed_spike_is_dropped(self):
-        t = np.arange(0.0, 10.0)
-        v = np.full(10, 100.0)
-        v[4] = 130.0  # 8.3 m/s^2 from its neighbours
-        tt, vv, dropped = pipeline.clean_speed(t, v, 2.0)
-        self.assertEqual(dropped, 1)
-        self.assertNotIn(4.0, tt)
-        self.assertTrue(np.all(vv == 100.0))
+    def test_bad_data_is_skipped_and_bounds_the_context(self):
+        fs = 10.0
+        t = np.arange(0.0, 101.0)
+        n = 1000
+        data = np.random.default_rng(3).standard_normal((4, n))
+        data[2, 300:310] = np.nan  # 30-31 s
+        got, rej = pipeline.segment(fs, n, t, np.full_like(t, 100.0), pipeline.bad_stretches(data, 490, 5), seg_args())
+        self.assertEqual([(s / fs, e / fs) for s, e, *_ in got], [(0, 20), (31, 51), (51, 71), (71, 91)])
+        self.assertEqual([(s / fs, e / fs) for s, e, _ in rej], [(20, 40)])
+        self.assertEqual((got[0][4], got[0][5]), (0, 250))
+        self.assertEqual((got[1][4], got[1][5]), (310, 560))  # the context stops at the NaN
+
+    def test_speed_cleaning(self):
+        t = np.array([0, 1, 2, 3, 4, 5, 5, 6, 7, 20, 21.0])
+        v = np.array([100, 100, 100, 100, 130, 100, 101, 100, np.nan, 150, 150.0])
+        # 4 s: 8.3 m/s^2 from its neighbours; 5 s twice; 7 s NaN; 20 s after a 14 s gap: kept.
+        tt, vv, dropped = pipeline.clean_speed(t, v, 2.0, 3.0)
+        self.assertEqual(list(tt), [0, 1, 2, 3, 5, 6, 20, 21])
+        self.assertEqual(dropped, 3)
+        self.assertEqual(list(vv), [100, 100, 100, 100, 100, 100, 150, 150])
 
 
 class Quality(unittest.TestCase):
@@ -99,20 +145,16 @@ class Quality(unittest.TestCase):
         s, e = pipeline.flat_runs(x, 20)
         self.assertEqual(list(zip(s, e)), [(10, 40)])
 
-    def test_window_faults(self):
-        fs = 100.0
+    def test_bad_stretches(self):
         data = np.random.default_rng(1).standard_normal((4, 1000))
-        flats = [pipeline.flat_runs(data[c], 50) for c in range(4)]
-        self.assertIsNone(pipeline.window_fault(data, 0, 500, 490.0, flats, 50))
-        d = data.copy(); d[2, 100] = np.nan
-        self.assertEqual(pipeline.window_fault(d, 0, 500, 490.0, flats, 50), "gap or NaN")
-        d = data.copy(); d[1, 300] = 500.0
-        self.assertEqual(pipeline.window_fault(d, 0, 500, 490.0, flats, 50), "clipping")
-        d = data.copy(); d[3, 200:260] = 0.25
-        fl = [pipeline.flat_runs(d[c], 50) for c in range(4)]
-        self.assertEqual(pipeline.window_fault(d, 0, 500, 490.0, fl, 50), "flat line on frame2")
-        self.assertIsNone(pipeline.window_fault(d, 500, 1000, 490.0, fl, 50))
-        del fs
+        data[2, 100:105] = np.nan
+        data[1, 104:108] = 500.0   # clipping touching the NaN: one stretch
+        data[3, 200:260] = 0.25    # flat for 60 samples
+        data[0, 400:430] = 0.25    # flat for 30: fine
+        s, e = pipeline.bad_stretches(data, 490.0, 50)
+        self.assertEqual(list(zip(s.tolist(), e.tolist())), [(100, 108), (200, 260)])
+        self.assertIn("frame1: NaN", pipeline.fault_reason(data, 90, 120, 490.0))
+        self.assertIn("axle2: clipping", pipeline.fault_reason(data, 90, 120, 490.0))
 
 
 class Filter(unittest.TestCase):
@@ -130,7 +172,7 @@ class Filter(unittest.TestCase):
             np.full_like(t, 3.0),                      # DC
         ])
         s, e = int(20 * fs), int(40 * fs)
-        rms, band = pipeline.band_rms(data, fs, s, e, speed, seg_args())
+        rms, band = pipeline.band_rms(data, fs, s, e, s - int(5 * fs), e + int(5 * fs), speed, seg_args())
         self.assertAlmostEqual(band[0], f_lo)
         self.assertAlmostEqual(band[1], f_hi)
         self.assertLess(abs(rms[0] - 2.0 / math.sqrt(2)) / (2.0 / math.sqrt(2)), 0.005)
@@ -150,9 +192,10 @@ class Filter(unittest.TestCase):
         s, e = int(140 * fs), int(160 * fs)
         worst = {}
         for speed in (40.0, 117.0):
-            ref, _ = pipeline.band_rms(data, fs, s, e, speed, seg_args(margin_s=120.0))
+            ref, _ = pipeline.band_rms(data, fs, s, e, s - int(120 * fs), e + int(120 * fs), speed, seg_args())
             for edges in ("scipy", "rest", "odd-period"):
-                rms, _ = pipeline.band_rms(data, fs, s, e, speed, seg_args(filter_edges=edges))
+                rms, _ = pipeline.band_rms(data, fs, s, e, s - int(5 * fs), e + int(5 * fs), speed,
+                                           seg_args(filter_edges=edges))
                 worst[(edges, speed)] = float(np.max(np.abs(rms - ref) / ref))
         # From rest, 5 s margins are enough at both speeds.
         self.assertLess(worst[("rest", 40.0)], 0.01)
