@@ -96,7 +96,8 @@ def read_recording(path, topics, speed_topic):
             i = int(round((b_t0 - t0_ns) / ns_per_sample))
             if expected is not None and i != expected:
                 kind = "gap" if i > expected else "overlap"
-                warnings.append(f"{topic}: {kind} of {abs(i - expected)} samples at {i / fs:.3f} s")
+                warnings.append(f"{topic}: {kind} of {abs(i - expected)} samples from "
+                                f"{min(i, expected) / fs:.3f} s to {max(i, expected) / fs:.3f} s")
             data[c, i : i + len(values)] = values
             expected = i + len(values)
 
