@@ -11,6 +11,7 @@
 #
 # Cache (campaign files, the peer's venv, the last run's outputs):
 #   ${BOGIEVAL_BENCH_CACHE:-$HOME/.cache/bogieval-bench}
+# BOGIEVAL_BIN=PATH runs that binary instead of target/release/bogieval (implies no build).
 # Exit: 0 all runs succeeded and the peer and bogieval agree; 1 a run failed or they disagree;
 # 2 usage or setup error.
 set -euo pipefail
@@ -33,11 +34,12 @@ case "$runs" in ''|*[!0-9]*|0) echo "compare.sh: --runs needs a positive integer
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 peer_dir="$repo/benches/peer"
 cache="${BOGIEVAL_BENCH_CACHE:-$HOME/.cache/bogieval-bench}"
-bin="$repo/target/release/bogieval"
+bin="${BOGIEVAL_BIN:-$repo/target/release/bogieval}"
 mkdir -p "$cache"
 say() { printf '%s\n' "$*" >&2; }
 
 # --- 1. bogieval -------------------------------------------------------------------------------
+[ -n "${BOGIEVAL_BIN:-}" ] && build=0
 if [ "$build" = 1 ]; then
   say "== cargo build --release"
   (cd "$repo" && cargo build --release --bin bogieval) >&2
@@ -88,7 +90,10 @@ make_campaign() {
     say "   generating $f"
     rm -f "$part" "${part%.mcap}.truth.json"
     if [ "$has_fixture" = 1 ]; then
-      "$bin" fixture --out "$part" --profile "$("$py" "$peer_dir/schedule.py" "$secs")" --seed "$seed" >&2
+      # A recording as a logger gives it: sensor noise, drift and rail corrugation outside the
+      # band, GPS noise and dropouts, one 2 s hole in the blocks.
+      "$bin" fixture --out "$part" --profile "$("$py" "$peer_dir/schedule.py" "$secs")" --seed "$seed" \
+        --noise 0.05 --gps-noise-kmh 0.1 --out-of-band --dropouts --gap >&2
       if [ -f "${part%.mcap}.truth.json" ]; then mv "${part%.mcap}.truth.json" "${f%.mcap}.truth.json"; fi
     else
       "$py" "$peer_dir/make_mcap.py" --out "$part" --duration-s "$secs" --seed "$seed" >&2
@@ -189,5 +194,5 @@ echo
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), \
 $(free -g | awk '/^Mem:/ {print $2}') GiB RAM, load average at the end $(cut -d' ' -f1-3 /proc/loadavg)"
 py_versions="$("$py" -c 'import sys, numpy, scipy, importlib.metadata as m; print("Python", sys.version.split()[0] + ", numpy", numpy.__version__ + ", scipy", scipy.__version__ + ", mcap", m.version("mcap"))')"
-echo "software: bogieval $(cd "$repo" && git rev-parse --short HEAD 2>/dev/null || echo '?') ($("$bin" --version 2>/dev/null || echo '?')); $py_versions"
+echo "software: $("$bin" --version 2>/dev/null || echo 'bogieval ?') at $bin (repo at $(cd "$repo" && git rev-parse --short HEAD 2>/dev/null || echo '?')); $py_versions"
 exit "$status"
