@@ -109,6 +109,11 @@ declare -A file
 for s in $lengths; do file[$s]="$(make_campaign "$s" 1)"; done
 pair_b="$(make_campaign 3600 2)"
 
+load_start="$(cut -d' ' -f1-3 /proc/loadavg)"
+if awk -v l="${load_start%% *}" -v n="$(nproc)" 'BEGIN { exit !(l > 0.5 * n) }'; then
+  say "   warning: load average $load_start on $(nproc) cores: other work is running, the times will be slow and noisy"
+fi
+
 # --- 4. runs -------------------------------------------------------------------------------------
 out="$cache/last-run"
 rm -rf "$out"; mkdir -p "$out"
@@ -192,7 +197,7 @@ for c in fixture sequences validate; do
 done
 echo
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), \
-$(free -g | awk '/^Mem:/ {print $2}') GiB RAM, load average at the end $(cut -d' ' -f1-3 /proc/loadavg)"
+$(free -g | awk '/^Mem:/ {print $2}') GiB RAM, load average $load_start at the start, $(cut -d' ' -f1-3 /proc/loadavg) at the end"
 py_versions="$("$py" -c 'import sys, numpy, scipy, importlib.metadata as m; print("Python", sys.version.split()[0] + ", numpy", numpy.__version__ + ", scipy", scipy.__version__ + ", mcap", m.version("mcap"))')"
 echo "software: $("$bin" --version 2>/dev/null || echo 'bogieval ?') at $bin (repo at $(cd "$repo" && git rev-parse --short HEAD 2>/dev/null || echo '?')); $py_versions"
 exit "$status"
