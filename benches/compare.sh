@@ -7,7 +7,7 @@
 #   --runs N    repetitions of each single-file run (default 3; the table shows the median)
 #   --no-build  use target/release/bogieval as it is
 #   --edges E   the peer's filter-edge convention that must agree with bogieval within 1%:
-#               odd-period (bogieval's signal module, the default), rest or scipy
+#               odd-short (bogieval's signal module, the default), rest or scipy
 #
 # Cache (campaign files, the peer's venv, the last run's outputs):
 #   ${BOGIEVAL_BENCH_CACHE:-$HOME/.cache/bogieval-bench}
@@ -16,19 +16,19 @@
 # 2 usage or setup error.
 set -euo pipefail
 
-full=0 runs=3 build=1 edges=odd-period
+full=0 runs=3 build=1 edges=odd-short
 while [ $# -gt 0 ]; do
   case "$1" in
     --full) full=1 ;;
     --runs) runs="${2:?--runs needs a number}"; shift ;;
     --no-build) build=0 ;;
-    --edges) edges="${2:?--edges needs scipy, rest or odd-period}"; shift ;;
+    --edges) edges="${2:?--edges needs scipy, rest or odd-short}"; shift ;;
     -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "compare.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
   shift
 done
-case "$edges" in scipy|rest|odd-period) ;; *) echo "compare.sh: --edges must be scipy, rest or odd-period, got '$edges'" >&2; exit 2 ;; esac
+case "$edges" in scipy|rest|odd-short) ;; *) echo "compare.sh: --edges must be scipy, rest or odd-short, got '$edges'" >&2; exit 2 ;; esac
 case "$runs" in ''|*[!0-9]*|0) echo "compare.sh: --runs needs a positive integer, got '$runs'" >&2; exit 2 ;; esac
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -153,7 +153,7 @@ for s in $lengths; do
   done
   # Untimed checks: the peer with other filter-edge conventions, and a reference whose 120 s
   # margins leave no filter start-up in the window.
-  for e in rest odd-period; do
+  for e in rest odd-short; do
     run_one "$label" "$s" "$bytes" "check: peer $e" 1 "$out/peer-$e-$s.json" -- \
       "$py" "$peer_dir/pipeline.py" "$f" --filter-edges "$e"
   done

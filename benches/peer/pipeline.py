@@ -244,9 +244,11 @@ def filter_zero_phase(sos, x, fs, f_lo, edges):
     scipy:      sosfiltfilt as it comes (odd extension of a few samples, start in the steady
                 state of the first value): what a scipy user writes.
     rest:       mean removed, then forward-backward from rest.
-    odd-period: mean removed, odd reflection (2 x[0] - x[k]) over one period of the low band
-                edge at each end (at most len - 1 samples), forward-backward from rest: the
-                convention of bogieval's signal module (src/signal/filter.rs).
+    odd-short:  mean removed, odd reflection (2 x[0] - x[k]) over 3 (2 S + 1) samples for S
+                sections at each end (at most len - 1; sosfiltfilt's pad length), then
+                forward-backward from rest: the convention of bogieval's src/signal/filter.rs.
+    odd-period: as odd-short with the reflection over one period of the low band edge (an
+                earlier convention of bogieval's signal module).
     """
     if edges == "scipy":
         return signal.sosfiltfilt(sos, x, axis=1)
@@ -254,7 +256,10 @@ def filter_zero_phase(sos, x, fs, f_lo, edges):
     if edges == "rest":
         return filtfilt_from_rest(sos, x)
     n = x.shape[1]
-    pad = min(math.ceil(fs / f_lo), n - 1)
+    if edges == "odd-short":
+        pad = min(3 * (2 * len(sos) + 1), n - 1)
+    else:
+        pad = min(math.ceil(fs / f_lo), n - 1)
     if pad <= 0:
         return filtfilt_from_rest(sos, x)
     head = 2.0 * x[:, :1] - x[:, pad:0:-1]
@@ -356,11 +361,11 @@ def main(argv=None):
     p.add_argument("--wavelength-max-m", type=float, default=120.0, help="band bottom = V / this (120)")
     p.add_argument("--margin-s", type=float, default=5.0, help="data filtered on each side, then cut (5)")
     p.add_argument(
-        "--filter-edges", choices=("scipy", "rest", "odd-period"), default="scipy",
+        "--filter-edges", choices=("scipy", "rest", "odd-short", "odd-period"), default="scipy",
         help="ends of each filtered stretch: scipy = sosfiltfilt as it comes (the default); rest = "
-             "mean removed, forward-backward sosfilt from a zero state; odd-period = mean removed, "
-             "odd reflection over one period of the low band edge, then as rest (bogieval's "
-             "signal module)")
+             "mean removed, forward-backward sosfilt from a zero state; odd-short = mean removed, "
+             "odd reflection over 3(2S+1) samples, then as rest (bogieval's signal module); "
+             "odd-period = the same with one period of the low band edge")
     p.add_argument("--axle1-topic", default="/accel/axle1")
     p.add_argument("--axle2-topic", default="/accel/axle2")
     p.add_argument("--frame1-topic", default="/accel/frame1")

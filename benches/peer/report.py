@@ -119,7 +119,7 @@ def main():
     ap.add_argument("--rms-tol", type=float, default=0.01, help="allowed relative RMS difference (0.01)")
     ap.add_argument("--truth", action="append", default=[], metavar="LABEL=PATH",
                     help="fixture truth file of a campaign, e.g. '1 h=/c/run.truth.json' (informative)")
-    ap.add_argument("--gate-tool", default="check: peer odd-period",
+    ap.add_argument("--gate-tool", default="check: peer odd-short",
                     help="the peer run whose agreement with bogieval decides the exit code")
     args = ap.parse_args()
     rows = load_runs(args.runs_tsv)

@@ -193,18 +193,20 @@ class Filter(unittest.TestCase):
         worst = {}
         for speed in (40.0, 117.0):
             ref, _ = pipeline.band_rms(data, fs, s, e, s - int(120 * fs), e + int(120 * fs), speed, seg_args())
-            for edges in ("scipy", "rest", "odd-period"):
+            for edges in ("scipy", "rest", "odd-short", "odd-period"):
                 rms, _ = pipeline.band_rms(data, fs, s, e, s - int(5 * fs), e + int(5 * fs), speed,
                                            seg_args(filter_edges=edges))
                 worst[(edges, speed)] = float(np.max(np.abs(rms - ref) / ref))
         # From rest, 5 s margins are enough at both speeds.
         self.assertLess(worst[("rest", 40.0)], 0.01)
         self.assertLess(worst[("rest", 117.0)], 0.01)
+        self.assertLess(worst[("odd-short", 40.0)], 0.01)
+        self.assertLess(worst[("odd-short", 117.0)], 0.01)
         self.assertLess(worst[("scipy", 117.0)], 0.01)
         print(f"\n  relative RMS error of 5 s margins against 120 s: {worst}", file=sys.stderr)
 
 
-class OddPeriod(unittest.TestCase):
+class OddReflection(unittest.TestCase):
     def test_matches_a_plain_loop_reference(self):
         # The reflection written out sample by sample, as in bogieval's filter.rs.
         from scipy import signal
@@ -212,8 +214,12 @@ class OddPeriod(unittest.TestCase):
         rng = np.random.default_rng(2)
         x = rng.standard_normal((2, 300)) + 0.5
         sos = signal.butter(2, f_lo, "highpass", output="sos", fs=fs)
-        got = pipeline.filter_zero_phase(sos, x, fs, f_lo, "odd-period")
-        pad = math.ceil(fs / f_lo)
+        for edges, pad in (("odd-period", math.ceil(fs / f_lo)), ("odd-short", 3 * (2 * len(sos) + 1))):
+            self.check_reflection(sos, x, fs, f_lo, edges, pad)
+
+    def check_reflection(self, sos, x, fs, f_lo, edges, pad):
+        from scipy import signal
+        got = pipeline.filter_zero_phase(sos, x, fs, f_lo, edges)
         for r in range(2):
             m = x[r].mean()
             xr = x[r] - m
