@@ -134,7 +134,11 @@ run_one() {
   t1=$(now)
   printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$label" "$secs" "$bytes" "$tool" "$rep" "$code" \
     "$(elapsed "$t0" "$t1")" "$tv" "$json" >> "$tsv"
-  if [ "$code" != 0 ]; then say "   $tool on $label: exit $code ($(tail -n 3 "$tv.stderr" | tr '\n' ' '))"; fi
+  if [ "$code" = 1 ] && [ "${tool#bogieval validate}" != "$tool" ]; then
+    say "   $tool on $label: exit 1, validation failed (a finished run)"
+  elif [ "$code" != 0 ]; then
+    say "   $tool on $label: exit $code ($(tail -n 3 "$tv.stderr" | tr '\n' ' '))"
+  fi
 }
 
 for s in $lengths; do

@@ -25,15 +25,18 @@ CHANNELS = ("axle1", "axle2", "frame1", "frame2")
 
 
 def parse_time_v(path):
-    """(elapsed s, peak RSS kB) from a `/usr/bin/time -v` output file."""
+    """(elapsed s, peak RSS kB, CPU s = user + system) from a `/usr/bin/time -v` output file."""
     text = open(path).read()
     m = re.search(r"Elapsed \(wall clock\) time.*?: (?:(\d+):)?(\d+):([\d.]+)", text)
     rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", text)
+    user = re.search(r"User time \(seconds\): ([\d.]+)", text)
+    system = re.search(r"System time \(seconds\): ([\d.]+)", text)
     if not m or not rss:
         raise ValueError(f"{path}: not a /usr/bin/time -v output")
     h, mnt, s = m.groups()
     elapsed = (int(h) if h else 0) * 3600 + int(mnt) * 60 + float(s)
-    return elapsed, int(rss.group(1))
+    cpu = (float(user.group(1)) if user else 0.0) + (float(system.group(1)) if system else 0.0)
+    return elapsed, int(rss.group(1)), cpu
 
 
 def load_runs(tsv):
@@ -43,18 +46,18 @@ def load_runs(tsv):
             continue
         f = line.rstrip("\n").split("\t")
         label, length_s, size, tool, rep, code, wall, tfiles, jpath = (f + [""] * 9)[:9]
-        elapsed, rss = 0.0, 0
+        elapsed, rss, cpu = 0.0, 0, 0.0
         ok = code in ("0", "1") if tool.startswith("bogieval validate") else code == "0"
         for tf in filter(None, tfiles.split(",")):
             try:
-                e, r = parse_time_v(tf)
-                elapsed, rss = max(elapsed, e), rss + r
+                e, r, u = parse_time_v(tf)
+                elapsed, rss, cpu = max(elapsed, e), rss + r, cpu + u
             except (OSError, ValueError):
                 ok = False
         rows.append({
             "label": label, "length_s": float(length_s), "size": int(size), "tool": tool,
             "code": code, "ok": ok, "wall": float(wall) if wall else elapsed,
-            "rss_mb": rss / 1024.0, "json": jpath,
+            "rss_mb": rss / 1024.0, "cpu": cpu, "json": jpath,
         })
     return rows
 
@@ -134,6 +137,7 @@ def main():
             "label": label, "tool": tool, "length_s": rs[0]["length_s"], "size": rs[0]["size"],
             "wall": statistics.median(x["wall"] for x in rs),
             "rss_mb": statistics.median(x["rss_mb"] for x in rs),
+            "cpu": statistics.median(x["cpu"] for x in rs),
             "ok": all(x["ok"] for x in rs), "codes": sorted({x["code"] for x in rs}), "n": len(rs),
             "json": rs[0]["json"],
         })
@@ -143,25 +147,28 @@ def main():
         want = "peer x2 parallel" if "x2" in s["tool"] or "a b" in s["tool"] else "peer"
         return next((p for p in summary if p["label"] == s["label"] and p["tool"] == want), None)
 
-    print("| recording | file size | tool | wall s | peak RSS MB | peer/bogieval wall | peer/bogieval RSS |")
-    print("|---|---:|---|---:|---:|---:|---:|")
+    print("| recording | file size | tool | wall s | CPU s | peak RSS MB | peer/bogieval wall | peer/bogieval CPU "
+          "| peer/bogieval RSS |")
+    print("|---|---:|---|---:|---:|---:|---:|---:|---:|")
     failed = False
     for s in summary:
         if s["tool"].startswith("check: "):
             continue
         peer = peer_of(s)
         if s["tool"].startswith("peer") or peer is None or not s["ok"] or not peer["ok"]:
-            ratio_w = ratio_m = "-"
+            ratio_w = ratio_c = ratio_m = "-"
         else:
             ratio_w = f"{peer['wall'] / s['wall']:.1f}x"
+            ratio_c = f"{peer['cpu'] / s['cpu']:.1f}x" if s["cpu"] > 0 else "-"
             ratio_m = f"{peer['rss_mb'] / s['rss_mb']:.1f}x"
         status = "" if s["ok"] else f" **FAILED (exit {','.join(s['codes'])})**"
         failed |= not s["ok"]
-        print(f"| {s['label']} | {s['size'] / 1e6:.1f} MB | {s['tool']}{status} | {s['wall']:.2f} | "
-              f"{s['rss_mb']:.0f} | {ratio_w} | {ratio_m} |")
+        print(f"| {s['label']} | {s['size'] / 1e6:.1f} MB | {s['tool']}{status} | {s['wall']:.2f} | {s['cpu']:.2f} | "
+              f"{s['rss_mb']:.0f} | {ratio_w} | {ratio_c} | {ratio_m} |")
     reps = sorted({s["n"] for s in summary})
-    print(f"\nwall and RSS: median of {'/'.join(map(str, reps))} run(s) each; parallel rows: wall of the pair, "
-          f"RSS summed over the processes alive together.\n")
+    print(f"\nwall, CPU (user + system) and RSS: median of {'/'.join(map(str, reps))} run(s) each; parallel rows: "
+          f"wall of the pair, CPU and RSS summed over the processes. On a busy machine CPU time is the steadier "
+          f"figure.\n")
 
     # Agreement: bogieval against each peer variant, and everyone against the long-margin reference.
     print("Agreement of per-channel sequence RMS (`bogieval sequences` vs the peer; the line marked "

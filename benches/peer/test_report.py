@@ -68,10 +68,11 @@ class Truth(unittest.TestCase):
 class TimeV(unittest.TestCase):
     def test_parse(self):
         with tempfile.NamedTemporaryFile("w", suffix=".txt", delete=False) as f:
-            f.write("\tElapsed (wall clock) time (h:mm:ss or m:ss): 1:02.50\n"
+            f.write("\tUser time (seconds): 3.25\n\tSystem time (seconds): 0.50\n"
+                    "\tElapsed (wall clock) time (h:mm:ss or m:ss): 1:02.50\n"
                     "\tMaximum resident set size (kbytes): 204800\n")
         try:
-            self.assertEqual(report.parse_time_v(f.name), (62.5, 204800))
+            self.assertEqual(report.parse_time_v(f.name), (62.5, 204800, 3.75))
         finally:
             os.unlink(f.name)
 
