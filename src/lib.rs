@@ -10,9 +10,18 @@
 //! Units: SI throughout (m, s, kg, N, m/s^2) except speeds in km/h where the name says `_kmh`
 //! and track irregularity in mm where the name says `_mm`.
 
+pub mod campaign;
 pub mod channel;
+pub mod compare;
 pub mod config;
+pub mod fixture;
+pub mod ingest;
+pub mod model;
+pub mod pipeline;
+pub mod plot;
 pub mod recording;
+pub mod report;
+pub mod segment;
 pub mod signal;
 
 pub use channel::{CHANNELS, Channel, PerChannel};
