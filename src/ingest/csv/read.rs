@@ -162,10 +162,19 @@ pub fn read(
         }
         let cells: Vec<&str> = l.split(delim).collect();
         if cells.len() != cols.names.len() {
-            let hint = if delim == ',' && cells.len() > cols.names.len() {
-                "; a decimal comma with the `,` delimiter is ambiguous: export with `;` as the delimiter or use decimal points"
+            let other = ['\t', ';', ',']
+                .into_iter()
+                .find(|&d| d != delim && l.split(d).count() == cols.names.len());
+            let hint = if let Some(d) = other {
+                format!(
+                    "; this line is split by `{}` but the header by `{}`: use one delimiter throughout",
+                    d.escape_default(),
+                    delim.escape_default()
+                )
+            } else if delim == ',' && cells.len() > cols.names.len() {
+                "; a decimal comma with the `,` delimiter is ambiguous: export with `;` as the delimiter or use decimal points".to_string()
             } else {
-                ""
+                String::new()
             };
             return Err(text_err(
                 lineno,
