@@ -380,8 +380,14 @@ pub(crate) fn assemble(grids: PerChannel<ChannelGrid>) -> Result<Assembled, Asse
             });
         }
         if g.overlap_discarded > 0 {
+            let first = g
+                .flags
+                .iter()
+                .find(|f| matches!(f.kind, FlagKind::Overlap))
+                .map(|f| format!(", the first at t = {:.3} s", (f.start + lead) as f64 / rate))
+                .unwrap_or_default();
             warnings.push(format!(
-                "channel `{c}`: {} sample(s) delivered twice by overlapping blocks; the later copies were discarded and the stretches flagged",
+                "channel `{c}`: {} sample(s) delivered twice by overlapping blocks{first}; the later copies were discarded and the stretches flagged",
                 g.overlap_discarded
             ));
         }
