@@ -304,8 +304,13 @@ pub fn parse(reader: impl Read, source: &str) -> Result<GpsLog, IngestError> {
         return Err(IngestError::format(
             source,
             format!(
-                "no GPS speed in the NMEA log ({lineno} lines, {} bad sentences, {} without a fix); expected RMC or VTG sentences with a fix",
-                log.bad_sentences, log.no_fix
+                "no GPS speed in the NMEA log ({lineno} lines, {} bad sentences, {} without a fix{}); expected RMC or VTG sentences with a fix",
+                log.bad_sentences,
+                log.no_fix,
+                log.first_bad
+                    .as_ref()
+                    .map(|(l, why)| format!("; the first bad one on line {l}: {why}"))
+                    .unwrap_or_default()
             ),
         ));
     }
