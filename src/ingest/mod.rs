@@ -125,5 +125,20 @@ pub fn read_recording(
     if let Some(gps_path) = &opts.gps {
         gps::merge_into(&mut rec, gps_path, cfg)?;
     }
+    if rec.speed.is_empty() {
+        let what = match format {
+            Format::Mcap => format!(
+                "no messages on `{}` (set `channels.speed_topic` if the speed has another topic)",
+                cfg.channels.speed_topic
+            ),
+            Format::Csv => format!(
+                "no `{}` column, or every cell of it empty (set `channels.speed_column` if it has another name)",
+                cfg.channels.speed_column
+            ),
+        };
+        rec.warnings.push(format!(
+            "{source}: no GPS speed: {what}; without speed no sequence can be found: give a separate GPS log (`--gps FILE`, CSV or NMEA)"
+        ));
+    }
     Ok(rec)
 }
