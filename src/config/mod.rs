@@ -541,7 +541,8 @@ impl Config {
             origin: origin.to_string(),
             message: validate::explain_toml_error(&e, text),
         })?;
-        cfg.validate()?;
+        cfg.validate()
+            .map_err(|e| validate::locate_invalid(e, text, origin))?;
         Ok(cfg)
     }
 

@@ -9,7 +9,8 @@ pub enum ConfigError {
     /// The file could not be read.
     #[error("config `{path}`: cannot read: {message}")]
     Read { path: String, message: String },
-    /// The file is not valid TOML for the config's shape (syntax, type, unknown key).
+    /// The file is not valid TOML for the config's shape (syntax, type, unknown key), or a
+    /// value in it is out of range (the message then holds the key, the value and the line).
     #[error("config `{origin}`: {message}")]
     Parse { origin: String, message: String },
     /// A value is out of range.
@@ -280,6 +281,29 @@ pub(crate) fn explain_toml_error(e: &toml::de::Error, text: &str) -> String {
         out = format!("line {line_no} (`{line}`): {out}");
     }
     out
+}
+
+/// Put the file (and the line, where the key is written in it) on an out-of-range value's
+/// error, so a hand-edited file's mistake can be found.
+pub(crate) fn locate_invalid(e: ConfigError, text: &str, origin: &str) -> ConfigError {
+    let ConfigError::Invalid { key, .. } = &e else {
+        return e;
+    };
+    let leaf = key.rsplit('.').next().unwrap_or(key);
+    let leaf = leaf.split('[').next().unwrap_or(leaf);
+    let at = text.lines().enumerate().find(|(_, l)| {
+        l.trim_start()
+            .strip_prefix(leaf)
+            .is_some_and(|rest| rest.trim_start().starts_with('='))
+    });
+    let place = match at {
+        Some((i, l)) => format!("line {} (`{}`): ", i + 1, l.trim()),
+        None => String::new(),
+    };
+    ConfigError::Parse {
+        origin: origin.to_string(),
+        message: format!("{place}{e}"),
+    }
 }
 
 /// Levenshtein distance, for key suggestions.
