@@ -145,6 +145,11 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     for f in &outcome.failures {
         eprintln!("error: {}: {}", f.path, f.error);
     }
+    // Each file's own warnings (damage, trimmed channels, GPS) first: they are in the report,
+    // and the terminal must not hide them either.
+    for w in outcome.report.inputs.iter().flat_map(|i| &i.warnings) {
+        eprintln!("warning: {w}");
+    }
     for w in outcome.report.all_warnings() {
         eprintln!("warning: {w}");
     }
