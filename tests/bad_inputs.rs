@@ -543,6 +543,36 @@ fn mcap_corpus() {
         });
     }
 
+    // validate on a cut file: the report is written for the data before the cut, and the
+    // terminal says where the file stopped.
+    let cut50 = s(&st.dir.join("cut50.mcap"));
+    cases.push(case(
+        "mcap: cut50, validate",
+        &[
+            "validate",
+            "--realizations",
+            "2",
+            "--out",
+            "rep-cut50",
+            &cut50,
+        ],
+        1,
+        &["cut50.mcap", "cut short at byte", "read up to t = 22.000 s"],
+    ));
+    cases.push(seq_case(
+        "mcap: no such file",
+        "missing.mcap",
+        2,
+        &["missing.mcap", "cannot read", "no such file"],
+    ));
+    cases.push(seq_case("mcap: a folder", ".", 2, &["is a directory"]));
+    cases.push(case(
+        "mcap: --gps file missing",
+        &["sequences", "--gps", "missing.nmea", &cut50],
+        2,
+        &["missing.nmea", "no such file"],
+    ));
+
     for (name, bytes) in [("zstd", &zstd), ("lz4", &lz4), ("plain", &plain)] {
         let mut b = bytes.clone();
         let at = flip_in_chunk(&mut b, 3);
