@@ -4,7 +4,10 @@
 //! it works without a summary or index and stops cleanly at the first damage: everything before
 //! it is kept, `Recording::damage` says where (byte offset) and up to which time, and a warning
 //! says the same; `strict` turns that into an error. Chunk CRCs are checked before a chunk's
-//! messages are used.
+//! messages are used. One exception to stopping: a chunk whose content is damaged (CRC or
+//! decompression) while the record framing around it is intact is skipped, with a warning,
+//! and reading goes on after it, so a flipped byte costs that chunk's data (a block gap,
+//! flagged like any other) instead of the rest of the file; `strict` refuses it instead.
 //!
 //! Memory stays at the f32 channels plus two batches of raw payloads: acceleration payloads are
 //! copied into a batch of about [`BATCH_BYTES`]; while one batch is parsed in parallel (rayon),
@@ -91,6 +94,19 @@ struct Stream<'a> {
     damage: Option<(u64, String)>,
     error: Option<IngestError>,
     warnings: Vec<String>,
+    /// Whether a damaged chunk may be skipped (not in strict reading).
+    skip_damaged_chunks: bool,
+    /// Where reading last resumed after a skipped chunk (a record boundary; 8 at the start).
+    resumed_at: usize,
+    /// Damaged chunks skipped: (byte offset of the chunk record, its first and last message
+    /// log time as its header gives them, ns, what was wrong).
+    skipped: Vec<(usize, u64, u64, String)>,
+}
+
+fn reader_options() -> LinearReaderOptions {
+    LinearReaderOptions::default()
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(RECORD_LIMIT)
 }
 
 impl Stream<'_> {
@@ -115,8 +131,11 @@ impl Stream<'_> {
             };
             match ev {
                 Err(e) => {
-                    self.damage = Some((self.fed as u64, e.to_string()));
-                    self.done = true;
+                    let message = e.to_string();
+                    if !self.skip_damaged_chunk(&message) {
+                        self.damage = Some((self.fed as u64, message));
+                        self.done = true;
+                    }
                 }
                 Ok(LinearReadEvent::ReadRequest(n)) => {
                     let m = n.min(self.bytes.len() - self.fed);
@@ -200,6 +219,50 @@ impl Stream<'_> {
                 }
             }
         }
+    }
+
+    /// If the reader failed inside a chunk record whose framing is intact, start a fresh
+    /// reader on the record after it and note the chunk as skipped. False when that is not
+    /// possible (not in a chunk, framing broken, strict reading), so reading stops there.
+    fn skip_damaged_chunk(&mut self, message: &str) -> bool {
+        const OP_CHUNK: u8 = 0x06;
+        if !self.skip_damaged_chunks {
+            return false;
+        }
+        let b = self.bytes;
+        let mut at = self.resumed_at;
+        while at + 9 <= b.len() {
+            let op = b[at];
+            let len = u64::from_le_bytes(b[at + 1..at + 9].try_into().expect("8 bytes"));
+            let Some(end) = (at as u64 + 9)
+                .checked_add(len)
+                .filter(|&e| e <= b.len() as u64)
+            else {
+                return false;
+            };
+            let end = end as usize;
+            if self.fed <= end {
+                // The record the reader was in when it failed: only a whole chunk that lies
+                // after the last resume point is skipped, so every skip moves forward.
+                if op != OP_CHUNK || at >= self.fed {
+                    return false;
+                }
+                self.reader = LinearReader::new_with_options(
+                    reader_options().with_skip_start_magic(true),
+                );
+                self.fed = end;
+                self.resumed_at = end;
+                let time = |k: usize| {
+                    b.get(at + 9 + k..at + 17 + k)
+                        .map_or(0, |t| u64::from_le_bytes(t.try_into().expect("8 bytes")))
+                };
+                self.skipped
+                    .push((at, time(0), time(8), message.to_string()));
+                return true;
+            }
+            at = end;
+        }
+        false
     }
 
     fn check_channel(
@@ -349,11 +412,7 @@ pub fn read(
         bytes,
         source,
         cfg,
-        reader: LinearReader::new_with_options(
-            LinearReaderOptions::default()
-                .with_prevalidate_chunk_crcs(true)
-                .with_record_length_limit(RECORD_LIMIT),
-        ),
+        reader: LinearReader::new_with_options(reader_options()),
         fed: 0,
         done: false,
         past_data_end: false,
@@ -366,6 +425,9 @@ pub fn read(
         damage: None,
         error: None,
         warnings: Vec::new(),
+        skip_damaged_chunks: !strict,
+        resumed_at: 8,
+        skipped: Vec::new(),
     };
     let mut grids: PerChannel<ChannelGrid> = PerChannel::from_fn(|_| ChannelGrid::new());
     let mut cur = Batch::with_capacity();
@@ -482,6 +544,12 @@ pub fn read(
         st.warnings.push(format!(
             "{source}: speed messages on `{}` were not in time order; sorted",
             cfg.speed_topic
+        ));
+    }
+    for (off, t_a, t_b, m) in std::mem::take(&mut st.skipped) {
+        let (a, b) = (st.rel_s(t_a), st.rel_s(t_b));
+        st.warnings.push(format!(
+            "{source}: the chunk at byte {off} (messages from t = {a:.3} to {b:.3} s) is damaged ({m}) and was skipped: its data is missing (flagged as a block gap), the rest of the file was read"
         ));
     }
     let mut warnings = st.warnings;
