@@ -578,8 +578,8 @@ fn mcap_corpus() {
         let at = flip_in_chunk(&mut b, 3);
         let file = format!("flip-{name}.mcap");
         let f = st.put(&file, &b);
-        // Reading stops at the damaged chunk (chunk 3, at t = 2 s) and says so; the data
-        // before it is used (here too little for a sequence, and that is said too).
+        // The damaged chunk (the 4th, from 2 s) is skipped with a warning that says where and
+        // which times it held; its blocks become a flagged gap, the rest of the file is read.
         cases.push(
             seq_case(
                 &format!("mcap: flipped byte, {name} chunk"),
@@ -587,13 +587,13 @@ fn mcap_corpus() {
                 0,
                 &[
                     &file,
-                    "damaged",
-                    "byte",
-                    "read up to t = 2.000 s",
-                    "no constant-speed sequence",
+                    "the chunk at byte",
+                    "messages from t = 2.000",
+                    "is damaged",
+                    "was skipped",
                 ],
             )
-            .seqs(0),
+            .seqs(2),
         );
         let mut strict = seq_args(&f);
         strict.insert(1, "--strict".into());

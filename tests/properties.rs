@@ -157,3 +157,68 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// One flipped byte anywhere in a chunked MCAP file (every message under a chunk CRC)
+    /// never yields a wrong sample: the read is an error, or every finite sample equals the
+    /// one written at the same absolute time, and samples lost to a skipped chunk are NaN and
+    /// said in a warning.
+    #[test]
+    fn mcap_flipped_byte_never_gives_wrong_samples(
+        layout in 0usize..3,
+        at in 0.0f64..1.0,
+        mask in 1u8..=255,
+    ) {
+        let rate = 512.0;
+        let n = 4096;
+        let rec = Recording {
+            source: "p".into(),
+            sample_rate_hz: rate,
+            t0_abs_ns: 1_000_000_000_000,
+            accel: PerChannel::from_fn(|c| {
+                (0..n).map(|i| (i % 251) as f32 * 0.01 + c.index() as f32).collect()
+            }),
+            speed: (0..8).map(|k| SpeedSample { t_s: k as f64, speed_kmh: 80.0 }).collect(),
+            ..Default::default()
+        };
+        let compression = [McapCompression::Zstd, McapCompression::Lz4, McapCompression::None][layout];
+        let opts = McapWriteOptions {
+            compression,
+            chunk_size: 4096,
+            block_len_samples: 64,
+            ..McapWriteOptions::default()
+        };
+        let mut out = Cursor::new(Vec::new());
+        imcap::write(&rec, &mut out, &opts).unwrap();
+        let mut bytes = out.into_inner();
+        let k = ((at * bytes.len() as f64) as usize).min(bytes.len() - 1);
+        bytes[k] ^= mask;
+        let cfg = Config::default().channels;
+        if let Ok(back) = imcap::read(&bytes, "p.mcap", &cfg, false) {
+            prop_assert!((back.sample_rate_hz - rate).abs() < 1e-9);
+            let shift_ns = back.t0_abs_ns as i128 - rec.t0_abs_ns as i128;
+            let shift = (shift_ns as f64 * rate / 1e9).round() as i64;
+            prop_assert!((shift as f64 * 1e9 / rate - shift_ns as f64).abs() < 1.0, "t0 off the grid");
+            let mut lost = 0;
+            for c in CHANNELS {
+                for (j, b) in back.accel.get(c).iter().enumerate() {
+                    let i = j as i64 + shift;
+                    prop_assert!(i >= 0 && (i as usize) < n, "sample at index {} outside the original", i);
+                    if b.is_nan() {
+                        lost += 1;
+                    } else {
+                        prop_assert_eq!(b.to_bits(), rec.accel.get(c)[i as usize].to_bits(), "{} sample {}", c, i);
+                    }
+                }
+            }
+            if lost > 0 || back.len() < n {
+                prop_assert!(
+                    back.damage.is_some() || !back.warnings.is_empty(),
+                    "{} samples lost without a word", lost
+                );
+            }
+        }
+    }
+}
