@@ -54,6 +54,28 @@ fn finite(key: &str, v: f64) -> Result<(), ConfigError> {
     }
 }
 
+/// Upper bounds far above any real use, so a typo in a hand-edited file (an exponent too many)
+/// is refused instead of asking for terabytes of memory or hours of work.
+pub(crate) const MAX_COMPONENTS: usize = 100_000;
+/// Longest synthesised track, m (25 x the paper's 2000 m).
+pub(crate) const MAX_TRACK_LENGTH_M: f64 = 50_000.0;
+/// Shortest synthesised wavelength, m: the track grid's spacing follows it.
+pub(crate) const MIN_TRACK_WAVELENGTH_M: f64 = 0.1;
+pub(crate) const MAX_REALIZATIONS: usize = 100_000;
+/// Highest integration rate, Hz.
+pub(crate) const MAX_INTERNAL_RATE_HZ: f64 = 1.0e6;
+/// Sequence length range, s: below 1 s a 20 s recording gives thousands of windows of a few
+/// samples; above an hour no constant-speed stretch is that long.
+pub(crate) const SEQUENCE_S_RANGE: (f64, f64) = (1.0, 3600.0);
+
+fn at_most(key: &str, v: f64, max: f64, unit: &str) -> Result<(), ConfigError> {
+    if v <= max {
+        Ok(())
+    } else {
+        Err(invalid(key, v, &format!("at most {max} {unit}")))
+    }
+}
+
 fn ordered(key_lo: &str, lo: f64, key_hi: &str, hi: f64) -> Result<(), ConfigError> {
     if lo < hi {
         Ok(())
@@ -92,10 +114,21 @@ impl Config {
         let t = &self.track;
         positive("track.omega_c_rad_per_m", t.omega_c_rad_per_m)?;
         positive("track.omega_r_rad_per_m", t.omega_r_rad_per_m)?;
-        if t.components == 0 {
-            return Err(invalid("track.components", 0, "at least 1 component"));
+        if t.components == 0 || t.components > MAX_COMPONENTS {
+            return Err(invalid(
+                "track.components",
+                t.components,
+                &format!("from 1 to {MAX_COMPONENTS} components"),
+            ));
         }
         positive("track.wavelength_min_m", t.wavelength_min_m)?;
+        if t.wavelength_min_m < MIN_TRACK_WAVELENGTH_M {
+            return Err(invalid(
+                "track.wavelength_min_m",
+                t.wavelength_min_m,
+                &format!("at least {MIN_TRACK_WAVELENGTH_M} m"),
+            ));
+        }
         positive("track.wavelength_max_m", t.wavelength_max_m)?;
         ordered(
             "track.wavelength_min_m",
@@ -114,6 +147,7 @@ impl Config {
         non_negative("track.fade_in_m", t.fade_in_m)?;
         non_negative("track.transient_m", t.transient_m)?;
         positive("track.length_m", t.length_m)?;
+        at_most("track.length_m", t.length_m, MAX_TRACK_LENGTH_M, "m")?;
         let start = t.fade_in_m + v.wheelbase_m + t.transient_m;
         if t.length_m <= start + t.wavelength_max_m {
             return Err(invalid(
@@ -153,11 +187,21 @@ impl Config {
         }
 
         let s = &self.simulation;
-        if s.realizations == 0 {
-            return Err(invalid("simulation.realizations", 0, "at least 1"));
+        if s.realizations == 0 || s.realizations > MAX_REALIZATIONS {
+            return Err(invalid(
+                "simulation.realizations",
+                s.realizations,
+                &format!("from 1 to {MAX_REALIZATIONS}"),
+            ));
         }
         positive("simulation.output_rate_hz", s.output_rate_hz)?;
         positive("simulation.internal_rate_hz", s.internal_rate_hz)?;
+        at_most(
+            "simulation.internal_rate_hz",
+            s.internal_rate_hz,
+            MAX_INTERNAL_RATE_HZ,
+            "Hz",
+        )?;
         let ratio = s.internal_rate_hz / s.output_rate_hz;
         if ratio < 1.0 || (ratio - ratio.round()).abs() > 1e-9 {
             return Err(invalid(
@@ -194,6 +238,14 @@ impl Config {
 
         let g = &self.segmentation;
         positive("segmentation.sequence_s", g.sequence_s)?;
+        let (lo, hi) = SEQUENCE_S_RANGE;
+        if !(lo..=hi).contains(&g.sequence_s) {
+            return Err(invalid(
+                "segmentation.sequence_s",
+                g.sequence_s,
+                &format!("from {lo} to {hi} s"),
+            ));
+        }
         positive("segmentation.speed_band_kmh", g.speed_band_kmh)?;
         non_negative("segmentation.min_speed_kmh", g.min_speed_kmh)?;
         positive("segmentation.max_gps_gap_s", g.max_gps_gap_s)?;
@@ -357,6 +409,23 @@ mod tests {
             e.contains("track.wavelength_min_m") && e.contains("less than"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn absurd_sizes_are_refused_before_any_work() {
+        // Each of these once aborted on a failed allocation or ran for minutes.
+        for (text, key) in [
+            ("[track]\ncomponents = 1000000000\n", "track.components"),
+            ("[track]\nlength_m = 1e12\n", "track.length_m"),
+            ("[track]\nwavelength_min_m = 1e-9\n", "track.wavelength_min_m"),
+            ("[simulation]\nrealizations = 1000000000\n", "simulation.realizations"),
+            ("[simulation]\ninternal_rate_hz = 1.6384e12\n", "simulation.internal_rate_hz"),
+            ("[segmentation]\nsequence_s = 1e-6\n", "segmentation.sequence_s"),
+        ] {
+            let e = err(text);
+            assert!(e.contains(key) && e.contains("line 2"), "{text}: {e}");
+        }
+        assert!(Config::default().validate().is_ok());
     }
 
     #[test]
