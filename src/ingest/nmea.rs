@@ -90,6 +90,11 @@ fn parse_date(s: &str) -> Option<i64> {
 
 /// Check the checksum; returns the sentence body between `$` and `*`.
 fn body(line: &str) -> Result<&str, String> {
+    // NMEA 0183 is ASCII; the byte-position slicing below (and in the field parsers) relies
+    // on it, so a line with any other byte (line noise, a binary blob) is a bad sentence.
+    if !line.is_ascii() {
+        return Err("bytes that are not ASCII in the sentence (line noise?)".into());
+    }
     let start = line.find('$').ok_or("no `$` starting a sentence")?;
     let s = &line[start + 1..];
     let star = s
