@@ -915,6 +915,25 @@ fn nmea_corpus() {
         &["no-fix.nmea", "46 without a fix"],
         None,
     ));
+    // Found by the `nmea_parse` fuzz target: a non-ASCII byte inside the checksum panicked
+    // on a string slice.
+    cases.push(Case {
+        name: "nmea: non-ASCII checksum (fuzz)".into(),
+        args: vec![
+            "sequences".into(),
+            "--gps".into(),
+            corpus("nmea-fuzz-non-ascii-checksum.nmea"),
+            rec.clone(),
+        ],
+        code: 2,
+        words: vec![
+            "nmea-fuzz-non-ascii-checksum.nmea".into(),
+            "no GPS speed".into(),
+            "line 1".into(),
+            "not ASCII".into(),
+        ],
+        sequences: None,
+    });
     run_cases(&st.dir, &cases);
 }
 
