@@ -1002,6 +1002,43 @@ fn config_corpus() {
             words,
         ));
     }
+    // Sizes that once aborted on a failed allocation or ran for minutes are refused at once.
+    for (name, text, key) in [
+        (
+            "config-huge-track.toml",
+            "[track]\nlength_m = 1e12\n",
+            "track.length_m",
+        ),
+        (
+            "config-tiny-wavelength.toml",
+            "[track]\nwavelength_min_m = 1e-9\n",
+            "track.wavelength_min_m",
+        ),
+        (
+            "config-many-components.toml",
+            "[track]\ncomponents = 1000000000\n",
+            "track.components",
+        ),
+        (
+            "config-tiny-sequence.toml",
+            "[segmentation]\nsequence_s = 1e-6\n",
+            "segmentation.sequence_s",
+        ),
+    ] {
+        let f = st.put(name, text);
+        cases.push(case(
+            &format!("config: {name}"),
+            &["--config", &f, "validate", "--out", "r", "nothing.mcap"],
+            2,
+            &[name, "line 2", key],
+        ));
+    }
+    cases.push(case(
+        "fixture: 1e8 s schedule",
+        &["fixture", "--out", "f.mcap", "--profile", "0-100000000:100"],
+        2,
+        &["--profile", "100000000", "6 h"],
+    ));
     cases.push(case(
         "config: --quality QN3",
         &["validate", "--quality", "QN3", "--out", "r", "nothing.mcap"],
