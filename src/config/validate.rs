@@ -417,10 +417,22 @@ mod tests {
         for (text, key) in [
             ("[track]\ncomponents = 1000000000\n", "track.components"),
             ("[track]\nlength_m = 1e12\n", "track.length_m"),
-            ("[track]\nwavelength_min_m = 1e-9\n", "track.wavelength_min_m"),
-            ("[simulation]\nrealizations = 1000000000\n", "simulation.realizations"),
-            ("[simulation]\ninternal_rate_hz = 1.6384e12\n", "simulation.internal_rate_hz"),
-            ("[segmentation]\nsequence_s = 1e-6\n", "segmentation.sequence_s"),
+            (
+                "[track]\nwavelength_min_m = 1e-9\n",
+                "track.wavelength_min_m",
+            ),
+            (
+                "[simulation]\nrealizations = 1000000000\n",
+                "simulation.realizations",
+            ),
+            (
+                "[simulation]\ninternal_rate_hz = 1.6384e12\n",
+                "simulation.internal_rate_hz",
+            ),
+            (
+                "[segmentation]\nsequence_s = 1e-6\n",
+                "segmentation.sequence_s",
+            ),
         ] {
             let e = err(text);
             assert!(e.contains(key) && e.contains("line 2"), "{text}: {e}");

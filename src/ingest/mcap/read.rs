@@ -247,9 +247,8 @@ impl Stream<'_> {
                 if op != OP_CHUNK || at >= self.fed {
                     return false;
                 }
-                self.reader = LinearReader::new_with_options(
-                    reader_options().with_skip_start_magic(true),
-                );
+                self.reader =
+                    LinearReader::new_with_options(reader_options().with_skip_start_magic(true));
                 self.fed = end;
                 self.resumed_at = end;
                 let time = |k: usize| {
