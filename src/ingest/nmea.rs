@@ -88,6 +88,12 @@ fn parse_date(s: &str) -> Option<i64> {
     Some(days_from_civil(y, m, d))
 }
 
+/// A speed field that can be a ground speed: finite and not negative (`1e999` parses to
+/// infinity, and the checksum does not catch a receiver that wrote it).
+fn speed_ok(v: f64) -> bool {
+    v.is_finite() && v >= 0.0
+}
+
 /// Check the checksum; returns the sentence body between `$` and `*`.
 fn body(line: &str) -> Result<&str, String> {
     // NMEA 0183 is ASCII; the byte-position slicing below (and in the field parsers) relies
@@ -220,7 +226,7 @@ pub fn parse(reader: impl Read, source: &str) -> Result<GpsLog, IngestError> {
                     log.no_fix += 1;
                     continue;
                 }
-                let Ok(knots) = f[7].parse::<f64>() else {
+                let Some(knots) = f[7].parse::<f64>().ok().filter(|k| speed_ok(*k)) else {
                     bad(&mut log, lineno, format!("RMC speed `{}`", f[7]));
                     continue;
                 };
@@ -257,7 +263,8 @@ pub fn parse(reader: impl Read, source: &str) -> Result<GpsLog, IngestError> {
                     f[7].parse::<f64>().ok()
                 } else {
                     f[5].parse::<f64>().ok().map(|k| k * 1.852)
-                };
+                }
+                .filter(|v| speed_ok(*v));
                 let Some(speed) = speed else {
                     if f[5].is_empty() && f[7].is_empty() {
                         log.no_fix += 1;
