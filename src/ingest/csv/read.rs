@@ -266,6 +266,14 @@ pub fn read(
             let cell = clean(cells[si]);
             if !cell.is_empty() {
                 let v = num(si)?;
+                if !v.is_finite() {
+                    return Err(text_err(
+                        lineno,
+                        Some(col_label(si)),
+                        format!("speed `{}`", short(cell)),
+                        "a finite speed (leave the cell empty where the GPS had no update)".into(),
+                    ));
+                }
                 speed.push((t - t0, v));
             }
         }
