@@ -838,6 +838,16 @@ fn csv_corpus() {
             &["csv-mixed-delimiters.csv", "line 4", "delimiter"],
         ),
         (
+            "csv-infinite-speed.csv",
+            &[
+                "csv-infinite-speed.csv",
+                "line 4",
+                "column 6 (`speed_kmh`)",
+                "1e999",
+                "finite speed",
+            ],
+        ),
+        (
             "csv-decimal-comma.csv",
             &["csv-decimal-comma.csv", "line 2", "ambiguous", "`;`"],
         ),
@@ -931,6 +941,24 @@ fn nmea_corpus() {
             "no GPS speed".into(),
             "line 1".into(),
             "not ASCII".into(),
+        ],
+        sequences: None,
+    });
+    // Also found by `nmea_parse`: a speed field `...E1226` parsed to an infinite speed.
+    cases.push(Case {
+        name: "nmea: infinite speed (fuzz)".into(),
+        args: vec![
+            "sequences".into(),
+            "--gps".into(),
+            corpus("nmea-fuzz-infinite-speed.nmea"),
+            rec.clone(),
+        ],
+        code: 2,
+        words: vec![
+            "nmea-fuzz-infinite-speed.nmea".into(),
+            "no GPS speed".into(),
+            "2 bad sentences".into(),
+            "line 4".into(),
         ],
         sequences: None,
     });

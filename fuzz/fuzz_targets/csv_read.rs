@@ -13,5 +13,6 @@ fuzz_target!(|data: &[u8]| {
         assert_eq!(rec.accel.frame1.len(), n);
         assert_eq!(rec.accel.frame2.len(), n);
         assert!(rec.sample_rate_hz.is_finite() && rec.sample_rate_hz > 0.0);
+        assert!(rec.speed.iter().all(|s| s.speed_kmh.is_finite() && s.t_s.is_finite()));
     }
 });
