@@ -11,7 +11,8 @@
 //! Added here: the CSV round trip with what the older one leaves out (the sparse speed
 //! column, rows missing in a gap, a NaN in one channel), and the MCAP round trip over every
 //! layout the writer offers, damaged by a cut at an arbitrary byte: what is read back is
-//! always a prefix of what was written.
+//! always a prefix of what was written; and one flipped byte anywhere in a chunked MCAP file
+//! never yields a wrong sample (lost samples are NaN and said).
 
 use bogieval::channel::{CHANNELS, PerChannel};
 use bogieval::config::Config;
