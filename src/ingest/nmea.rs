@@ -88,8 +88,19 @@ fn parse_date(s: &str) -> Option<i64> {
     Some(days_from_civil(y, m, d))
 }
 
+/// A speed field that can be a ground speed: finite and not negative (`1e999` parses to
+/// infinity, and the checksum does not catch a receiver that wrote it).
+fn speed_ok(v: f64) -> bool {
+    v.is_finite() && v >= 0.0
+}
+
 /// Check the checksum; returns the sentence body between `$` and `*`.
 fn body(line: &str) -> Result<&str, String> {
+    // NMEA 0183 is ASCII; the byte-position slicing below (and in the field parsers) relies
+    // on it, so a line with any other byte (line noise, a binary blob) is a bad sentence.
+    if !line.is_ascii() {
+        return Err("bytes that are not ASCII in the sentence (line noise?)".into());
+    }
     let start = line.find('$').ok_or("no `$` starting a sentence")?;
     let s = &line[start + 1..];
     let star = s
@@ -215,7 +226,7 @@ pub fn parse(reader: impl Read, source: &str) -> Result<GpsLog, IngestError> {
                     log.no_fix += 1;
                     continue;
                 }
-                let Ok(knots) = f[7].parse::<f64>() else {
+                let Some(knots) = f[7].parse::<f64>().ok().filter(|k| speed_ok(*k)) else {
                     bad(&mut log, lineno, format!("RMC speed `{}`", f[7]));
                     continue;
                 };
@@ -252,7 +263,8 @@ pub fn parse(reader: impl Read, source: &str) -> Result<GpsLog, IngestError> {
                     f[7].parse::<f64>().ok()
                 } else {
                     f[5].parse::<f64>().ok().map(|k| k * 1.852)
-                };
+                }
+                .filter(|v| speed_ok(*v));
                 let Some(speed) = speed else {
                     if f[5].is_empty() && f[7].is_empty() {
                         log.no_fix += 1;
@@ -304,8 +316,13 @@ pub fn parse(reader: impl Read, source: &str) -> Result<GpsLog, IngestError> {
         return Err(IngestError::format(
             source,
             format!(
-                "no GPS speed in the NMEA log ({lineno} lines, {} bad sentences, {} without a fix); expected RMC or VTG sentences with a fix",
-                log.bad_sentences, log.no_fix
+                "no GPS speed in the NMEA log ({lineno} lines, {} bad sentences, {} without a fix{}); expected RMC or VTG sentences with a fix",
+                log.bad_sentences,
+                log.no_fix,
+                log.first_bad
+                    .as_ref()
+                    .map(|(l, why)| format!("; the first bad one on line {l}: {why}"))
+                    .unwrap_or_default()
             ),
         ));
     }

@@ -162,10 +162,19 @@ pub fn read(
         }
         let cells: Vec<&str> = l.split(delim).collect();
         if cells.len() != cols.names.len() {
-            let hint = if delim == ',' && cells.len() > cols.names.len() {
-                "; a decimal comma with the `,` delimiter is ambiguous: export with `;` as the delimiter or use decimal points"
+            let other = ['\t', ';', ',']
+                .into_iter()
+                .find(|&d| d != delim && l.split(d).count() == cols.names.len());
+            let hint = if let Some(d) = other {
+                format!(
+                    "; this line is split by `{}` but the header by `{}`: use one delimiter throughout",
+                    d.escape_default(),
+                    delim.escape_default()
+                )
+            } else if delim == ',' && cells.len() > cols.names.len() {
+                "; a decimal comma with the `,` delimiter is ambiguous: export with `;` as the delimiter or use decimal points".to_string()
             } else {
-                ""
+                String::new()
             };
             return Err(text_err(
                 lineno,
@@ -257,6 +266,14 @@ pub fn read(
             let cell = clean(cells[si]);
             if !cell.is_empty() {
                 let v = num(si)?;
+                if !v.is_finite() {
+                    return Err(text_err(
+                        lineno,
+                        Some(col_label(si)),
+                        format!("speed `{}`", short(cell)),
+                        "a finite speed (leave the cell empty where the GPS had no update)".into(),
+                    ));
+                }
                 speed.push((t - t0, v));
             }
         }
