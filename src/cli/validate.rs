@@ -1,8 +1,9 @@
 //! `bogieval validate`: the main job. Recordings in; a report folder and a verdict out.
 
 use super::progress::Bar;
+use super::simulate::{MethodArg, ScalingArg};
 use bogieval::campaign::{self, CampaignOptions, Status};
-use bogieval::config::{Method, Scaling, parse_quality_list};
+use bogieval::config::parse_quality_list;
 use bogieval::ingest::ReadOptions;
 use bogieval::report;
 use std::path::{Path, PathBuf};
@@ -65,19 +66,6 @@ pub struct Args {
     fail_above: Option<f64>,
 }
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum MethodArg {
-    Freq,
-    Exact,
-    Rk4,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum ScalingArg {
-    Peak,
-    Sigma,
-}
-
 fn default_out(first: &Path) -> PathBuf {
     let stem = first
         .file_stem()
@@ -113,17 +101,10 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         cfg.simulation.seed = s;
     }
     if let Some(m) = args.method {
-        cfg.simulation.method = match m {
-            MethodArg::Freq => Method::Freq,
-            MethodArg::Exact => Method::Exact,
-            MethodArg::Rk4 => Method::Rk4,
-        };
+        cfg.simulation.method = m.into();
     }
     if let Some(s) = args.scaling {
-        cfg.track.scaling = match s {
-            ScalingArg::Peak => Scaling::Peak,
-            ScalingArg::Sigma => Scaling::Sigma,
-        };
+        cfg.track.scaling = s.into();
     }
     if let Some(p) = args.fail_above {
         cfg.comparison.axle_threshold_pct = p;
