@@ -2,12 +2,12 @@
 
 use super::simulate::{MethodArg, ScalingArg, StatsJson, filter_for, request};
 use anyhow::{Context, bail};
+use bogieval::campaign::Progress;
 use bogieval::config::{Quality, parse_quality_list};
 use bogieval::model::{SimStats, simulate};
 use bogieval::plot::{Chart, ErrorBar, Series, Style, render_grid};
 use bogieval::signal::BandFilter;
 use bogieval::{CHANNELS, Channel};
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -108,11 +108,8 @@ fn run_points(
         .iter()
         .flat_map(|&v| qualities.iter().map(move |&q| (v, q)))
         .collect();
-    let bar = ProgressBar::new(points.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} points {elapsed}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = super::progress::Bar::new();
+    bar.stage("sweep points", points.len() as u64);
     let out = points
         .par_iter()
         .map(|&(v, q)| {
@@ -132,11 +129,11 @@ fn run_points(
             );
             req.filter = filter.as_ref().map(|f| f as &dyn BandFilter);
             let s = simulate(cfg, &req).with_context(|| format!("{v} km/h, {q}"))?;
-            bar.inc(1);
+            bar.step();
             Ok(s)
         })
         .collect::<anyhow::Result<Vec<_>>>();
-    bar.finish_and_clear();
+    bar.finish();
     out
 }
 
