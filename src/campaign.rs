@@ -16,6 +16,7 @@ use crate::config::{Config, Method, Quality};
 use crate::ingest::{self, ReadOptions};
 use crate::model::{self, SimRequest};
 use crate::pipeline::{self, Measurement, SequenceResult};
+pub use crate::progress::{NoProgress, Progress};
 use crate::recording::Damage;
 use crate::report::{
     GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow, RmsCurve, RunInfo, SequenceRow,
@@ -55,25 +56,6 @@ pub struct FileFailure {
     pub path: String,
     /// What went wrong (the ingest error's message).
     pub error: String,
-}
-
-/// Something that shows progress; the CLI shows a bar, the library's callers may show nothing.
-pub trait Progress: Sync {
-    /// A new stage with `total` steps.
-    fn stage(&self, name: &str, total: u64);
-    /// One step of the current stage done.
-    fn step(&self);
-    /// The current stage is over.
-    fn finish(&self);
-}
-
-/// Progress that shows nothing.
-pub struct NoProgress;
-
-impl Progress for NoProgress {
-    fn stage(&self, _: &str, _: u64) {}
-    fn step(&self) {}
-    fn finish(&self) {}
 }
 
 /// What a campaign is run on.

@@ -1,7 +1,7 @@
 //! Progress bars on stderr (indicatif hides them when stderr is not a terminal, so piped and
 //! CI output stays clean).
 
-use bogieval::campaign::Progress;
+use bogieval::progress::Progress;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::sync::Mutex;
 

@@ -2,10 +2,10 @@
 
 use super::simulate::{MethodArg, ScalingArg, StatsJson, filter_for, request};
 use anyhow::{Context, bail};
-use bogieval::campaign::Progress;
 use bogieval::config::{Quality, parse_quality_list};
 use bogieval::model::{SimStats, simulate};
 use bogieval::plot::{Chart, ErrorBar, Series, Style, render_grid};
+use bogieval::progress::Progress;
 use bogieval::signal::BandFilter;
 use bogieval::{CHANNELS, Channel};
 use rayon::prelude::*;
