@@ -76,26 +76,8 @@ pub struct Args {
     /// Track quality level, QN1 (good) or QN2 (poorer, still in service).
     #[arg(long, default_value = "QN2")]
     quality: Quality,
-    /// Number of track realisations [default: simulation.realizations, 100].
-    #[arg(long)]
-    realizations: Option<usize>,
-    /// Seed of the first realisation [default: simulation.seed, 0].
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Solver [default: simulation.method, freq]. `freq` gives each track's long-run
-    /// (steady-state) RMS; `exact` and `rk4` give the RMS of a 2000 m run, which matches the
-    /// frequency-domain response of the same track over the same stretch to 0.01% and scatters
-    /// around the long-run value by a few percent per realisation.
-    #[arg(long, value_enum)]
-    method: Option<MethodArg>,
-    /// Amplitude scaling [default: track.scaling, peak]. The two differ by about 1.4x.
-    #[arg(long, value_enum)]
-    scaling: Option<ScalingArg>,
-    /// Band-pass the outputs to the track band at this speed, [V/120 m, V/3 m], with the
-    /// measurement filter (`filter` section) before the RMS, as the paper did with the
-    /// measurements.
-    #[arg(long)]
-    filtered: bool,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -283,47 +265,64 @@ fn write_series(
 }
 
 /// Build the library request from arguments and config.
-pub fn request<'a>(
-    cfg: &Config,
-    speed: f64,
-    quality: Quality,
-    realizations: Option<usize>,
-    seed: Option<u64>,
-    method: Option<MethodArg>,
-    scaling: Option<ScalingArg>,
-) -> SimRequest<'a> {
-    let mut req = SimRequest::from_config(cfg, speed, quality);
-    if let Some(r) = realizations {
-        req.realizations = r;
+/// Solver options shared by `simulate` and `sweep`; each one left out takes the config's value.
+#[derive(Debug, clap::Args)]
+pub struct SolverArgs {
+    /// Number of track realisations per point [default: simulation.realizations, 100].
+    #[arg(long)]
+    pub realizations: Option<usize>,
+    /// Seed of the first realisation; realisation r uses seed + r [default: simulation.seed, 0].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Solver [default: simulation.method, freq]. `freq` gives each track's long-run
+    /// (steady-state) RMS; `exact` and `rk4` give the RMS of a 2000 m run, which matches the
+    /// frequency-domain response of the same track over the same stretch to 0.01% and scatters
+    /// around the long-run value by a few percent per realisation.
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Amplitude scaling [default: track.scaling, peak]. The two differ by about 1.4x.
+    #[arg(long, value_enum)]
+    pub scaling: Option<ScalingArg>,
+    /// Band-pass the outputs to the track band at each speed, [V/120 m, V/3 m], with the
+    /// measurement filter (`filter` section) before the RMS, as the paper did with the
+    /// measurements.
+    #[arg(long)]
+    pub filtered: bool,
+}
+
+impl SolverArgs {
+    /// The request for one point: the config's simulation settings with these options on top.
+    pub fn request<'a>(&self, cfg: &Config, speed: f64, quality: Quality) -> SimRequest<'a> {
+        let mut req = SimRequest::from_config(cfg, speed, quality);
+        if let Some(r) = self.realizations {
+            req.realizations = r;
+        }
+        if let Some(s) = self.seed {
+            req.seed = s;
+        }
+        if let Some(m) = self.method {
+            req.method = m.into();
+        }
+        if let Some(s) = self.scaling {
+            req.scaling = s.into();
+        }
+        req
     }
-    if let Some(s) = seed {
-        req.seed = s;
+
+    /// The measurement filter at `speed_kmh` when `--filtered` is given.
+    pub fn filter(&self, cfg: &Config, speed_kmh: f64) -> anyhow::Result<Option<BandPass>> {
+        if self.filtered {
+            filter_for(cfg, speed_kmh).map(Some)
+        } else {
+            Ok(None)
+        }
     }
-    if let Some(m) = method {
-        req.method = m.into();
-    }
-    if let Some(s) = scaling {
-        req.scaling = s.into();
-    }
-    req
 }
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let cfg = super::load_config(config)?;
-    let filter = if args.filtered {
-        Some(filter_for(&cfg, args.speed)?)
-    } else {
-        None
-    };
-    let mut req = request(
-        &cfg,
-        args.speed,
-        args.quality,
-        args.realizations,
-        args.seed,
-        args.method,
-        args.scaling,
-    );
+    let filter = args.solver.filter(&cfg, args.speed)?;
+    let mut req = args.solver.request(&cfg, args.speed, args.quality);
     req.filter = filter.as_ref().map(|f| f as &dyn BandFilter);
     let stats = simulate(&cfg, &req)?;
     if let Some(path) = &args.series {

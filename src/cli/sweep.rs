@@ -1,6 +1,6 @@
 //! `bogieval sweep`: RMS of every output against speed per track level (the paper's Fig. 6).
 
-use super::simulate::{MethodArg, ScalingArg, StatsJson, filter_for, request};
+use super::simulate::{SolverArgs, StatsJson};
 use anyhow::{Context, bail};
 use bogieval::config::{Quality, parse_quality_list};
 use bogieval::model::{SimStats, simulate};
@@ -37,21 +37,8 @@ pub struct Args {
     /// Track levels, comma-separated.
     #[arg(long, default_value = "QN1,QN2")]
     quality: String,
-    /// Realisations per point [default: simulation.realizations, 100].
-    #[arg(long)]
-    realizations: Option<usize>,
-    /// Seed of the first realisation at every point [default: simulation.seed, 0].
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Solver [default: simulation.method, freq].
-    #[arg(long, value_enum)]
-    method: Option<MethodArg>,
-    /// Amplitude scaling [default: track.scaling, peak].
-    #[arg(long, value_enum)]
-    scaling: Option<ScalingArg>,
-    /// Band-pass each point's outputs to its speed's track band before the RMS.
-    #[arg(long)]
-    filtered: bool,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
@@ -113,20 +100,8 @@ fn run_points(
     let out = points
         .par_iter()
         .map(|&(v, q)| {
-            let filter = if args.filtered {
-                Some(filter_for(cfg, v)?)
-            } else {
-                None
-            };
-            let mut req = request(
-                cfg,
-                v,
-                q,
-                args.realizations,
-                args.seed,
-                args.method,
-                args.scaling,
-            );
+            let filter = args.solver.filter(cfg, v)?;
+            let mut req = args.solver.request(cfg, v, q);
             req.filter = filter.as_ref().map(|f| f as &dyn BandFilter);
             let s = simulate(cfg, &req).with_context(|| format!("{v} km/h, {q}"))?;
             bar.step();

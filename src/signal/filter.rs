@@ -95,6 +95,16 @@ impl BandPass {
         })
     }
 
+    /// The Butterworth sections for `sample_rate_hz`: the stored ones at the design rate,
+    /// designed afresh at any other rate.
+    fn sections_at(&self, sample_rate_hz: f64) -> std::borrow::Cow<'_, [Coefficients<f64>]> {
+        if sample_rate_hz == self.design_rate_hz {
+            std::borrow::Cow::Borrowed(&self.sections)
+        } else {
+            std::borrow::Cow::Owned(design(self.band, self.order, sample_rate_hz))
+        }
+    }
+
     /// The rate the filter was designed at, Hz.
     pub fn design_rate_hz(&self) -> f64 {
         self.design_rate_hz
@@ -130,16 +140,10 @@ impl BandPass {
         match self.kind {
             FilterKind::Fft => brick_wall(self.band, x, sample_rate_hz),
             FilterKind::Butterworth => {
-                let redesigned;
-                let s = if sample_rate_hz == self.design_rate_hz {
-                    &self.sections
-                } else {
-                    redesigned = design(self.band, self.order, sample_rate_hz);
-                    &redesigned
-                };
+                let s = self.sections_at(sample_rate_hz);
                 let pad = self.pad_len(x.len(), s.len());
                 let mut ext = odd_extension(x, pad);
-                filtfilt(s, &mut ext);
+                filtfilt(&s, &mut ext);
                 x.copy_from_slice(&ext[pad..pad + x.len()]);
             }
         }
@@ -167,16 +171,10 @@ impl BandPass {
                 }
             }
             FilterKind::Butterworth => {
-                let redesigned;
-                let s = if sample_rate_hz == self.design_rate_hz {
-                    &self.sections
-                } else {
-                    redesigned = design(self.band, self.order, sample_rate_hz);
-                    &redesigned
-                };
+                let s = self.sections_at(sample_rate_hz);
                 let pad = self.pad_len(x.len(), s.len());
                 let mut ext = odd_extension_lanes(x, pad);
-                filtfilt_lanes(s, &mut ext);
+                filtfilt_lanes(&s, &mut ext);
                 x.copy_from_slice(&ext[pad..pad + x.len()]);
             }
         }
