@@ -19,6 +19,7 @@ fn req(speed: f64, q: Quality) -> SimRequest<'static> {
         method: Method::Freq,
         scaling: Scaling::Peak,
         filter: None,
+        memo: None,
     }
 }
 

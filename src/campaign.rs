@@ -14,7 +14,7 @@ use crate::compare::{
 };
 use crate::config::{Config, Method, Quality};
 use crate::ingest::{self, ReadOptions};
-use crate::model::{self, SimRequest};
+use crate::model::{self, SimRequest, TrackMemo};
 use crate::pipeline::{self, Measurement, SequenceResult};
 pub use crate::progress::{NoProgress, Progress};
 use crate::recording::Damage;
@@ -241,6 +241,7 @@ fn simulate_group(
     cfg: &Config,
     speed_kmh: f64,
     sample_rate_hz: f64,
+    memo: &TrackMemo,
 ) -> Result<SimulatedGroup, CampaignError> {
     let band = Band::for_speed(
         speed_kmh,
@@ -259,6 +260,7 @@ fn simulate_group(
             .map_err(|e| sim_err(e.to_string()))?;
         let mut req = SimRequest::from_config(cfg, speed_kmh, quality);
         req.filter = Some(&filter);
+        req.memo = Some(memo);
         let s = model::simulate(cfg, &req).map_err(|e| sim_err(e.to_string()))?;
         k_eta_sq.push((quality, s.mean_k_eta_sq));
         levels.push(SimulatedLevel {
@@ -320,11 +322,13 @@ fn build_report(
         measured_groups.push((label, mean, sp, members.clone()));
     }
 
+    // The groups' speeds mostly share UIC classes, so their tracks are synthesised once.
+    let memo = TrackMemo::new();
     progress.stage("simulating", measured_groups.len() as u64);
     let sims: Vec<Result<SimulatedGroup, CampaignError>> = measured_groups
         .par_iter()
         .map(|(_, mean, _, _)| {
-            let r = simulate_group(cfg, *mean, fs);
+            let r = simulate_group(cfg, *mean, fs, &memo);
             progress.step();
             r
         })
@@ -435,7 +439,7 @@ fn build_report(
         })
         .collect();
     let group_speeds: Vec<f64> = cases.iter().map(|c| c.measured.speed_kmh).collect();
-    let rms_curves = rms_curves(cfg, &group_speeds, fs)?;
+    let rms_curves = rms_curves(cfg, &group_speeds, fs, &memo)?;
 
     Ok(ValidationReport {
         run: RunInfo::from_config(cfg, opts.command_line.clone(), opts.timestamp_utc.clone()),
@@ -531,6 +535,7 @@ fn rms_curves(
     cfg: &Config,
     group_speeds: &[f64],
     sample_rate_hz: f64,
+    memo: &TrackMemo,
 ) -> Result<Vec<RmsCurve>, CampaignError> {
     let top = group_speeds
         .iter()
@@ -562,6 +567,7 @@ fn rms_curves(
                 req.realizations = cfg.simulation.realizations.min(CURVE_REALIZATIONS);
                 req.method = Method::Freq;
                 req.filter = Some(&filter);
+                req.memo = Some(memo);
                 let s = model::simulate(cfg, &req).map_err(|e| err(e.to_string()))?;
                 Ok(s.mean)
             })

@@ -40,6 +40,7 @@ fn a_long_run_converges_to_the_frequency_domain_model() {
         method: Method::Freq,
         scaling: cfg.track.scaling,
         filter: Some(&filter),
+        memo: None,
     };
     let sim = simulate(&cfg, &req).unwrap();
     for c in CHANNELS {

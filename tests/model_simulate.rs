@@ -52,6 +52,7 @@ fn req(speed: f64, q: Quality, r: usize, method: Method) -> SimRequest<'static> 
         method,
         scaling: Scaling::Peak,
         filter: None,
+        memo: None,
     }
 }
 

@@ -95,6 +95,8 @@ fn run_points(
         .iter()
         .flat_map(|&v| qualities.iter().map(move |&q| (v, q)))
         .collect();
+    // Speeds of one UIC class share their tracks: synthesise each once.
+    let memo = bogieval::model::TrackMemo::new();
     let bar = super::progress::Bar::new();
     bar.stage("sweep points", points.len() as u64);
     let out = points
@@ -103,6 +105,7 @@ fn run_points(
             let filter = args.solver.filter(cfg, v)?;
             let mut req = args.solver.request(cfg, v, q);
             req.filter = filter.as_ref().map(|f| f as &dyn BandFilter);
+            req.memo = Some(&memo);
             let s = simulate(cfg, &req).with_context(|| format!("{v} km/h, {q}"))?;
             bar.step();
             Ok(s)

@@ -17,6 +17,7 @@ mod error;
 pub mod exact;
 pub mod freq;
 pub mod grid;
+pub mod memo;
 pub mod rk4;
 pub mod simulate;
 pub mod system;
@@ -25,6 +26,7 @@ pub mod track;
 pub use error::ModelError;
 pub use exact::simulate_series;
 pub use freq::FreqResponse;
+pub use memo::{TrackMemo, TrackSummary};
 pub use simulate::{
     RunSeries, SimRequest, SimStats, response_psd, response_psd_with_k2, simulate, simulate_run,
 };

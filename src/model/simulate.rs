@@ -16,6 +16,7 @@
 
 use super::exact::simulate_cubic;
 use super::freq::FreqResponse;
+use super::memo::{TrackMemo, TrackSummary};
 use super::rk4::simulate_rk4;
 use super::{BogieSystem, ModelError, Track, TrackSpec};
 use crate::channel::{CHANNELS, PerChannel};
@@ -41,6 +42,9 @@ pub struct SimRequest<'a> {
     pub scaling: Scaling,
     /// Measurement filter applied before the RMS, if any.
     pub filter: Option<&'a dyn BandFilter>,
+    /// Tracks already synthesised by earlier requests (used by the `freq` solver, which needs
+    /// only K_eta, peak and sigma of each track); `None` synthesises every track.
+    pub memo: Option<&'a TrackMemo>,
 }
 
 impl<'a> SimRequest<'a> {
@@ -54,6 +58,7 @@ impl<'a> SimRequest<'a> {
             method: cfg.simulation.method,
             scaling: cfg.track.scaling,
             filter: None,
+            memo: None,
         }
     }
 }
@@ -226,7 +231,6 @@ pub fn simulate(cfg: &Config, req: &SimRequest) -> Result<SimStats, ModelError> 
     let sys = BogieSystem::new(&cfg.vehicle)?;
     let spec = spec_for(cfg, req.speed_kmh, req.quality, req.scaling)?;
     let v = req.speed_kmh / 3.6;
-    let (lo_m, hi_m) = spec.sigma_band_m;
     let extend_m = if req.filter.is_some() {
         v * cfg.filter.margin_s
     } else {
@@ -242,7 +246,13 @@ pub fn simulate(cfg: &Config, req: &SimRequest) -> Result<SimStats, ModelError> 
     let results: Vec<(PerChannel<f64>, f64, f64, f64)> = (0..req.realizations)
         .into_par_iter()
         .map(|r| {
-            let track = Track::synthesize(&spec, req.seed.wrapping_add(r as u64));
+            let seed = req.seed.wrapping_add(r as u64);
+            if let (Some(ms), Some(memo)) = (&freq, req.memo) {
+                let t = memo.summary(&spec, seed);
+                let rms = ms.map(|_, m| t.k_eta * m.sqrt());
+                return Ok((rms, t.peak_mm, t.sigma_mm, t.k_eta));
+            }
+            let track = Track::synthesize(&spec, seed);
             let rms = match &freq {
                 Some(ms) => ms.map(|_, m| track.k_eta() * m.sqrt()),
                 None => {
@@ -251,12 +261,8 @@ pub fn simulate(cfg: &Config, req: &SimRequest) -> Result<SimStats, ModelError> 
                     series_rms(&mut run, req.filter)
                 }
             };
-            Ok((
-                rms,
-                track.achieved_peak_mm(),
-                track.achieved_sigma_band_mm(lo_m, hi_m),
-                track.k_eta(),
-            ))
+            let t = TrackSummary::of(&track);
+            Ok((rms, t.peak_mm, t.sigma_mm, t.k_eta))
         })
         .collect::<Result<_, ModelError>>()?;
     let per: Vec<PerChannel<f64>> = results.iter().map(|r| r.0).collect();
