@@ -13,16 +13,21 @@
 //! and a reason that says what to change: stretches without speed, runs of windows failing the
 //! speed test (merged into one entry per run), windows that pass the speed test but hold bad
 //! data, and the remainders too short for a sequence.
+//!
+//! The same steps run while a file is still being read ([`Segmenter`]); [`segment`] is the
+//! one-push case.
 
 mod group;
 pub mod quality;
 mod scan;
 pub mod speed;
+pub mod stream;
 
 pub use group::{group, label as group_label};
 pub use speed::{SpeedPiece, SpeedTrack};
+pub use stream::{Reordered, Segmenter};
 
-use crate::channel::CHANNELS;
+use crate::channel::{CHANNELS, PerChannel};
 use crate::config::Config;
 use crate::recording::Recording;
 use serde::{Deserialize, Serialize};
@@ -97,7 +102,6 @@ pub struct Segmentation {
 /// Never fails: a recording that cannot be segmented (no sample rate, no GPS) gives no
 /// sequences and says why in `rejected` and `warnings`.
 pub fn segment(rec: &Recording, cfg: &Config) -> Segmentation {
-    let g = &cfg.segmentation;
     let fs = rec.sample_rate_hz;
     let mut out = Segmentation::default();
     let lens: Vec<usize> = CHANNELS.iter().map(|c| rec.accel.get(*c).len()).collect();
@@ -114,16 +118,18 @@ pub fn segment(rec: &Recording, cfg: &Config) -> Segmentation {
         ));
         return out;
     }
-    let dur = len as f64 / fs;
-    let (track, warnings) = speed::build_track(&rec.speed, g);
-    out.warnings.extend(warnings);
-    let bad = quality::bad_stretches(rec, len, g);
-    let scanned = scan::scan(&track, &bad, len, fs, cfg);
-    out.sequences = scanned.sequences;
-    out.rejected = scanned.rejected;
-    out.rejected.extend(scan::no_speed(&track, dur, g));
-    out.rejected
-        .sort_by(|a, b| a.t_start_s.total_cmp(&b.t_start_s));
-    out.speed_track = track;
+    let mut seg = Segmenter::new(fs, cfg);
+    seg.push_samples(&PerChannel::from_fn(|c| &rec.accel.get(c)[..len]));
+    for f in &rec.flags {
+        seg.push_flag(f);
+    }
+    seg.push_speed(&rec.speed);
+    seg.finish(len)
+        .expect("nothing is decided before finish in one push");
+    let done = seg.into_segmentation();
+    out.warnings.extend(done.warnings);
+    out.sequences = done.sequences;
+    out.rejected = done.rejected;
+    out.speed_track = done.speed_track;
     out
 }

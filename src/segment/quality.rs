@@ -4,9 +4,9 @@
 //! Found per channel in one pass each (in parallel), then merged into a sorted list of disjoint
 //! sample ranges, each with the causes that made it, worded for the user.
 
-use crate::channel::{CHANNELS, Channel};
+use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::config::SegmentationConfig;
-use crate::recording::Recording;
+use crate::recording::{Flag, Recording};
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -27,115 +27,175 @@ struct Cause {
 
 /// All unusable stretches of `rec`'s first `len` samples, merged, in order.
 pub fn bad_stretches(rec: &Recording, len: usize, cfg: &SegmentationConfig) -> Vec<Bad> {
-    let fs = rec.sample_rate_hz;
-    let flat_min = ((cfg.flat_line_s * fs).round() as usize).max(2);
-    let mut causes: Vec<Cause> = CHANNELS
-        .par_iter()
-        .flat_map_iter(|&c| channel_causes(c, &rec.accel.get(c)[..len], fs, flat_min, cfg))
-        .collect();
+    let mut finder = BadFinder::new(rec.sample_rate_hz, cfg);
+    finder.push_samples(&PerChannel::from_fn(|c| &rec.accel.get(c)[..len]));
     for f in &rec.flags {
-        let a = (f.t_start_s * fs).floor().clamp(0.0, len as f64) as usize;
-        let b = ((f.t_end_s * fs).ceil().clamp(0.0, len as f64) as usize).max(a + 1);
-        if a >= len {
-            continue;
+        finder.push_flag(f);
+    }
+    finder.finish(len);
+    finder.merged(len)
+}
+
+/// The unusable stretches found so far, as samples arrive in order: a one-pass run finder
+/// per channel plus the reader's flags. [`BadFinder::settled_before`] says up to where the list
+/// is final, so a streaming segmentation can decide windows before the data ends.
+#[derive(Debug, Clone)]
+pub struct BadFinder {
+    fs: f64,
+    cfg: SegmentationConfig,
+    scans: [RunScan; 4],
+    /// The reader's flags as causes, with the flag's channel index (4 for all channels) and its
+    /// start time, s, for a chunking-independent order.
+    flags: Vec<(f64, usize, Cause)>,
+    /// Samples pushed per channel.
+    len: usize,
+    finished: bool,
+}
+
+impl BadFinder {
+    /// A finder for data at `fs` Hz under `cfg`.
+    pub fn new(fs: f64, cfg: &SegmentationConfig) -> BadFinder {
+        let flat_min = ((cfg.flat_line_s * fs).round() as usize).max(2);
+        BadFinder {
+            fs,
+            cfg: cfg.clone(),
+            scans: CHANNELS.map(|c| RunScan::new(c, fs, flat_min, cfg)),
+            flags: Vec::new(),
+            len: 0,
+            finished: false,
         }
+    }
+
+    /// The next samples of all four channels (equally long slices, continuing the previous
+    /// push), scanned in parallel.
+    pub fn push_samples(&mut self, x: &PerChannel<&[f32]>) {
+        let n = x.axle1.len();
+        debug_assert!(CHANNELS.iter().all(|&c| x.get(c).len() == n));
+        let cfg = &self.cfg;
+        self.scans
+            .par_iter_mut()
+            .for_each(|s| s.push(x.get(s.ch), cfg));
+        self.len += n;
+    }
+
+    /// One of the reader's flags (times in s from the first sample).
+    pub fn push_flag(&mut self, f: &Flag) {
+        let fs = self.fs;
+        let a = (f.t_start_s * fs).floor().max(0.0) as usize;
+        let b = ((f.t_end_s * fs).ceil().max(0.0) as usize).max(a + 1);
         let who = f
             .channel
             .map_or("all channels".to_string(), |c| c.to_string());
-        causes.push(Cause {
-            range: a..b.min(len),
+        let cause = Cause {
+            range: a..b,
             text: format!("{} on {who} (flagged when reading)", f.reason),
-        });
+        };
+        self.flags
+            .push((f.t_start_s, f.channel.map_or(4, |c| c.index()), cause));
     }
-    causes.sort_by_key(|c| (c.range.start, c.range.end));
-    let mut out: Vec<Bad> = Vec::new();
-    for c in causes {
-        match out.last_mut() {
-            Some(b) if c.range.start <= b.range.end => {
-                b.range.end = b.range.end.max(c.range.end);
-                if !b.causes.contains(&c.text) {
-                    b.causes.push(c.text);
+
+    /// Close the runs still open at the end of the data.
+    pub fn finish(&mut self, len: usize) {
+        if !self.finished {
+            let cfg = &self.cfg;
+            for s in &mut self.scans {
+                s.finish(len, cfg);
+            }
+            self.finished = true;
+        }
+    }
+
+    /// Every stretch that starts before this sample index is known, with its final extent
+    /// when it also ends before it; a stretch ending at or after it may still grow. Equals the
+    /// data length once finished.
+    pub fn settled_before(&self) -> usize {
+        if self.finished {
+            return usize::MAX;
+        }
+        self.scans
+            .iter()
+            .map(|s| s.open_start().unwrap_or(self.len))
+            .min()
+            .unwrap_or(0)
+            .min(self.len)
+    }
+
+    /// The stretches found so far within `0..len`, merged and in order. The order does not
+    /// depend on how the data was chunked: channel causes in channel order, then the flags by
+    /// time and channel, sorted stably by range.
+    pub fn merged(&self, len: usize) -> Vec<Bad> {
+        let mut flags: Vec<&(f64, usize, Cause)> = self.flags.iter().collect();
+        flags.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut causes: Vec<Cause> = self
+            .scans
+            .iter()
+            .flat_map(|s| s.out.iter().cloned())
+            .chain(flags.into_iter().filter_map(|(t, _, c)| {
+                // A flag starting at or after the end (in time, as the reader trims them)
+                // is dropped.
+                (c.range.start < len && *t < len as f64 / self.fs).then(|| Cause {
+                    range: c.range.start..c.range.end.min(len),
+                    text: c.text.clone(),
+                })
+            }))
+            .collect();
+        causes.sort_by_key(|c| (c.range.start, c.range.end));
+        let mut out: Vec<Bad> = Vec::new();
+        for c in causes {
+            match out.last_mut() {
+                Some(b) if c.range.start <= b.range.end => {
+                    b.range.end = b.range.end.max(c.range.end);
+                    if !b.causes.contains(&c.text) {
+                        b.causes.push(c.text);
+                    }
                 }
+                _ => out.push(Bad {
+                    range: c.range,
+                    causes: vec![c.text],
+                }),
             }
-            _ => out.push(Bad {
-                range: c.range,
-                causes: vec![c.text],
-            }),
         }
+        out
     }
-    out
 }
 
-/// NaN, clipping and flat-line runs of one channel, in one pass. Blocks of samples that are
-/// all finite, below the clip level and all different from their neighbours (nearly every
+/// Incremental NaN, clipping and flat-line run finder of one channel. Blocks of samples that
+/// are all finite, below the clip level and all different from their neighbours (nearly every
 /// block of a live signal) are recognised by two branch-free scans and skipped.
-fn channel_causes(
-    ch: Channel,
-    x: &[f32],
-    fs: f64,
-    flat_min: usize,
-    cfg: &SegmentationConfig,
-) -> Vec<Cause> {
-    const BLOCK: usize = 1024;
-    let mut scan = RunScan::new(ch, fs, flat_min, cfg);
-    let mut i = 0;
-    while i < x.len() {
-        let end = (i + BLOCK).min(x.len());
-        let block = &x[i..end];
-        let prev = if i > 0 { x[i - 1] } else { f32::NAN };
-        let in_range = block
-            .iter()
-            .fold(true, |ok, v| ok & (v.abs() < scan.clip_f32));
-        let changing = block
-            .iter()
-            .zip(std::iter::once(&prev).chain(block.iter()))
-            .fold(true, |ok, (v, p)| ok & (v != p));
-        if in_range && changing && !scan.in_run() {
-            // Every sample differs from the one before: the open run of equal values ends at
-            // the block's start, and the new one is its last sample alone.
-            if i > 0 {
-                scan.close_flat(x, i);
-            }
-            scan.flat_start = end - 1;
-        } else {
-            for k in i..end {
-                scan.step(x, k);
-            }
-        }
-        i = end;
-    }
-    scan.finish(x);
-    scan.out
-}
-
-/// State of the one-pass run finder of [`channel_causes`].
-struct RunScan<'a> {
+#[derive(Debug, Clone)]
+struct RunScan {
     ch: Channel,
     fs: f64,
     flat_min: usize,
-    cfg: &'a SegmentationConfig,
     clip_f32: f32,
+    /// Global index of the next sample.
+    pos: usize,
+    /// The last sample pushed (NaN before the first).
+    prev: f32,
     /// Start of the current NaN run, if in one.
     nan_start: Option<usize>,
     /// Start and peak |a| of the current clipping run, if in one.
     clip_run: Option<(usize, f64)>,
-    /// Start of the current run of equal values.
+    /// Start and value of the current run of equal values.
     flat_start: usize,
+    flat_value: f32,
     out: Vec<Cause>,
 }
 
-impl<'a> RunScan<'a> {
-    fn new(ch: Channel, fs: f64, flat_min: usize, cfg: &'a SegmentationConfig) -> Self {
+impl RunScan {
+    fn new(ch: Channel, fs: f64, flat_min: usize, cfg: &SegmentationConfig) -> Self {
         RunScan {
             ch,
             fs,
             flat_min,
-            cfg,
             // The f32 comparison must agree with the f64 one: |a| >= clip exactly as f64.
             clip_f32: clip_threshold_f32(cfg.clip_level_mps2),
+            pos: 0,
+            prev: f32::NAN,
             nan_start: None,
             clip_run: None,
             flat_start: 0,
+            flat_value: f32::NAN,
             out: Vec::new(),
         }
     }
@@ -144,8 +204,60 @@ impl<'a> RunScan<'a> {
         self.nan_start.is_some() || self.clip_run.is_some()
     }
 
-    fn step(&mut self, x: &[f32], k: usize) {
-        let v = x[k];
+    /// The earliest start of a run that is still open (a flat run is always open: it may
+    /// still reach `flat_min`).
+    fn open_start(&self) -> Option<usize> {
+        let mut m = if self.pos > 0 {
+            Some(self.flat_start)
+        } else {
+            None
+        };
+        for s in [self.nan_start, self.clip_run.map(|r| r.0)]
+            .into_iter()
+            .flatten()
+        {
+            m = Some(m.map_or(s, |v: usize| v.min(s)));
+        }
+        m
+    }
+
+    fn push(&mut self, x: &[f32], cfg: &SegmentationConfig) {
+        const BLOCK: usize = 1024;
+        let mut i = 0;
+        while i < x.len() {
+            let end = (i + BLOCK).min(x.len());
+            let block = &x[i..end];
+            let prev = if i > 0 { x[i - 1] } else { self.prev };
+            let in_range = block
+                .iter()
+                .fold(true, |ok, v| ok & (v.abs() < self.clip_f32));
+            let changing = block
+                .iter()
+                .zip(std::iter::once(&prev).chain(block.iter()))
+                .fold(true, |ok, (v, p)| ok & (v != p));
+            if in_range && changing && !self.in_run() {
+                // Every sample differs from the one before: the open run of equal values ends
+                // at the block's start, and the new one is its last sample alone.
+                if self.pos + i > 0 {
+                    self.close_flat(self.pos + i, cfg);
+                }
+                self.flat_start = self.pos + end - 1;
+                self.flat_value = x[end - 1];
+            } else {
+                for (k, &v) in block.iter().enumerate() {
+                    let p = if i + k > 0 { x[i + k - 1] } else { self.prev };
+                    self.step(self.pos + i + k, v, p, cfg);
+                }
+            }
+            i = end;
+        }
+        if let Some(&last) = x.last() {
+            self.prev = last;
+        }
+        self.pos += x.len();
+    }
+
+    fn step(&mut self, k: usize, v: f32, prev: f32, cfg: &SegmentationConfig) {
         if !v.is_finite() {
             self.nan_start.get_or_insert(k);
         } else if let Some(a) = self.nan_start.take() {
@@ -158,39 +270,42 @@ impl<'a> RunScan<'a> {
                 None => self.clip_run = Some((k, peak)),
             }
         } else if let Some((a, peak)) = self.clip_run.take() {
-            self.push_clip(a..k, peak);
+            self.push_clip(a..k, peak, cfg);
         }
-        if k > 0 && v != x[k - 1] {
-            self.close_flat(x, k);
+        if k == 0 {
+            self.flat_value = v;
+        } else if v != prev {
+            self.close_flat(k, cfg);
             self.flat_start = k;
+            self.flat_value = v;
         }
     }
 
-    fn finish(&mut self, x: &[f32]) {
-        let n = x.len();
+    /// Close the open runs at the end of the data, `n` samples (at most the samples pushed).
+    fn finish(&mut self, n: usize, cfg: &SegmentationConfig) {
         if let Some(a) = self.nan_start.take() {
             self.push_nan(a..n);
         }
         if let Some((a, peak)) = self.clip_run.take() {
-            self.push_clip(a..n, peak);
+            self.push_clip(a..n, peak, cfg);
         }
         if n > 0 {
-            self.close_flat(x, n);
+            self.close_flat(n, cfg);
         }
     }
 
-    fn close_flat(&mut self, x: &[f32], end: usize) {
+    fn close_flat(&mut self, end: usize, cfg: &SegmentationConfig) {
         let a = self.flat_start;
-        if end - a >= self.flat_min && x[a].is_finite() {
+        if end - a >= self.flat_min && self.flat_value.is_finite() {
             let r = a..end;
             self.out.push(Cause {
                 text: format!(
                     "{}: flat line, value {} for {:.2} s (limit `segmentation.flat_line_s` = {} \
                      s): a dead sensor or a stuck logger",
                     self.ch,
-                    x[a],
+                    self.flat_value,
                     (r.end - r.start) as f64 / self.fs,
-                    self.cfg.flat_line_s
+                    cfg.flat_line_s
                 ),
                 range: r,
             });
@@ -208,14 +323,14 @@ impl<'a> RunScan<'a> {
         });
     }
 
-    fn push_clip(&mut self, r: Range<usize>, peak: f64) {
+    fn push_clip(&mut self, r: Range<usize>, peak: f64, cfg: &SegmentationConfig) {
         self.out.push(Cause {
             range: r,
             text: format!(
                 "{}: clipping, |a| up to {peak:.1} m/s^2 at or above \
                  `segmentation.clip_level_mps2` = {} m/s^2 (raise it if the sensor's range is \
                  larger)",
-                self.ch, self.cfg.clip_level_mps2
+                self.ch, cfg.clip_level_mps2
             ),
         });
     }
@@ -237,8 +352,6 @@ fn clip_threshold_f32(clip: f64) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::channel::PerChannel;
-    use crate::recording::Flag;
 
     #[test]
     fn clip_threshold_is_exact() {
@@ -262,10 +375,10 @@ mod tests {
         x[0..2].fill(900.0);
         x[3672..4096].fill(2.0); // ends at a block edge, the next block is clean
         let cfg = SegmentationConfig::default();
-        let mut got: Vec<_> = channel_causes(Channel::Axle1, &x, fs, 400, &cfg)
-            .into_iter()
-            .map(|c| c.range)
-            .collect();
+        let mut scan = RunScan::new(Channel::Axle1, fs, 400, &cfg);
+        scan.push(&x, &cfg);
+        scan.finish(n, &cfg);
+        let mut got: Vec<_> = scan.out.into_iter().map(|c| c.range).collect();
         got.sort_by_key(|r| r.start);
         // The -700 run is clipping; it is also flat but only 10 samples long.
         assert_eq!(

@@ -10,6 +10,30 @@ use std::ops::Range;
 pub struct Scanned {
     pub sequences: Vec<Sequence>,
     pub rejected: Vec<Rejected>,
+    /// After each accepted sequence: where the scan stood and how many rejections it had
+    /// listed (a point it can resume from).
+    pub marks: Vec<(Checkpoint, usize)>,
+}
+
+/// A point to resume the scan from: just after an accepted sequence, with no failing run
+/// open.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Checkpoint {
+    /// Index of the speed piece the scan is in.
+    pub piece: usize,
+    /// The next candidate window's first sample.
+    pub i: usize,
+    /// The next sequence's number.
+    pub next_index: usize,
+}
+
+impl Checkpoint {
+    /// The start of the recording.
+    pub const START: Checkpoint = Checkpoint {
+        piece: 0,
+        i: 0,
+        next_index: 1,
+    };
 }
 
 /// A run of consecutive candidate windows that failed the speed test.
@@ -97,7 +121,16 @@ fn data_reason(at_s: f64, bads: &[Bad]) -> String {
     s
 }
 
-pub fn scan(track: &SpeedTrack, bad: &[Bad], len: usize, fs: f64, cfg: &Config) -> Scanned {
+/// Scan the pieces of `track` from `from` on (pieces before `from.piece` and samples before
+/// `from.i` are not looked at).
+pub fn scan(
+    track: &SpeedTrack,
+    bad: &[Bad],
+    len: usize,
+    fs: f64,
+    cfg: &Config,
+    from: &Checkpoint,
+) -> Scanned {
     let g = &cfg.segmentation;
     let n = ((g.sequence_s * fs).round() as usize).max(1);
     let step = ((SCAN_STEP_S * fs).round() as usize).max(1);
@@ -105,15 +138,21 @@ pub fn scan(track: &SpeedTrack, bad: &[Bad], len: usize, fs: f64, cfg: &Config) 
     let mut out = Scanned {
         sequences: Vec::new(),
         rejected: Vec::new(),
+        marks: Vec::new(),
     };
-    for (piece, idx) in track.pieces.iter().zip(&track.piece_ranges) {
+    let pieces = track.pieces.iter().zip(&track.piece_ranges).enumerate();
+    for (p, (piece, idx)) in pieces.skip(from.piece) {
         let samples = &track.samples[idx.clone()];
         let first = ((piece.t_start_s.max(0.0) * fs).ceil() as usize).min(len);
         let last = ((piece.t_end_s * fs + 1e-9).floor().max(0.0) as usize).min(len);
         if last <= first {
             continue;
         }
-        let mut i = first;
+        let mut i = if p == from.piece {
+            first.max(from.i)
+        } else {
+            first
+        };
         let mut run: Option<FailRun> = None;
         while i + n <= last {
             let w = i..i + n;
@@ -139,7 +178,7 @@ pub fn scan(track: &SpeedTrack, bad: &[Bad], len: usize, fs: f64, cfg: &Config) 
             let hits = overlapping(bad, &w);
             if hits.is_empty() {
                 out.sequences.push(Sequence {
-                    index: out.sequences.len() + 1,
+                    index: from.next_index + out.sequences.len(),
                     t_start_s: w.start as f64 / fs,
                     t_end_s: w.end as f64 / fs,
                     speed_kmh: ws.mean_kmh,
@@ -148,6 +187,12 @@ pub fn scan(track: &SpeedTrack, bad: &[Bad], len: usize, fs: f64, cfg: &Config) 
                     window: w,
                 });
                 i += n;
+                let mark = Checkpoint {
+                    piece: p,
+                    i,
+                    next_index: from.next_index + out.sequences.len(),
+                };
+                out.marks.push((mark, out.rejected.len()));
             } else {
                 let bad_end = hits.iter().map(|b| b.range.end).max().unwrap_or(w.end);
                 out.rejected.push(Rejected {
