@@ -164,8 +164,8 @@ pub struct FileMeasurement {
     pub measurement: Measurement,
 }
 
-/// Read and measure one file. The recording is dropped as soon as it is measured, so a campaign
-/// of many files holds one recording per worker thread at a time.
+/// Read and measure one file: streamed when it can be ([`pipeline::measure_path`], memory
+/// independent of its length), otherwise read whole and dropped as soon as it is measured.
 pub fn measure_file(
     path: &Path,
     cfg: &Config,
@@ -176,11 +176,19 @@ pub fn measure_file(
         path: name.clone(),
         error,
     };
-    let rec = ingest::read_recording(path, cfg, read).map_err(|e| fail(e.to_string()))?;
     let format = match path.extension().and_then(|e| e.to_str()) {
         Some(e) if e.eq_ignore_ascii_case("csv") => "csv",
         _ => "mcap",
     };
+    if let Some((measurement, damage, _)) = pipeline::measure_path(path, cfg, read) {
+        return Ok(FileMeasurement {
+            path: name,
+            format: format.to_string(),
+            damage,
+            measurement,
+        });
+    }
+    let rec = ingest::read_recording(path, cfg, read).map_err(|e| fail(e.to_string()))?;
     let measurement = pipeline::measure(&rec, cfg).map_err(|e| fail(e.to_string()))?;
     Ok(FileMeasurement {
         path: name,

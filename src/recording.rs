@@ -87,3 +87,33 @@ impl Recording {
         }
     }
 }
+
+/// Where a streaming reader delivers a recording while it reads it, so the data can be
+/// measured and dropped as it comes instead of held whole. Calls come in this order:
+/// `begin` once, then any mix of the others; a flag comes before the samples it covers.
+pub trait RecordingSink: Send {
+    /// The shared sample rate of the four channels, Hz, before the first sample.
+    fn begin(&mut self, sample_rate_hz: f64);
+    /// The next samples of the four channels, m/s^2, all equally long, sample 0 at t = 0.
+    fn samples(&mut self, x: &PerChannel<&[f32]>);
+    /// A stretch no sequence may use.
+    fn flag(&mut self, f: &Flag);
+    /// GPS samples, in time order, s from the first acceleration sample.
+    fn speed(&mut self, s: &[SpeedSample]);
+    /// A batch of the file has been delivered: decide what can be decided (cheap).
+    fn batch_done(&mut self);
+    /// Do the work queued by `batch_done`; the reader calls this while it parses the next
+    /// batch, so both run at once.
+    fn work(&mut self);
+}
+
+/// What a streaming reader knows once the file is read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StreamEnd {
+    /// Samples per channel in the recording (the common length of the four).
+    pub len: usize,
+    /// The reader's warnings, as [`Recording::warnings`] would hold them.
+    pub warnings: Vec<String>,
+    /// Where reading stopped early, as [`Recording::damage`].
+    pub damage: Option<Damage>,
+}

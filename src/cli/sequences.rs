@@ -51,23 +51,29 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         "reading {} ({size_mb:.1} MB)",
         args.recording.display()
     ));
-    let rec = ingest::read_recording(&args.recording, &cfg, &opts);
-    let rec = match rec {
-        Ok(r) => r,
-        Err(e) => {
-            spin.finish_and_clear();
-            return Err(e.into());
+    // Streamed when the file allows it (MCAP in time order); otherwise read whole.
+    let m = match pipeline::measure_path(&args.recording, &cfg, &opts) {
+        Some((m, _, _)) => m,
+        None => {
+            let rec = ingest::read_recording(&args.recording, &cfg, &opts);
+            let rec = match rec {
+                Ok(r) => r,
+                Err(e) => {
+                    spin.finish_and_clear();
+                    return Err(e.into());
+                }
+            };
+            spin.set_message(format!(
+                "measuring {:.0} s of {}",
+                rec.duration_s(),
+                args.recording.display()
+            ));
+            let m = pipeline::measure(&rec, &cfg);
+            drop(rec);
+            m?
         }
     };
-    spin.set_message(format!(
-        "measuring {:.0} s of {}",
-        rec.duration_s(),
-        args.recording.display()
-    ));
-    let m = pipeline::measure(&rec, &cfg);
     spin.finish_and_clear();
-    drop(rec);
-    let m = m?;
     let groups = pipeline::group_stats(&m, cfg.segmentation.group_width_kmh);
     match args.format {
         Format::Table => print!("{}", listing::table(&m, &groups)),

@@ -88,7 +88,10 @@ enum FlagKind {
 /// One channel being assembled.
 #[derive(Debug, Default)]
 pub(crate) struct ChannelGrid {
+    /// Samples from index `taken` on (see [`ChannelGrid::take_front`]).
     pub values: Vec<f32>,
+    /// Samples handed out from the front and no longer held.
+    taken: usize,
     /// Sample rate, Hz; 0 while unknown.
     rate_hz: f64,
     /// The rate came from the data's own field or was snapped; no refinement.
@@ -108,7 +111,47 @@ impl ChannelGrid {
 
     /// Whether any sample arrived.
     pub fn has_data(&self) -> bool {
-        !self.values.is_empty() || !self.pending.is_empty()
+        self.total_len() > 0 || !self.pending.is_empty()
+    }
+
+    /// Samples placed so far, those handed out included.
+    pub fn total_len(&self) -> usize {
+        self.taken + self.values.len()
+    }
+
+    /// Append the held samples before index `upto` (of the whole channel) to `out` and forget
+    /// them, so a streaming reader holds only the newest data.
+    pub fn take_front(&mut self, upto: usize, out: &mut Vec<f32>) {
+        let k = upto.saturating_sub(self.taken).min(self.values.len());
+        out.extend(self.values.drain(..k));
+        self.taken += k;
+    }
+
+    /// Whether samples were placed before the first block's stated rate was known (one-sample
+    /// layouts), or any block overlapped another: the grid then revises what it holds.
+    pub fn revises(&self) -> bool {
+        !self.rate_fixed || self.overlap_discarded > 0
+    }
+
+    /// Its flags from number `from` on that can no longer change (a run of non-finite values
+    /// may still grow while the data is within its merge distance), in channel samples.
+    pub fn settled_flags(&self, from: usize) -> usize {
+        let merge = (self.rate_hz / 10.0).max(1.0) as usize;
+        let end = self.total_len();
+        let mut k = from;
+        while k < self.flags.len() {
+            let f = &self.flags[k];
+            if f.kind == FlagKind::NonFinite && k + 1 == self.flags.len() && f.end + merge >= end {
+                break;
+            }
+            k += 1;
+        }
+        k
+    }
+
+    /// Number of flags so far.
+    pub fn flag_count(&self) -> usize {
+        self.flags.len()
     }
 
     /// Give back spare capacity over 5%.
@@ -129,7 +172,7 @@ impl ChannelGrid {
             return Ok(());
         }
         check_rate(t0_ns, rate_hz)?;
-        if self.rate_hz == 0.0 && self.values.is_empty() {
+        if self.rate_hz == 0.0 && self.total_len() == 0 {
             self.rate_hz = rate_hz;
             self.rate_fixed = true;
             self.start_ns = t0_ns;
@@ -153,7 +196,7 @@ impl ChannelGrid {
             });
         }
         self.last_t_ns = Some(t0_ns);
-        let d = self.slot(t0_ns) - self.values.len() as f64;
+        let d = self.slot(t0_ns) - self.total_len() as f64;
         self.place(t0_ns, d, values)
     }
 
@@ -188,9 +231,9 @@ impl ChannelGrid {
                 rate_hz: self.rate_hz,
             });
         }
-        let d = pos - self.values.len() as f64;
+        let d = pos - self.total_len() as f64;
         self.place(t_ns, d, &[value])?;
-        let idx = self.values.len() - 1;
+        let idx = self.total_len() - 1;
         if !self.rate_fixed && idx >= 1024 && idx.is_multiple_of(1024) && t_ns > self.start_ns {
             self.rate_hz = idx as f64 * 1e9 / (t_ns - self.start_ns) as f64;
         }
@@ -231,7 +274,7 @@ impl ChannelGrid {
     }
 
     fn place(&mut self, t_ns: i128, d: f64, mut values: &[f32]) -> Result<(), GridError> {
-        let len = self.values.len();
+        let len = self.total_len();
         if d >= 0.5 {
             let k = d.round() as usize;
             let gap_s = k as f64 / self.rate_hz;
@@ -239,14 +282,14 @@ impl ChannelGrid {
                 return Err(GridError::GapTooLong { t_ns, gap_s });
             }
             self.grow(k);
-            self.values.resize(len + k, f32::NAN);
+            self.values.resize(self.values.len() + k, f32::NAN);
             self.flags.push(GridFlag {
                 start: len,
                 end: len + k,
                 kind: FlagKind::Gap,
             });
         } else if d <= -0.5 {
-            let k = ((-d).round() as usize).min(len);
+            let k = ((-d).round() as usize).min(self.values.len());
             let skip = k.min(values.len());
             self.flags.push(GridFlag {
                 start: len - k,
@@ -277,11 +320,12 @@ impl ChannelGrid {
             return;
         }
         let merge = (self.rate_hz / 10.0).max(1.0) as usize;
-        for i in from..self.values.len() {
-            if self.values[i].is_finite() {
+        for j in from..self.values.len() {
+            if self.values[j].is_finite() {
                 continue;
             }
-            self.values[i] = f32::NAN;
+            self.values[j] = f32::NAN;
+            let i = self.taken + j;
             match self.flags.last_mut() {
                 Some(f) if f.kind == FlagKind::NonFinite && i <= f.end + merge => f.end = i + 1,
                 _ => self.flags.push(GridFlag {
@@ -311,6 +355,90 @@ impl ChannelGrid {
 }
 
 /// The four channels put on one grid.
+/// The flag of a channel that starts `lead` samples after the first channel.
+pub(crate) fn lead_flag(c: Channel, lead: usize, rate: f64) -> Flag {
+    Flag {
+        t_start_s: 0.0,
+        t_end_s: lead as f64 / rate,
+        channel: Some(c),
+        reason: format!(
+            "channel `{c}` starts {:.3} s after the first channel",
+            lead as f64 / rate
+        ),
+    }
+}
+
+/// The warning for a channel longer than the common length by `extra` samples.
+pub(crate) fn trim_warning(c: Channel, extra: usize, common: usize, rate: f64) -> String {
+    format!(
+        "channels of different length at the end: `{c}` trimmed by {extra} sample(s) ({:.3} s) to the common length of {common} samples ({:.3} s)",
+        extra as f64 / rate,
+        common as f64 / rate
+    )
+}
+
+impl ChannelGrid {
+    /// How many samples after the recording's first sample (at `t0_ns`) this channel starts, at
+    /// the recording's rate (Hz; every channel's rate was checked to match it).
+    pub fn lead(&self, t0_ns: i128, rate: f64) -> usize {
+        ((self.start_ns - t0_ns) as f64 * rate / 1e9).round() as usize
+    }
+
+    /// The channel's warnings (gaps, overlaps) when it starts `lead` samples late.
+    pub fn warnings(&self, c: Channel, lead: usize, rate: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        let gaps: Vec<&GridFlag> = self
+            .flags
+            .iter()
+            .filter(|f| f.kind == FlagKind::Gap)
+            .collect();
+        if !gaps.is_empty() {
+            let missing: usize = gaps.iter().map(|f| f.end - f.start).sum();
+            out.push(format!(
+                "channel `{c}`: {} block gap(s), {:.3} s in all, filled with NaN and flagged (no sequence will use them)",
+                gaps.len(),
+                missing as f64 / rate
+            ));
+        }
+        if self.overlap_discarded > 0 {
+            let first = self
+                .flags
+                .iter()
+                .find(|f| matches!(f.kind, FlagKind::Overlap))
+                .map(|f| format!(", the first at t = {:.3} s", (f.start + lead) as f64 / rate))
+                .unwrap_or_default();
+            out.push(format!(
+                "channel `{c}`: {} sample(s) delivered twice by overlapping blocks{first}; the later copies were discarded and the stretches flagged",
+                self.overlap_discarded
+            ));
+        }
+        out
+    }
+
+    /// Flag number `k` of channel `c` as the recording's flag (times from its first sample).
+    pub fn flag(&self, k: usize, c: Channel, lead: usize, rate: f64) -> Flag {
+        let f = &self.flags[k];
+        let (s, e) = ((f.start + lead) as f64 / rate, (f.end + lead) as f64 / rate);
+        let n = f.end - f.start;
+        let reason = match f.kind {
+            FlagKind::Gap => {
+                format!("block gap of {:.3} s ({n} samples missing) in `{c}`", e - s)
+            }
+            FlagKind::Overlap => format!(
+                "block overlap of {:.3} s ({n} samples delivered twice) in `{c}`",
+                e - s
+            ),
+            FlagKind::NonFinite => format!("non-finite values (NaN/Inf) in `{c}`"),
+        };
+        Flag {
+            t_start_s: s,
+            t_end_s: e,
+            channel: Some(c),
+            reason,
+        }
+    }
+}
+
 #[derive(Debug)]
 pub(crate) struct Assembled {
     pub accel: PerChannel<Vec<f32>>,
@@ -365,61 +493,14 @@ pub(crate) fn assemble(grids: PerChannel<ChannelGrid>) -> Result<Assembled, Asse
     let mut accel: PerChannel<Vec<f32>> = PerChannel::default();
     for c in CHANNELS {
         let g = grids.get_mut(c);
-        let lead = ((g.start_ns - t0) as f64 * rate / 1e9).round() as usize;
+        let lead = g.lead(t0, rate);
         let mut values = std::mem::take(&mut g.values);
         if lead > 0 {
             values.splice(0..0, std::iter::repeat_n(f32::NAN, lead));
-            flags.push(Flag {
-                t_start_s: 0.0,
-                t_end_s: lead as f64 / rate,
-                channel: Some(c),
-                reason: format!(
-                    "channel `{c}` starts {:.3} s after the first channel",
-                    lead as f64 / rate
-                ),
-            });
+            flags.push(lead_flag(c, lead, rate));
         }
-        let gaps: Vec<&GridFlag> = g.flags.iter().filter(|f| f.kind == FlagKind::Gap).collect();
-        if !gaps.is_empty() {
-            let missing: usize = gaps.iter().map(|f| f.end - f.start).sum();
-            warnings.push(format!(
-                "channel `{c}`: {} block gap(s), {:.3} s in all, filled with NaN and flagged (no sequence will use them)",
-                gaps.len(),
-                missing as f64 / rate
-            ));
-        }
-        if g.overlap_discarded > 0 {
-            let first = g
-                .flags
-                .iter()
-                .find(|f| matches!(f.kind, FlagKind::Overlap))
-                .map(|f| format!(", the first at t = {:.3} s", (f.start + lead) as f64 / rate))
-                .unwrap_or_default();
-            warnings.push(format!(
-                "channel `{c}`: {} sample(s) delivered twice by overlapping blocks{first}; the later copies were discarded and the stretches flagged",
-                g.overlap_discarded
-            ));
-        }
-        for f in &g.flags {
-            let (s, e) = ((f.start + lead) as f64 / rate, (f.end + lead) as f64 / rate);
-            let n = f.end - f.start;
-            let reason = match f.kind {
-                FlagKind::Gap => {
-                    format!("block gap of {:.3} s ({n} samples missing) in `{c}`", e - s)
-                }
-                FlagKind::Overlap => format!(
-                    "block overlap of {:.3} s ({n} samples delivered twice) in `{c}`",
-                    e - s
-                ),
-                FlagKind::NonFinite => format!("non-finite values (NaN/Inf) in `{c}`"),
-            };
-            flags.push(Flag {
-                t_start_s: s,
-                t_end_s: e,
-                channel: Some(c),
-                reason,
-            });
-        }
+        warnings.extend(g.warnings(c, lead, rate));
+        flags.extend((0..g.flags.len()).map(|k| g.flag(k, c, lead, rate)));
         *accel.get_mut(c) = values;
     }
     let common = CHANNELS
@@ -430,12 +511,7 @@ pub(crate) fn assemble(grids: PerChannel<ChannelGrid>) -> Result<Assembled, Asse
     for c in CHANNELS {
         let v = accel.get_mut(c);
         if v.len() > common {
-            let extra = v.len() - common;
-            warnings.push(format!(
-                "channels of different length at the end: `{c}` trimmed by {extra} sample(s) ({:.3} s) to the common length of {common} samples ({:.3} s)",
-                extra as f64 / rate,
-                common as f64 / rate
-            ));
+            warnings.push(trim_warning(c, v.len() - common, common, rate));
             v.truncate(common);
         }
     }

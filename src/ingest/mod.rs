@@ -26,7 +26,7 @@ pub use error::IngestError;
 pub use grid::MAX_GAP_S;
 
 use crate::config::Config;
-use crate::recording::Recording;
+use crate::recording::{Recording, RecordingSink, StreamEnd};
 use std::path::{Path, PathBuf};
 
 /// The first `max` bytes of `s`, cut at a character boundary (for quoting bad input).
@@ -69,6 +69,52 @@ pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
         Some("csv" | "txt" | "tsv") => Some(Format::Csv),
         _ => None,
     }
+}
+
+/// Stream a recording into `sink` without holding it (see [`mcap::stream`]): MCAP files
+/// without a separate GPS file. `Err` means: read it with [`read_recording`] instead (which
+/// also gives any error); the sink's state is then to be thrown away.
+pub fn stream_recording(
+    path: &Path,
+    cfg: &Config,
+    opts: &ReadOptions,
+    sink: &mut dyn RecordingSink,
+) -> Result<StreamEnd, mcap::NotStreamed> {
+    if opts.gps.is_some() {
+        return Err(mcap::NotStreamed("a separate GPS file"));
+    }
+    let source = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|_| mcap::NotStreamed("cannot open"))?;
+    let mut head = [0u8; 8];
+    {
+        use std::io::Read;
+        (&file)
+            .read_exact(&mut head)
+            .map_err(|_| mcap::NotStreamed("shorter than the MCAP magic"))?;
+    }
+    if detect_format(path, &head) != Some(Format::Mcap) || !head.starts_with(::mcap::MAGIC) {
+        return Err(mcap::NotStreamed("not MCAP"));
+    }
+    // Safety: as in `read_recording`.
+    let map = unsafe { memmap2::Mmap::map(&file) }.map_err(|_| mcap::NotStreamed("cannot map"))?;
+    let release = |upto: usize| release_pages(&map, upto);
+    mcap::stream(&map, &source, &cfg.channels, opts.strict, sink, &release)
+}
+
+/// Give the pages of `map` before byte `upto` back to the operating system: a streaming read
+/// is done with them, and a mapped file's pages otherwise stay resident as it is read.
+fn release_pages(map: &memmap2::Mmap, upto: usize) {
+    const PAGE: usize = 4096;
+    let len = upto / PAGE * PAGE;
+    #[cfg(unix)]
+    if len > 0 {
+        // Safety: the map is a read-only mapping of a file; MADV_DONTNEED on it only drops
+        // clean pages, which are read from the file again if touched (nothing is lost).
+        // Failure only means the pages stay resident.
+        let _ = unsafe { map.unchecked_advise_range(memmap2::UncheckedAdvice::DontNeed, 0, len) };
+    }
+    #[cfg(not(unix))]
+    let _ = (map, len);
 }
 
 /// Read a recording from a file, merging a separate GPS file when `opts.gps` names one.

@@ -130,14 +130,17 @@ impl BadFinder {
             .scans
             .iter()
             .flat_map(|s| s.out.iter().cloned())
-            .chain(flags.into_iter().filter_map(|(t, _, c)| {
-                // A flag starting at or after the end (in time, as the reader trims them)
-                // is dropped.
-                (c.range.start < len && *t < len as f64 / self.fs).then(|| Cause {
-                    range: c.range.start..c.range.end.min(len),
-                    text: c.text.clone(),
-                })
-            }))
+            .chain(
+                flags
+                    .into_iter()
+                    // A flag starting at or after the end (in time, as the reader trims them)
+                    // is dropped.
+                    .filter(|(t, _, c)| c.range.start < len && *t < len as f64 / self.fs)
+                    .map(|(_, _, c)| Cause {
+                        range: c.range.start..c.range.end.min(len),
+                        text: c.text.clone(),
+                    }),
+            )
             .collect();
         causes.sort_by_key(|c| (c.range.start, c.range.end));
         let mut out: Vec<Bad> = Vec::new();

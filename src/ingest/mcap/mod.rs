@@ -9,9 +9,11 @@
 //! (log_time clock, ns); every time in the recording is in s from it.
 
 mod read;
+mod stream;
 mod write;
 
 pub use read::read;
+pub use stream::{NotStreamed, stream};
 pub use write::{McapCompression, McapWriteOptions, SpeedUnit, write};
 
 /// Schema name of an acceleration block topic.

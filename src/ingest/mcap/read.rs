@@ -77,23 +77,23 @@ struct Parsed {
 }
 
 /// Everything the record loop keeps between batches.
-struct Stream<'a> {
+pub(super) struct Stream<'a> {
     bytes: &'a [u8],
-    source: &'a str,
+    pub(super) source: &'a str,
     cfg: &'a ChannelsConfig,
     reader: LinearReader,
-    fed: usize,
-    done: bool,
+    pub(super) fed: usize,
+    pub(super) done: bool,
     past_data_end: bool,
     schemas: HashMap<u16, (String, String)>,
     channels: HashMap<u16, ChanInfo>,
     topics: BTreeSet<String>,
-    seen: [bool; 4],
-    speed: Vec<(u64, f64)>,
+    pub(super) seen: [bool; 4],
+    pub(super) speed: Vec<(u64, f64)>,
     first_accel_ns: Option<u64>,
-    damage: Option<(u64, String)>,
-    error: Option<IngestError>,
-    warnings: Vec<String>,
+    pub(super) damage: Option<(u64, String)>,
+    pub(super) error: Option<IngestError>,
+    pub(super) warnings: Vec<String>,
     /// Whether a damaged chunk may be skipped (not in strict reading).
     skip_damaged_chunks: bool,
     /// Where reading last resumed after a skipped chunk (a record boundary; 8 at the start).
@@ -112,10 +112,117 @@ fn reader_options(file_len: usize) -> LinearReaderOptions {
         .with_record_length_limit(file_len.saturating_mul(64).clamp(64 << 20, RECORD_LIMIT))
 }
 
-impl Stream<'_> {
+/// What the record loop does besides placing samples: nothing for a whole-file read; a
+/// streaming read hands the placed samples on.
+pub(super) trait Hooks {
+    /// Runs while a batch is being parsed.
+    fn between(&mut self);
+    /// Runs after a batch was placed on the grids; `false` stops the read.
+    fn after(&mut self, st: &mut Stream, grids: &mut PerChannel<ChannelGrid>) -> bool;
+}
+
+/// The whole-file read: no hooks.
+struct WholeFile;
+
+impl Hooks for WholeFile {
+    fn between(&mut self) {}
+    fn after(&mut self, _: &mut Stream, _: &mut PerChannel<ChannelGrid>) -> bool {
+        true
+    }
+}
+
+impl<'a> Stream<'a> {
+    pub(super) fn new(
+        bytes: &'a [u8],
+        source: &'a str,
+        cfg: &'a ChannelsConfig,
+        strict: bool,
+    ) -> Self {
+        Stream {
+            bytes,
+            source,
+            cfg,
+            reader: LinearReader::new_with_options(reader_options(bytes.len())),
+            fed: 0,
+            done: false,
+            past_data_end: false,
+            schemas: HashMap::new(),
+            channels: HashMap::new(),
+            topics: BTreeSet::new(),
+            seen: [false; 4],
+            speed: Vec::new(),
+            first_accel_ns: None,
+            damage: None,
+            error: None,
+            warnings: Vec::new(),
+            skip_damaged_chunks: !strict,
+            resumed_at: 8,
+            skipped: Vec::new(),
+        }
+    }
+
+    /// Read the file batch by batch: while one batch is parsed in parallel the next is
+    /// decompressed and filled (and `hooks.between` runs), then the parsed blocks are placed
+    /// on `grids` in file order and `hooks.after` runs.
+    pub(super) fn run<H: Hooks + Send>(
+        &mut self,
+        grids: &mut PerChannel<ChannelGrid>,
+        scale: f64,
+        hooks: &mut H,
+    ) -> Result<(), IngestError> {
+        let mut cur = Batch::with_capacity();
+        let mut next = Batch::with_capacity();
+        self.fill(&mut cur);
+        while !cur.items.is_empty() {
+            let (parsed, ()) = rayon::join(
+                || parse_batch(&cur, scale),
+                || {
+                    self.fill(&mut next);
+                    hooks.between();
+                },
+            );
+            for (r, &(ci, log_time, _, _)) in parsed.into_iter().zip(&cur.items) {
+                let c = CHANNELS[ci as usize];
+                let p = r.map_err(|(found, expected)| IngestError::Message {
+                    file: self.source.to_string(),
+                    topic: topic(self.cfg, c).to_string(),
+                    t_s: self.rel_s(log_time),
+                    found,
+                    expected,
+                })?;
+                let g = grids.get_mut(c);
+                let res = match (p.point, p.rate_hz) {
+                    (Some(v), _) => g.push_point(p.t0_ns as i128, v),
+                    (None, Some(rate)) => g.push_block(p.t0_ns as i128, rate, &p.values),
+                    (None, None) => Ok(()),
+                };
+                res.map_err(|e| {
+                    grid_error(self.source, c, e, self.first_accel_ns.unwrap_or(0) as i128)
+                })?;
+            }
+            std::mem::swap(&mut cur, &mut next);
+            next.clear();
+            if !hooks.after(self, grids) {
+                break;
+            }
+        }
+        Ok(())
+    }
+
     fn rel_s(&self, t_ns: u64) -> f64 {
         let base = self.first_accel_ns.unwrap_or(t_ns);
         (t_ns as f64 - base as f64) / 1e9
+    }
+
+    /// Turn the skipped damaged chunks into warnings.
+    pub(super) fn note_skipped(&mut self) {
+        for (off, t_a, t_b, m) in std::mem::take(&mut self.skipped) {
+            let (a, b) = (self.rel_s(t_a), self.rel_s(t_b));
+            let source = self.source;
+            self.warnings.push(format!(
+                "{source}: the chunk at byte {off} (messages from t = {a:.3} to {b:.3} s) is damaged ({m}) and was skipped: its data is missing (flagged as a block gap), the rest of the file was read"
+            ));
+        }
     }
 
     fn topic_of(&self, c: Channel) -> &str {
@@ -411,53 +518,9 @@ pub fn read(
     strict: bool,
 ) -> Result<Recording, IngestError> {
     let scale = cfg.accel_unit.to_mps2();
-    let mut st = Stream {
-        bytes,
-        source,
-        cfg,
-        reader: LinearReader::new_with_options(reader_options(bytes.len())),
-        fed: 0,
-        done: false,
-        past_data_end: false,
-        schemas: HashMap::new(),
-        channels: HashMap::new(),
-        topics: BTreeSet::new(),
-        seen: [false; 4],
-        speed: Vec::new(),
-        first_accel_ns: None,
-        damage: None,
-        error: None,
-        warnings: Vec::new(),
-        skip_damaged_chunks: !strict,
-        resumed_at: 8,
-        skipped: Vec::new(),
-    };
+    let mut st = Stream::new(bytes, source, cfg, strict);
     let mut grids: PerChannel<ChannelGrid> = PerChannel::from_fn(|_| ChannelGrid::new());
-    let mut cur = Batch::with_capacity();
-    let mut next = Batch::with_capacity();
-    st.fill(&mut cur);
-    while !cur.items.is_empty() {
-        let (parsed, ()) = rayon::join(|| parse_batch(&cur, scale), || st.fill(&mut next));
-        for (r, &(ci, log_time, _, _)) in parsed.into_iter().zip(&cur.items) {
-            let c = CHANNELS[ci as usize];
-            let p = r.map_err(|(found, expected)| IngestError::Message {
-                file: source.to_string(),
-                topic: topic(cfg, c).to_string(),
-                t_s: st.rel_s(log_time),
-                found,
-                expected,
-            })?;
-            let g = grids.get_mut(c);
-            let res = match (p.point, p.rate_hz) {
-                (Some(v), _) => g.push_point(p.t0_ns as i128, v),
-                (None, Some(rate)) => g.push_block(p.t0_ns as i128, rate, &p.values),
-                (None, None) => Ok(()),
-            };
-            res.map_err(|e| grid_error(source, c, e, st.first_accel_ns.unwrap_or(0) as i128))?;
-        }
-        std::mem::swap(&mut cur, &mut next);
-        next.clear();
-    }
+    st.run(&mut grids, scale, &mut WholeFile)?;
     for c in CHANNELS {
         grids.get_mut(c).shrink();
     }
@@ -549,12 +612,7 @@ pub fn read(
             cfg.speed_topic
         ));
     }
-    for (off, t_a, t_b, m) in std::mem::take(&mut st.skipped) {
-        let (a, b) = (st.rel_s(t_a), st.rel_s(t_b));
-        st.warnings.push(format!(
-            "{source}: the chunk at byte {off} (messages from t = {a:.3} to {b:.3} s) is damaged ({m}) and was skipped: its data is missing (flagged as a block gap), the rest of the file was read"
-        ));
-    }
+    st.note_skipped();
     let mut warnings = st.warnings;
     warnings.extend(asm.warnings.into_iter().map(|w| format!("{source}: {w}")));
     let rate = asm.rate_hz;
@@ -579,9 +637,8 @@ pub fn read(
                 message,
             });
         }
-        rec.warnings.push(format!(
-            "{source}: damaged or cut short at byte {off} ({message}); read up to t = {last_good_t_s:.3} s, anything after is lost"
-        ));
+        rec.warnings
+            .push(damage_warning(source, off, &message, last_good_t_s));
         rec.damage = Some(Damage {
             byte_offset: off,
             last_good_t_s,
@@ -589,6 +646,13 @@ pub fn read(
         });
     }
     Ok(rec)
+}
+
+/// The warning for a file read up to damage at byte `off`.
+pub(super) fn damage_warning(source: &str, off: u64, message: &str, last_good_t_s: f64) -> String {
+    format!(
+        "{source}: damaged or cut short at byte {off} ({message}); read up to t = {last_good_t_s:.3} s, anything after is lost"
+    )
 }
 
 fn grid_error(source: &str, c: Channel, e: GridError, base_ns: i128) -> IngestError {

@@ -19,6 +19,10 @@ use crate::signal::{Band, BandPass, Psd, SignalError, psd, rms_lanes, welch};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+mod stream;
+
+pub use stream::{Streamer, measure_path};
+
 /// Length of the Welch segments of the sequence PSDs, s (rounded to a power of two samples).
 pub const PSD_SEGMENT_S: f64 = 4.0;
 /// Highest frequency kept in the sequence PSDs, Hz (5 times the band top at 137 km/h).
@@ -98,11 +102,54 @@ pub fn measure(rec: &Recording, cfg: &Config) -> Result<Measurement, SignalError
         )));
     }
     let seg = segment::segment(rec, cfg);
-    let outcomes: Vec<Result<SequenceResult, Rejected>> = seg
-        .sequences
-        .par_iter()
-        .map(|s| measure_sequence(rec, s, cfg))
-        .collect();
+    let view = Samples {
+        base: 0,
+        accel: PerChannel::from_fn(|c| rec.accel.get(c).as_slice()),
+    };
+    let outcomes = measure_sequences(&view, &seg.sequences, fs, cfg);
+    Ok(finish(
+        rec.source.clone(),
+        fs,
+        rec.len(),
+        cfg,
+        seg,
+        outcomes,
+        rec.warnings.clone(),
+        rec.damage.as_ref(),
+    ))
+}
+
+/// Samples `base..base + len` of the four channels.
+struct Samples<'a> {
+    base: usize,
+    accel: PerChannel<&'a [f32]>,
+}
+
+/// Measure `seqs` from `view` (which holds their contexts), in parallel.
+fn measure_sequences(
+    view: &Samples,
+    seqs: &[segment::Sequence],
+    fs: f64,
+    cfg: &Config,
+) -> Vec<Result<SequenceResult, Rejected>> {
+    seqs.par_iter()
+        .map(|s| measure_sequence(view, s, fs, cfg))
+        .collect()
+}
+
+/// The measurement from the segmentation, the outcome of each sequence (in order) and the
+/// reader's warnings and damage.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    source: String,
+    fs: f64,
+    len: usize,
+    cfg: &Config,
+    seg: segment::Segmentation,
+    outcomes: Vec<Result<SequenceResult, Rejected>>,
+    mut warnings: Vec<String>,
+    damage: Option<&crate::recording::Damage>,
+) -> Measurement {
     let mut sequences = Vec::with_capacity(outcomes.len());
     let mut rejected = seg.rejected;
     for o in outcomes {
@@ -112,8 +159,7 @@ pub fn measure(rec: &Recording, cfg: &Config) -> Result<Measurement, SignalError
         }
     }
     rejected.sort_by(|a, b| a.t_start_s.total_cmp(&b.t_start_s));
-    let mut warnings = rec.warnings.clone();
-    if let Some(d) = &rec.damage {
+    if let Some(d) = damage {
         warnings.push(format!(
             "the file is damaged at byte {}: {}; only the data up to t = {:.1} s is used",
             d.byte_offset, d.message, d.last_good_t_s
@@ -121,17 +167,17 @@ pub fn measure(rec: &Recording, cfg: &Config) -> Result<Measurement, SignalError
     }
     warnings.extend(seg.warnings);
     let speed_profile = decimate_profile(&seg.speed_track);
-    Ok(Measurement {
-        source: rec.source.clone(),
+    Measurement {
+        source,
         sample_rate_hz: fs,
-        duration_s: rec.duration_s(),
+        duration_s: len as f64 / fs,
         filter: cfg.filter.clone(),
         sequences,
         rejected,
         warnings,
         speed_track: seg.speed_track,
         speed_profile,
-    })
+    }
 }
 
 /// The Welch segment length for windows of `window_len` samples at `fs`: the power of two
@@ -152,11 +198,11 @@ pub fn psd_nfft(fs: f64, window_len: usize) -> Option<usize> {
 }
 
 fn measure_sequence(
-    rec: &Recording,
+    view: &Samples,
     s: &segment::Sequence,
+    fs: f64,
     cfg: &Config,
 ) -> Result<SequenceResult, Rejected> {
-    let fs = rec.sample_rate_hz;
     let f = &cfg.filter;
     let band = Band::for_speed(s.speed_kmh, f.wavelength_min_m, f.wavelength_max_m);
     let filter = BandPass::with_design_rate(band, f, fs).map_err(|e| Rejected {
@@ -175,7 +221,7 @@ fn measure_sequence(
         PerChannel::from_fn(|c| {
             lane.clear();
             lane.extend(
-                rec.accel.get(c)[s.window.clone()]
+                view.accel.get(c)[s.window.start - view.base..s.window.end - view.base]
                     .iter()
                     .map(|&v| f64::from(v)),
             );
@@ -185,7 +231,8 @@ fn measure_sequence(
         })
     });
     // The four channels' contexts interleaved and filtered together.
-    let ch = CHANNELS.map(|c| &rec.accel.get(c)[s.context.clone()]);
+    let ch = CHANNELS
+        .map(|c| &view.accel.get(c)[s.context.start - view.base..s.context.end - view.base]);
     let mut buf: Vec<[f64; 4]> = (0..s.context.len())
         .map(|i| std::array::from_fn(|k| f64::from(ch[k][i])))
         .collect();

@@ -1,0 +1,143 @@
+//! The streaming route (read, segment and measure in one pass, samples dropped as they are
+//! used) against the whole-file route (read everything, then measure): the same measurement,
+//! bit for bit, on every MCAP file in the repository (fixtures, demo runs, the files written by
+//! the Python `mcap` package), on copies with a byte flipped anywhere, and on the MCAP
+//! conformance suite (where nothing streams: no acceleration topics). The memory bound is
+//! checked too: the streamer never holds more than a bounded stretch of samples.
+
+use bogieval::Config;
+use bogieval::ingest::{ReadOptions, read_recording};
+use bogieval::pipeline::{self, Measurement};
+use bogieval::recording::Damage;
+use proptest::prelude::*;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn mcap_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return out;
+    };
+    for e in rd.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(mcap_files(&p));
+        } else if p.extension().is_some_and(|x| x == "mcap") {
+            out.push(p);
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The whole-file route: read, then measure (as before streaming existed).
+fn whole(path: &Path, cfg: &Config, opts: &ReadOptions) -> Option<(Measurement, Option<Damage>)> {
+    let rec = read_recording(path, cfg, opts).ok()?;
+    let m = pipeline::measure(&rec, cfg).ok()?;
+    Some((m, rec.damage.clone()))
+}
+
+/// Compare the two routes on `path`; returns whether it streamed and the samples held.
+fn check(path: &Path, cfg: &Config, opts: &ReadOptions) -> (bool, usize) {
+    let Some((m, damage, peak)) = pipeline::measure_path(path, cfg, opts) else {
+        return (false, 0);
+    };
+    let (wm, wd) = whole(path, cfg, opts)
+        .unwrap_or_else(|| panic!("{} streams but does not read whole", path.display()));
+    assert_eq!(damage, wd, "{}: damage", path.display());
+    assert_eq!(m.warnings, wm.warnings, "{}: warnings", path.display());
+    assert_eq!(m.rejected, wm.rejected, "{}: rejected", path.display());
+    assert_eq!(m.sequences, wm.sequences, "{}: sequences", path.display());
+    assert_eq!(m, wm, "{}", path.display());
+    (true, peak)
+}
+
+#[test]
+fn every_repository_recording_streams_to_the_whole_file_result() {
+    let cfg = Config::default();
+    let opts = ReadOptions::default();
+    let mut files = mcap_files(&root().join("fixtures"));
+    files.extend(mcap_files(&root().join("recordings")));
+    files.extend(mcap_files(&root().join("tests/data/mcap")));
+    assert!(files.len() >= 15, "found only {} MCAP files", files.len());
+    let mut streamed = Vec::new();
+    for f in &files {
+        let (s, peak) = check(f, &cfg, &opts);
+        if s {
+            streamed.push((f.clone(), peak));
+        }
+    }
+    // Every one streams, the one-sample layout too (its rate snaps to a whole number of Hz
+    // within the first batch, so nothing is revised afterwards).
+    for f in &files {
+        assert!(
+            streamed.iter().any(|(p, _)| p == f),
+            "{} was not streamed",
+            f.display()
+        );
+    }
+    // The 400 s clean fixture: the streamer held a bounded stretch, not the recording.
+    let (_, peak) = streamed
+        .iter()
+        .find(|(p, _)| p.ends_with("fixtures/clean-qn2.mcap"))
+        .expect("clean-qn2 streamed");
+    let fs = 2048.0;
+    let bound = (150.0 * fs) as usize;
+    assert!(
+        *peak <= bound,
+        "held {peak} samples per channel ({:.0} s), bound {bound}",
+        *peak as f64 / fs
+    );
+}
+
+#[test]
+fn a_strict_read_of_a_damaged_file_is_left_to_the_whole_read() {
+    let cfg = Config::default();
+    let strict = ReadOptions {
+        strict: true,
+        gps: None,
+    };
+    let path = root().join("fixtures/truncated-0.6.mcap");
+    assert!(pipeline::measure_path(&path, &cfg, &strict).is_none());
+    assert!(read_recording(&path, &cfg, &strict).is_err());
+}
+
+#[test]
+fn nothing_in_the_conformance_suite_streams_or_panics() {
+    let dir = root().join("../shared/mcap-conformance");
+    if !dir.is_dir() {
+        eprintln!(
+            "skipped: {} is absent (CI has it beside the repository)",
+            dir.display()
+        );
+        return;
+    }
+    let files = mcap_files(&dir);
+    assert!(files.len() > 100, "{} files", files.len());
+    let cfg = Config::default();
+    for f in &files {
+        let (s, _) = check(f, &cfg, &ReadOptions::default());
+        assert!(!s, "{} streamed", f.display());
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn a_flipped_byte_gives_the_same_result_both_ways(pos in 0.0f64..1.0, bit in 0u8..8) {
+        let src = root().join("fixtures/twin-117.mcap");
+        let mut bytes = std::fs::read(&src).unwrap();
+        let i = ((bytes.len() - 1) as f64 * pos) as usize;
+        bytes[i] ^= 1 << bit;
+        let dir = std::env::temp_dir().join(format!("bogieval-stream-eq-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("flip-{i}-{bit}.mcap"));
+        std::fs::write(&path, &bytes).unwrap();
+        check(&path, &Config::default(), &ReadOptions::default());
+        std::fs::remove_file(&path).ok();
+    }
+}
