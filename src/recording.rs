@@ -100,9 +100,7 @@ pub trait RecordingSink: Send {
     fn flag(&mut self, f: &Flag);
     /// GPS samples, in time order, s from the first acceleration sample.
     fn speed(&mut self, s: &[SpeedSample]);
-    /// A batch of the file has been delivered: decide what can be decided (cheap).
-    fn batch_done(&mut self);
-    /// Do the work queued by `batch_done`; the reader calls this while it parses the next
+    /// Work on what was delivered so far; the reader calls this while it parses the next
     /// batch, so both run at once.
     fn work(&mut self);
 }

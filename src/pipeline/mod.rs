@@ -215,31 +215,42 @@ fn measure_sequence(
         ),
     })?;
     let cut = s.window.start - s.context.start..s.window.end - s.context.start;
-    // PSDs of the unfiltered window, channel by channel.
-    let psd = psd_nfft(fs, s.window.len()).map(|n| {
-        let mut lane = Vec::with_capacity(s.window.len());
-        PerChannel::from_fn(|c| {
-            lane.clear();
-            lane.extend(
-                view.accel.get(c)[s.window.start - view.base..s.window.end - view.base]
-                    .iter()
-                    .map(|&v| f64::from(v)),
-            );
-            welch(&lane, fs, n, 0.5)
-                .expect("nfft fits the window")
-                .truncated(PSD_MAX_HZ)
-        })
-    });
-    // The four channels' contexts interleaved and filtered together.
-    let ch = CHANNELS
-        .map(|c| &view.accel.get(c)[s.context.start - view.base..s.context.end - view.base]);
-    let mut buf: Vec<[f64; 4]> = (0..s.context.len())
-        .map(|i| std::array::from_fn(|k| f64::from(ch[k][i])))
-        .collect();
-    filter
-        .try_apply_lanes(&mut buf, fs)
-        .expect("band checked against fs at design");
-    let rms_out = rms_lanes(&buf[cut]);
+    let window = s.window.start - view.base..s.window.end - view.base;
+    let context = s.context.start - view.base..s.context.end - view.base;
+    // The four PSDs and the filtering are independent: run them side by side, so the few
+    // sequences that become final at a time still keep every core busy.
+    let (psd, rms_out) = rayon::join(
+        || {
+            // PSDs of the unfiltered window, channel by channel.
+            psd_nfft(fs, s.window.len()).map(|n| {
+                let per: Vec<Psd> = CHANNELS
+                    .par_iter()
+                    .map(|&c| {
+                        let lane: Vec<f64> = view.accel.get(c)[window.clone()]
+                            .iter()
+                            .map(|&v| f64::from(v))
+                            .collect();
+                        welch(&lane, fs, n, 0.5)
+                            .expect("nfft fits the window")
+                            .truncated(PSD_MAX_HZ)
+                    })
+                    .collect();
+                let [a, b, c, d]: [Psd; 4] = per.try_into().expect("four channels");
+                PerChannel::from_array([a, b, c, d])
+            })
+        },
+        || {
+            // The four channels' contexts interleaved and filtered together.
+            let ch = CHANNELS.map(|c| &view.accel.get(c)[context.clone()]);
+            let mut buf: Vec<[f64; 4]> = (0..s.context.len())
+                .map(|i| std::array::from_fn(|k| f64::from(ch[k][i])))
+                .collect();
+            filter
+                .try_apply_lanes(&mut buf, fs)
+                .expect("band checked against fs at design");
+            rms_lanes(&buf[cut])
+        },
+    );
     Ok(SequenceResult {
         index: s.index,
         t_start_s: s.t_start_s,

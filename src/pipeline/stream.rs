@@ -25,6 +25,7 @@ pub struct Streamer<'c> {
     base: usize,
     /// Final sequences not measured yet.
     queued: Vec<Sequence>,
+    // Samples from `seg.len()` on are in `buf` but not yet scanned by the segmenter.
     outcomes: Vec<Result<SequenceResult, Rejected>>,
     /// Most samples per channel held at once.
     peak_held: usize,
@@ -50,17 +51,18 @@ impl<'c> Streamer<'c> {
         self.peak_held
     }
 
-    /// Measure the queued sequences, then drop the samples no later sequence needs.
-    fn measure_queued(&mut self) {
-        if !self.queued.is_empty() {
-            let view = Samples {
-                base: self.base,
-                accel: PerChannel::from_fn(|c| self.buf.get(c).as_slice()),
-            };
-            let out = measure_sequences(&view, &self.queued, self.fs, self.cfg);
-            self.outcomes.extend(out);
-            self.queued.clear();
+    /// Scan the samples that came since the last call, decide what can be decided, measure
+    /// the sequences that became final, then drop the samples no later sequence needs.
+    fn catch_up(&mut self) {
+        let Some(seg) = &mut self.seg else { return };
+        let from = seg.len() - self.base;
+        if from < self.buf.axle1.len() {
+            let buf = &self.buf;
+            seg.push_samples(&PerChannel::from_fn(|c| &buf.get(c)[from..]));
+            let new = seg.advance();
+            self.queued.extend_from_slice(new);
         }
+        self.measure_queued();
         let Some(seg) = &self.seg else { return };
         let keep = seg.keep_from().max(self.base);
         let drop = keep - self.base;
@@ -73,23 +75,27 @@ impl<'c> Streamer<'c> {
         }
     }
 
+    fn measure_queued(&mut self) {
+        if self.queued.is_empty() {
+            return;
+        }
+        let view = Samples {
+            base: self.base,
+            accel: PerChannel::from_fn(|c| self.buf.get(c).as_slice()),
+        };
+        let out = measure_sequences(&view, &self.queued, self.fs, self.cfg);
+        self.outcomes.extend(out);
+        self.queued.clear();
+    }
+
     /// The measurement, once the reader is done (`end` says how long the recording was and
     /// what the reader has to say). `None` when the stream cannot be trusted (GPS out of
     /// order after sequences were decided): read the file whole instead.
     pub fn finish(mut self, source: String, end: StreamEnd) -> Option<Measurement> {
-        self.measure_queued();
+        self.catch_up();
         let mut seg = self.seg.take()?;
-        let rest = seg.finish(end.len).ok()?.to_vec();
-        self.queued = rest;
-        self.seg = None;
-        if !self.queued.is_empty() {
-            let view = Samples {
-                base: self.base,
-                accel: PerChannel::from_fn(|c| self.buf.get(c).as_slice()),
-            };
-            let out = measure_sequences(&view, &self.queued, self.fs, self.cfg);
-            self.outcomes.extend(out);
-        }
+        self.queued = seg.finish(end.len).ok()?.to_vec();
+        self.measure_queued();
         let segmentation = seg.into_segmentation();
         Some(finish(
             source,
@@ -113,9 +119,7 @@ impl RecordingSink for Streamer<'_> {
     }
 
     fn samples(&mut self, x: &PerChannel<&[f32]>) {
-        if let Some(seg) = &mut self.seg {
-            seg.push_samples(x);
-        }
+        // Only kept here; scanned in `work`, while the reader parses the next batch.
         for c in CHANNELS {
             self.buf.get_mut(c).extend_from_slice(x.get(c));
         }
@@ -134,15 +138,8 @@ impl RecordingSink for Streamer<'_> {
         }
     }
 
-    fn batch_done(&mut self) {
-        if let Some(seg) = &mut self.seg {
-            let new = seg.advance();
-            self.queued.extend_from_slice(new);
-        }
-    }
-
     fn work(&mut self) {
-        self.measure_queued();
+        self.catch_up();
     }
 }
 

@@ -183,6 +183,8 @@ struct RunScan {
     flat_start: usize,
     flat_value: f32,
     out: Vec<Cause>,
+    /// Skip clean blocks (off only to test the shortcut against the per-sample path).
+    fast: bool,
 }
 
 impl RunScan {
@@ -200,6 +202,7 @@ impl RunScan {
             flat_start: 0,
             flat_value: f32::NAN,
             out: Vec::new(),
+            fast: true,
         }
     }
 
@@ -225,39 +228,59 @@ impl RunScan {
     }
 
     fn push(&mut self, x: &[f32], cfg: &SegmentationConfig) {
-        const BLOCK: usize = 1024;
+        // A block no longer than `flat_min` cannot hold a whole reportable flat run, so only
+        // the runs through its ends matter; below 16 samples the per-sample path is as quick.
+        let block_len = self.flat_min.min(1024);
+        let fast = self.fast && block_len >= 16;
         let mut i = 0;
         while i < x.len() {
-            let end = (i + BLOCK).min(x.len());
+            let end = if fast {
+                (i + block_len).min(x.len())
+            } else {
+                x.len()
+            };
             let block = &x[i..end];
             let prev = if i > 0 { x[i - 1] } else { self.prev };
-            let in_range = block
-                .iter()
-                .fold(true, |ok, v| ok & (v.abs() < self.clip_f32));
-            let changing = block
-                .iter()
-                .zip(std::iter::once(&prev).chain(block.iter()))
-                .fold(true, |ok, (v, p)| ok & (v != p));
-            if in_range && changing && !self.in_run() {
-                // Every sample differs from the one before: the open run of equal values ends
-                // at the block's start, and the new one is its last sample alone.
-                if self.pos + i > 0 {
-                    self.close_flat(self.pos + i, cfg);
-                }
-                self.flat_start = self.pos + end - 1;
-                self.flat_value = x[end - 1];
+            let clip = self.clip_f32;
+            // A plain fold, so it vectorises (NaN fails the test too).
+            if fast && !self.in_run() && block.iter().fold(true, |ok, v| ok & (v.abs() < clip)) {
+                self.skip_block(block, prev, cfg);
             } else {
                 for (k, &v) in block.iter().enumerate() {
                     let p = if i + k > 0 { x[i + k - 1] } else { self.prev };
-                    self.step(self.pos + i + k, v, p, cfg);
+                    self.step(self.pos + k, v, p, cfg);
                 }
             }
+            self.pos += block.len();
             i = end;
         }
         if let Some(&last) = x.last() {
             self.prev = last;
         }
-        self.pos += x.len();
+    }
+
+    /// [`RunScan::step`] over a block of finite samples below the clip level, outside NaN
+    /// and clipping runs, at most `flat_min` long: the open flat run goes on through the
+    /// samples equal to `prev` (the one before the block); if the block leaves it, it closes
+    /// there and the run through the block's end opens. The runs in between are shorter than
+    /// `flat_min` and so never reported.
+    fn skip_block(&mut self, block: &[f32], prev: f32, cfg: &SegmentationConfig) {
+        let g0 = self.pos;
+        let n = block.len();
+        let p = block.iter().take_while(|&&v| v == prev).count();
+        if p == n {
+            return;
+        }
+        if g0 + p > 0 {
+            self.close_flat(g0 + p, cfg);
+        }
+        let last = block[n - 1];
+        let mut q = n - 1;
+        while q > p && block[q - 1] == last {
+            q -= 1;
+        }
+        self.flat_start = g0 + q;
+        self.flat_value = last;
     }
 
     fn step(&mut self, k: usize, v: f32, prev: f32, cfg: &SegmentationConfig) {
@@ -395,6 +418,51 @@ mod tests {
                 4990..5000
             ]
         );
+    }
+
+    #[test]
+    fn skipping_clean_blocks_matches_the_per_sample_scan() {
+        use rand::{RngExt, SeedableRng};
+        let cfg = SegmentationConfig::default();
+        for seed in 0..40u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let n = 20_000;
+            // Coarsely quantised noise: equal neighbours are common, as in real files.
+            let mut x: Vec<f32> = (0..n)
+                .map(|_| (rng.random_range(-3i32..=3) as f32) * 0.001)
+                .collect();
+            for _ in 0..rng.random_range(0..6) {
+                let a = rng.random_range(0..n);
+                let b = (a + rng.random_range(1..300)).min(n);
+                let fill = match rng.random_range(0..3) {
+                    0 => f32::NAN,
+                    1 => 700.0,
+                    _ => 0.25,
+                };
+                x[a..b].fill(fill);
+            }
+            let flat_min = [16, 40, 64, 200][seed as usize % 4];
+            let mut fast = RunScan::new(Channel::Frame1, 1000.0, flat_min, &cfg);
+            let mut slow = fast.clone();
+            slow.fast = false;
+            let mut i = 0;
+            while i < n {
+                let j = (i + rng.random_range(1..3000)).min(n);
+                fast.push(&x[i..j], &cfg);
+                slow.push(&x[i..j], &cfg);
+                assert_eq!(fast.open_start(), slow.open_start(), "seed {seed} at {j}");
+                i = j;
+            }
+            fast.finish(n, &cfg);
+            slow.finish(n, &cfg);
+            let ranges = |s: &RunScan| -> Vec<(Range<usize>, String)> {
+                s.out
+                    .iter()
+                    .map(|c| (c.range.clone(), c.text.clone()))
+                    .collect()
+            };
+            assert_eq!(ranges(&fast), ranges(&slow), "seed {seed}");
+        }
     }
 
     #[test]

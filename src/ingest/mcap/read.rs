@@ -174,12 +174,11 @@ impl<'a> Stream<'a> {
         let mut next = Batch::with_capacity();
         self.fill(&mut cur);
         while !cur.items.is_empty() {
-            let (parsed, ()) = rayon::join(
+            // Three things at once: parse this batch, decompress the next, and let the hooks
+            // work (a streaming sink measures what the last batch completed).
+            let (parsed, ((), ())) = rayon::join(
                 || parse_batch(&cur, scale),
-                || {
-                    self.fill(&mut next);
-                    hooks.between();
-                },
+                || rayon::join(|| self.fill(&mut next), || hooks.between()),
             );
             for (r, &(ci, log_time, _, _)) in parsed.into_iter().zip(&cur.items) {
                 let c = CHANNELS[ci as usize];

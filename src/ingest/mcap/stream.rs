@@ -170,7 +170,6 @@ impl Hooks for Tee<'_> {
             self.stop = Some(why);
             return false;
         }
-        self.sink.batch_done();
         if st.fed >= self.released + RELEASE_BYTES {
             self.released = st.fed;
             (self.release)(st.fed);
