@@ -86,20 +86,21 @@ impl<'a> Cursor<'a> {
     fn number(&mut self) -> Option<f64> {
         self.ws();
         let rest = &self.b[self.i..];
-        match rest.first()? {
-            b'N' if rest.starts_with(b"NaN") => {
-                self.i += 3;
-                return Some(f64::NAN);
+        let first = *rest.first()?;
+        let second = rest.get(1).copied().unwrap_or(0);
+        // One rarely taken branch: the signs of samples are random, so a branch on '-' alone
+        // would be mispredicted half the time.
+        if (first == b'N') | (first == b'I') | ((first == b'-') & (second == b'I')) {
+            for (word, v) in [
+                (&b"NaN"[..], f64::NAN),
+                (b"Infinity", f64::INFINITY),
+                (b"-Infinity", f64::NEG_INFINITY),
+            ] {
+                if rest.starts_with(word) {
+                    self.i += word.len();
+                    return Some(v);
+                }
             }
-            b'I' if rest.starts_with(b"Infinity") => {
-                self.i += 8;
-                return Some(f64::INFINITY);
-            }
-            b'-' if rest.starts_with(b"-Infinity") => {
-                self.i += 9;
-                return Some(f64::NEG_INFINITY);
-            }
-            _ => {}
         }
         let (v, n) = parse_number(rest)?;
         self.i += n;
@@ -184,7 +185,9 @@ pub fn parse_number(b: &[u8]) -> Option<(f64, usize)> {
         } else {
             m / POW10[(-exp) as usize]
         };
-        return Some((if neg { -v } else { v }, i));
+        // The sign without a branch (it is random from sample to sample).
+        let v = f64::from_bits(v.to_bits() | ((neg as u64) << 63));
+        return Some((v, i));
     }
     // The bytes scanned are ASCII digits, signs, '.', 'e'/'E', so this is valid UTF-8.
     let s = std::str::from_utf8(&b[..i]).ok()?;

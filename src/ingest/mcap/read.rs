@@ -9,10 +9,11 @@
 //! and reading goes on after it, so a flipped byte costs that chunk's data (a block gap,
 //! flagged like any other) instead of the rest of the file; `strict` refuses it instead.
 //!
-//! Memory stays at the f32 channels plus two batches of raw payloads: acceleration payloads are
-//! copied into a batch of about [`BATCH_BYTES`]; while one batch is parsed in parallel (rayon),
-//! the next is decompressed and filled, then the parsed blocks are placed on the channels in
-//! file order.
+//! Acceleration payloads are copied into batches of about [`BATCH_BYTES`]: a thread of its own
+//! decompresses and fills them while the previous one is parsed in parallel (rayon), then the
+//! parsed blocks are placed on the channels in file order. A whole-file read ([`read`]) holds
+//! the f32 channels plus a few batches; the streaming read ([`super::stream`]) hands the
+//! samples on and holds only the batches.
 
 use super::{ACCEL_SCHEMA, MESSAGE_ENCODING, SCHEMA_ENCODING, SPEED_SCHEMA};
 use crate::channel::{CHANNELS, Channel, PerChannel};
@@ -31,6 +32,9 @@ use std::collections::{BTreeSet, HashMap};
 /// Payload bytes collected before a batch is parsed.
 pub const BATCH_BYTES: usize = 4 << 20;
 
+/// Batches the filling thread may have ready before the parsing catches up.
+const BATCHES_AHEAD: usize = 1;
+
 /// Largest record (or decompressed chunk) accepted, bytes: guards against absurd lengths in a
 /// damaged file. The limit for a file is 64 times its size, at least 64 MiB, at most this.
 const RECORD_LIMIT: usize = 512 << 20;
@@ -48,10 +52,16 @@ struct ChanInfo {
 
 /// Raw acceleration payloads waiting to be parsed, in file order.
 #[derive(Default)]
-struct Batch {
+pub(super) struct Batch {
     data: Vec<u8>,
     /// (channel index, log_time, start, end) into `data`.
     items: Vec<(u8, u64, usize, usize)>,
+    /// The speed messages read while filling it: (log_time ns, km/h).
+    pub(super) speed: Vec<(u64, f64)>,
+    /// Bytes of the file fed to the reader when it was full.
+    pub(super) fed: usize,
+    /// Log time of the file's first acceleration message, ns, when it was full.
+    first_accel_ns: Option<u64>,
 }
 
 impl Batch {
@@ -59,12 +69,22 @@ impl Batch {
         Batch {
             data: Vec::with_capacity(BATCH_BYTES + (256 << 10)),
             items: Vec::new(),
+            speed: Vec::new(),
+            fed: 0,
+            first_accel_ns: None,
         }
     }
 
     fn clear(&mut self) {
         self.data.clear();
         self.items.clear();
+        self.speed.clear();
+    }
+
+    /// Seconds of `t_ns` after the first acceleration message (for messages).
+    fn rel_s(&self, t_ns: u64) -> f64 {
+        let base = self.first_accel_ns.unwrap_or(t_ns);
+        (t_ns as f64 - base as f64) / 1e9
     }
 }
 
@@ -118,7 +138,7 @@ pub(super) trait Hooks {
     /// Runs while a batch is being parsed.
     fn between(&mut self);
     /// Runs after a batch was placed on the grids; `false` stops the read.
-    fn after(&mut self, st: &mut Stream, grids: &mut PerChannel<ChannelGrid>) -> bool;
+    fn after(&mut self, batch: &Batch, grids: &mut PerChannel<ChannelGrid>) -> bool;
 }
 
 /// The whole-file read: no hooks.
@@ -126,7 +146,7 @@ struct WholeFile;
 
 impl Hooks for WholeFile {
     fn between(&mut self) {}
-    fn after(&mut self, _: &mut Stream, _: &mut PerChannel<ChannelGrid>) -> bool {
+    fn after(&mut self, _: &Batch, _: &mut PerChannel<ChannelGrid>) -> bool {
         true
     }
 }
@@ -161,51 +181,71 @@ impl<'a> Stream<'a> {
         }
     }
 
-    /// Read the file batch by batch: while one batch is parsed in parallel the next is
-    /// decompressed and filled (and `hooks.between` runs), then the parsed blocks are placed
-    /// on `grids` in file order and `hooks.after` runs.
+    /// Read the file batch by batch. A thread of its own decompresses and fills the batches
+    /// (the one step that cannot be split), up to [`BATCHES_AHEAD`] ahead; meanwhile each
+    /// batch is parsed in parallel beside `hooks.between` (a streaming sink measures what the
+    /// last batch completed), then its blocks are placed on `grids` in file order and
+    /// `hooks.after` runs. An error, or `after` saying stop, ends the read early.
     pub(super) fn run<H: Hooks + Send>(
         &mut self,
         grids: &mut PerChannel<ChannelGrid>,
         scale: f64,
         hooks: &mut H,
     ) -> Result<(), IngestError> {
-        let mut cur = Batch::with_capacity();
-        let mut next = Batch::with_capacity();
-        self.fill(&mut cur);
-        while !cur.items.is_empty() {
-            // Three things at once: parse this batch, decompress the next, and let the hooks
-            // work (a streaming sink measures what the last batch completed).
-            let (parsed, ((), ())) = rayon::join(
-                || parse_batch(&cur, scale),
-                || rayon::join(|| self.fill(&mut next), || hooks.between()),
-            );
-            for (r, &(ci, log_time, _, _)) in parsed.into_iter().zip(&cur.items) {
-                let c = CHANNELS[ci as usize];
-                let p = r.map_err(|(found, expected)| IngestError::Message {
-                    file: self.source.to_string(),
-                    topic: topic(self.cfg, c).to_string(),
-                    t_s: self.rel_s(log_time),
-                    found,
-                    expected,
-                })?;
-                let g = grids.get_mut(c);
-                let res = match (p.point, p.rate_hz) {
-                    (Some(v), _) => g.push_point(p.t0_ns as i128, v),
-                    (None, Some(rate)) => g.push_block(p.t0_ns as i128, rate, &p.values),
-                    (None, None) => Ok(()),
-                };
-                res.map_err(|e| {
-                    grid_error(self.source, c, e, self.first_accel_ns.unwrap_or(0) as i128)
-                })?;
-            }
-            std::mem::swap(&mut cur, &mut next);
-            next.clear();
-            if !hooks.after(self, grids) {
-                break;
-            }
+        let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<Batch>(BATCHES_AHEAD);
+        let (empty_tx, empty_rx) = std::sync::mpsc::sync_channel::<Batch>(BATCHES_AHEAD + 2);
+        for _ in 0..BATCHES_AHEAD + 2 {
+            empty_tx
+                .send(Batch::with_capacity())
+                .expect("room for every batch");
         }
-        Ok(())
+        let (source, cfg) = (self.source, self.cfg);
+        std::thread::scope(|scope| {
+            scope.spawn(move || {
+                while let Ok(mut b) = empty_rx.recv() {
+                    b.clear();
+                    self.fill(&mut b);
+                    b.fed = self.fed;
+                    b.first_accel_ns = self.first_accel_ns;
+                    let last = b.items.is_empty();
+                    if full_tx.send(b).is_err() || last {
+                        break;
+                    }
+                }
+            });
+            // Dropping the channels at the end (also early) lets the filler stop.
+            let (full_rx, empty_tx) = (full_rx, empty_tx);
+            while let Ok(cur) = full_rx.recv() {
+                let last = cur.items.is_empty();
+                let (parsed, ()) = rayon::join(|| parse_batch(&cur, scale), || hooks.between());
+                for (r, &(ci, log_time, _, _)) in parsed.into_iter().zip(&cur.items) {
+                    let c = CHANNELS[ci as usize];
+                    let p = r.map_err(|(found, expected)| IngestError::Message {
+                        file: source.to_string(),
+                        topic: topic(cfg, c).to_string(),
+                        t_s: cur.rel_s(log_time),
+                        found,
+                        expected,
+                    })?;
+                    let g = grids.get_mut(c);
+                    let res = match (p.point, p.rate_hz) {
+                        (Some(v), _) => g.push_point(p.t0_ns as i128, v),
+                        (None, Some(rate)) => g.push_block(p.t0_ns as i128, rate, &p.values),
+                        (None, None) => Ok(()),
+                    };
+                    res.map_err(|e| {
+                        grid_error(source, c, e, cur.first_accel_ns.unwrap_or(0) as i128)
+                    })?;
+                }
+                if !hooks.after(&cur, grids) || last {
+                    break;
+                }
+                if empty_tx.send(cur).is_err() {
+                    break;
+                }
+            }
+            Ok(())
+        })
     }
 
     fn rel_s(&self, t_ns: u64) -> f64 {
@@ -306,7 +346,10 @@ impl<'a> Stream<'a> {
                                     ));
                                 }
                                 Role::Speed => match parse_speed(&data) {
-                                    Ok(v) => self.speed.push((header.log_time, v)),
+                                    Ok(v) => {
+                                        self.speed.push((header.log_time, v));
+                                        batch.speed.push((header.log_time, v));
+                                    }
                                     Err((found, expected)) => {
                                         self.error = Some(IngestError::Message {
                                             file: self.source.to_string(),

@@ -9,7 +9,7 @@
 //! Whatever is streamed is what the whole read would have held: the same samples, flags and
 //! warnings, in the same order.
 
-use super::read::{Hooks, Stream, damage_warning};
+use super::read::{Batch, Hooks, Stream, damage_warning};
 use crate::channel::{CHANNELS, PerChannel};
 use crate::config::ChannelsConfig;
 use crate::ingest::grid::{ChannelGrid, lead_flag, trim_warning};
@@ -35,6 +35,8 @@ struct Tee<'s> {
     /// Samples per channel handed over.
     pushed: usize,
     flags_sent: [usize; 4],
+    /// Every speed message so far (log time ns, km/h) and how many went to the sink.
+    raw_speed: Vec<(u64, f64)>,
     speed_sent: usize,
     last_speed_t: f64,
     stop: Option<&'static str>,
@@ -123,9 +125,9 @@ impl Tee<'_> {
         avail
     }
 
-    fn speed(&mut self, st: &Stream) -> Result<(), &'static str> {
+    fn speed(&mut self) -> Result<(), &'static str> {
         let t0 = self.t0.expect("started");
-        let new: Vec<SpeedSample> = st.speed[self.speed_sent..]
+        let new: Vec<SpeedSample> = self.raw_speed[self.speed_sent..]
             .iter()
             .map(|&(t, v)| SpeedSample {
                 t_s: (t as i128 - t0) as f64 / 1e9,
@@ -138,7 +140,7 @@ impl Tee<'_> {
             }
             self.last_speed_t = p.t_s;
         }
-        self.speed_sent = st.speed.len();
+        self.speed_sent = self.raw_speed.len();
         if !new.is_empty() {
             self.sink.speed(&new);
         }
@@ -151,7 +153,8 @@ impl Hooks for Tee<'_> {
         self.sink.work();
     }
 
-    fn after(&mut self, st: &mut Stream, grids: &mut PerChannel<ChannelGrid>) -> bool {
+    fn after(&mut self, batch: &Batch, grids: &mut PerChannel<ChannelGrid>) -> bool {
+        self.raw_speed.extend_from_slice(&batch.speed);
         match self.start(grids) {
             Ok(false) => return true,
             Err(why) => {
@@ -166,13 +169,13 @@ impl Hooks for Tee<'_> {
         }
         self.flags(grids, false);
         self.samples(grids);
-        if let Err(why) = self.speed(st) {
+        if let Err(why) = self.speed() {
             self.stop = Some(why);
             return false;
         }
-        if st.fed >= self.released + RELEASE_BYTES {
-            self.released = st.fed;
-            (self.release)(st.fed);
+        if batch.fed >= self.released + RELEASE_BYTES {
+            self.released = batch.fed;
+            (self.release)(batch.fed);
         }
         true
     }
@@ -201,6 +204,7 @@ pub fn stream(
         leads: [0; 4],
         pushed: 0,
         flags_sent: [0; 4],
+        raw_speed: Vec::new(),
         speed_sent: 0,
         last_speed_t: f64::NEG_INFINITY,
         stop: None,
@@ -233,7 +237,9 @@ pub fn stream(
     }
     tee.flags(&grids, true);
     let len = tee.samples(&mut grids);
-    tee.speed(&st).map_err(NotStreamed)?;
+    // Everything the filler read, the last batch's speed messages included.
+    tee.raw_speed.clone_from(&st.speed);
+    tee.speed().map_err(NotStreamed)?;
     let rate = tee.rate;
     st.note_skipped();
     let mut warnings = std::mem::take(&mut st.warnings);
