@@ -72,10 +72,11 @@ py="$venv/bin/python"
 # --- 2. campaigns --------------------------------------------------------------------------------
 if [ "$has_fixture" = 1 ]; then
   generator="bogieval fixture"
-  # The cache key follows the fixture code, so a changed generator makes new files.
+  # The cache key follows the code that writes the campaigns (fixture, model, writers,
+  # config), so a changed generator makes new files and a changed reader does not.
   # (With BOGIEVAL_BIN the repo's sources may not be the binary's: key on the binary itself.)
   gen_key="bv-$( (if [ -n "${BOGIEVAL_BIN:-}" ]; then sha256sum "$bin"; else
-    cd "$repo" && git ls-files -s src/fixture src/model src/ingest src/config; fi
+    cd "$repo" && git ls-files -s src/fixture src/model src/ingest/mcap/write.rs src/ingest/csv/write.rs src/config; fi
     cat "$peer_dir/schedule.py"; "$bin" --version 2>/dev/null || true) | sha256sum | cut -c1-10)"
 else
   generator="benches/peer/make_mcap.py"
