@@ -122,8 +122,20 @@ impl ChannelGrid {
     /// Append the held samples before index `upto` (of the whole channel) to `out` and forget
     /// them, so a streaming reader holds only the newest data.
     pub fn take_front(&mut self, upto: usize, out: &mut Vec<f32>) {
+        out.extend_from_slice(self.front(upto));
+        self.forget_front(upto);
+    }
+
+    /// The held samples before index `upto` (of the whole channel).
+    pub fn front(&self, upto: usize) -> &[f32] {
         let k = upto.saturating_sub(self.taken).min(self.values.len());
-        out.extend(self.values.drain(..k));
+        &self.values[..k]
+    }
+
+    /// Forget the held samples before index `upto` (of the whole channel).
+    pub fn forget_front(&mut self, upto: usize) {
+        let k = upto.saturating_sub(self.taken).min(self.values.len());
+        self.values.drain(..k);
         self.taken += k;
     }
 

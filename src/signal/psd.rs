@@ -40,11 +40,15 @@ impl Psd {
     }
 
     /// The same spectrum without the bins above `max_hz` (keeps reports small).
-    pub fn truncated(mut self, max_hz: f64) -> Psd {
+    pub fn truncated(self, max_hz: f64) -> Psd {
         let keep = self.freqs_hz.partition_point(|f| *f <= max_hz);
-        self.freqs_hz.truncate(keep);
-        self.density.truncate(keep);
-        self
+        // Fresh vectors of the kept length, and the full ones freed whole: a campaign keeps
+        // one PSD per sequence and channel, and shrinking in place would leave each of them
+        // pinning a block 16 times its size (memory then grows with the recording).
+        Psd {
+            freqs_hz: self.freqs_hz[..keep].to_vec(),
+            density: self.density[..keep].to_vec(),
+        }
     }
 }
 

@@ -513,7 +513,9 @@ fn parse_batch(batch: &Batch, scale: f64) -> Vec<Result<Parsed, (String, String)
         .par_iter()
         .with_min_len(16)
         .map(|&(_, log_time, s, e)| {
-            let mut values = Vec::new();
+            // About what the block holds (a sample takes 5 bytes or more: "-0.1,"), so the
+            // vector does not grow by doubling.
+            let mut values = Vec::with_capacity((e - s) / 5);
             let h = parse_accel(&batch.data[s..e], scale, &mut values)?;
             if h.has_values {
                 let rate = h.rate_hz.ok_or_else(|| {

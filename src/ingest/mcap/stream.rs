@@ -106,21 +106,33 @@ impl Tee<'_> {
         if avail <= self.pushed {
             return self.pushed;
         }
-        for c in CHANNELS {
-            let lead = self.leads[c.index()];
-            let v = self.scratch.get_mut(c);
-            v.clear();
-            let nan_end = lead.min(avail);
-            if self.pushed < nan_end {
-                v.resize(nan_end - self.pushed, f32::NAN);
+        let leads = self.leads;
+        if CHANNELS.iter().all(|&c| self.pushed >= leads[c.index()]) {
+            // The usual case: hand over the grids' own samples.
+            let g: &PerChannel<ChannelGrid> = grids;
+            self.sink
+                .samples(&PerChannel::from_fn(|c| g.get(c).front(avail - leads[c.index()])));
+            for c in CHANNELS {
+                grids.get_mut(c).forget_front(avail - leads[c.index()]);
             }
-            if avail > lead {
-                grids.get_mut(c).take_front(avail - lead, v);
+        } else {
+            // A channel that starts late gets NaN before its first sample.
+            for c in CHANNELS {
+                let lead = leads[c.index()];
+                let v = self.scratch.get_mut(c);
+                v.clear();
+                let nan_end = lead.min(avail);
+                if self.pushed < nan_end {
+                    v.resize(nan_end - self.pushed, f32::NAN);
+                }
+                if avail > lead {
+                    grids.get_mut(c).take_front(avail - lead, v);
+                }
             }
+            let scratch = &self.scratch;
+            self.sink
+                .samples(&PerChannel::from_fn(|c| scratch.get(c).as_slice()));
         }
-        let scratch = &self.scratch;
-        self.sink
-            .samples(&PerChannel::from_fn(|c| scratch.get(c).as_slice()));
         self.pushed = avail;
         avail
     }
