@@ -206,14 +206,22 @@ pub fn run(
 ) -> Result<CampaignOutcome, CampaignError> {
     let files = expand_inputs(&opts.inputs)?;
     progress.stage("reading recordings", files.len() as u64);
-    let results: Vec<Result<FileMeasurement, FileFailure>> = files
-        .par_iter()
-        .map(|f| {
-            let r = measure_file(f, cfg, &opts.read);
-            progress.step();
-            r
-        })
-        .collect();
+    // The model's tracks are synthesised while the files are read (when they do not depend on
+    // the speeds found), on whatever the reading leaves idle.
+    let memo = TrackMemo::new();
+    let (results, ()) = rayon::join(
+        || -> Vec<Result<FileMeasurement, FileFailure>> {
+            files
+                .par_iter()
+                .map(|f| {
+                    let r = measure_file(f, cfg, &opts.read);
+                    progress.step();
+                    r
+                })
+                .collect()
+        },
+        || memo.prewarm(cfg),
+    );
     progress.finish();
     let mut measured = Vec::new();
     let mut failures = Vec::new();
@@ -226,7 +234,7 @@ pub fn run(
     if measured.is_empty() {
         return Err(CampaignError::NothingRead { failures });
     }
-    let report = build_report(cfg, opts, &measured, &failures, progress)?;
+    let report = build_report(cfg, opts, &measured, &failures, progress, &memo)?;
     Ok(CampaignOutcome { report, failures })
 }
 
@@ -296,6 +304,7 @@ fn build_report(
     measured: &[FileMeasurement],
     failures: &[FileFailure],
     progress: &dyn Progress,
+    memo: &TrackMemo,
 ) -> Result<ValidationReport, CampaignError> {
     let pooled: Vec<Pooled> = measured
         .iter()
@@ -331,12 +340,11 @@ fn build_report(
     }
 
     // The groups' speeds mostly share UIC classes, so their tracks are synthesised once.
-    let memo = TrackMemo::new();
     progress.stage("simulating", measured_groups.len() as u64);
     let sims: Vec<Result<SimulatedGroup, CampaignError>> = measured_groups
         .par_iter()
         .map(|(_, mean, _, _)| {
-            let r = simulate_group(cfg, *mean, fs, &memo);
+            let r = simulate_group(cfg, *mean, fs, memo);
             progress.step();
             r
         })
@@ -447,7 +455,7 @@ fn build_report(
         })
         .collect();
     let group_speeds: Vec<f64> = cases.iter().map(|c| c.measured.speed_kmh).collect();
-    let rms_curves = rms_curves(cfg, &group_speeds, fs, &memo)?;
+    let rms_curves = rms_curves(cfg, &group_speeds, fs, memo)?;
 
     Ok(ValidationReport {
         run: RunInfo::from_config(cfg, opts.command_line.clone(), opts.timestamp_utc.clone()),

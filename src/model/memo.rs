@@ -9,9 +9,12 @@
 //! [`TrackMemo`] computes each once. The values are the ones [`Track::synthesize`] gives,
 //! bit for bit, so a memo changes no result.
 
+use super::simulate::spec_for;
 use super::{Track, TrackSpec};
+use crate::config::{Config, Method, SpeedClassRule};
+use rayon::prelude::*;
 use std::collections::HashMap;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// What the frequency-domain route takes from one realisation's track.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,7 +66,7 @@ fn key(spec: &TrackSpec, seed: u64) -> Key {
 /// campaign or sweep.
 #[derive(Debug, Default)]
 pub struct TrackMemo {
-    map: Mutex<HashMap<Key, TrackSummary>>,
+    map: Mutex<HashMap<Key, Arc<OnceLock<TrackSummary>>>>,
 }
 
 impl TrackMemo {
@@ -72,16 +75,42 @@ impl TrackMemo {
         TrackMemo::default()
     }
 
-    /// The summary of `Track::synthesize(spec, seed)`, synthesised on first use. Two threads
-    /// asking for the same new track at once may both synthesise it; both get the same value.
+    /// The summary of `Track::synthesize(spec, seed)`, synthesised on first use. A thread
+    /// asking for a track another is synthesising waits for it (campaign groups start on the
+    /// same seeds at once), so each track is synthesised once.
     pub fn summary(&self, spec: &TrackSpec, seed: u64) -> TrackSummary {
-        let k = key(spec, seed);
-        if let Some(s) = self.lock().get(&k) {
-            return *s;
+        let cell = self.lock().entry(key(spec, seed)).or_default().clone();
+        *cell.get_or_init(|| TrackSummary::of(&Track::synthesize(spec, seed)))
+    }
+
+    /// Synthesise ahead the tracks a campaign's frequency-domain simulations will use, when
+    /// they are known before the recordings are read: with the `vehicle` speed-class rule every
+    /// run speed has the vehicle's class, so the tracks are those of `simulation.seed ..
+    /// + realizations` at each compared level. Campaigns run this while reading, on the cores
+    /// the reading leaves idle. Does nothing under the `run` rule or another solver.
+    pub fn prewarm(&self, cfg: &Config) {
+        if cfg.track.speed_class != SpeedClassRule::Vehicle || cfg.simulation.method != Method::Freq
+        {
+            return;
         }
-        let s = TrackSummary::of(&Track::synthesize(spec, seed));
-        self.lock().insert(k, s);
-        s
+        let specs: Vec<TrackSpec> = cfg
+            .comparison
+            .qualities
+            .iter()
+            .filter_map(|&q| {
+                spec_for(cfg, cfg.track.vehicle_top_speed_kmh, q, cfg.track.scaling).ok()
+            })
+            .collect();
+        let seed = cfg.simulation.seed;
+        let jobs: Vec<(&TrackSpec, u64)> = specs
+            .iter()
+            .flat_map(|s| {
+                (0..cfg.simulation.realizations as u64).map(move |r| (s, seed.wrapping_add(r)))
+            })
+            .collect();
+        jobs.par_iter().for_each(|&(s, seed)| {
+            self.summary(s, seed);
+        });
     }
 
     /// Number of tracks held.
@@ -94,7 +123,7 @@ impl TrackMemo {
         self.len() == 0
     }
 
-    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<Key, TrackSummary>> {
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<Key, Arc<OnceLock<TrackSummary>>>> {
         // A panic elsewhere cannot leave a half-written entry: insert is one call.
         self.map.lock().unwrap_or_else(|e| e.into_inner())
     }
@@ -103,7 +132,29 @@ impl TrackMemo {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Config, Quality};
+    use crate::config::Quality;
+
+    #[test]
+    fn prewarming_holds_what_a_campaign_asks_for() {
+        let mut cfg = Config::default();
+        cfg.simulation.realizations = 7;
+        let memo = TrackMemo::new();
+        memo.prewarm(&cfg);
+        let levels = cfg.comparison.qualities.len();
+        assert_eq!(memo.len(), 7 * levels);
+        // A group at any speed asks for the same tracks: nothing new is synthesised.
+        for &q in &cfg.comparison.qualities {
+            let spec = spec_for(&cfg, 83.0, q, cfg.track.scaling).unwrap();
+            for r in 0..7 {
+                memo.summary(&spec, cfg.simulation.seed + r);
+            }
+        }
+        assert_eq!(memo.len(), 7 * levels);
+        cfg.track.speed_class = SpeedClassRule::Run;
+        let other = TrackMemo::new();
+        other.prewarm(&cfg);
+        assert!(other.is_empty());
+    }
 
     #[test]
     fn same_class_and_level_share_tracks_and_values_are_bit_identical() {

@@ -88,7 +88,7 @@ pub struct OutputFile {
 }
 
 /// A report format: turns a [`ValidationReport`] into one or more files.
-pub trait ReportFormat {
+pub trait ReportFormat: Sync {
     /// Short name for errors ("Markdown report").
     fn name(&self) -> &str;
     /// Render the report. Pure: no clock, no file system.

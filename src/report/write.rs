@@ -11,6 +11,7 @@
 
 use super::json::is_bogieval_report_json;
 use super::{ReportError, ReportFormat, ValidationReport, standard_formats};
+use rayon::prelude::*;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -182,8 +183,11 @@ fn build(
 ) -> Result<Built, ReportError> {
     let mut files = Vec::new();
     let mut junit_bytes: Option<Vec<u8>> = None;
-    for f in formats {
-        for out in f.render(r)? {
+    // Rendering is pure, so the formats render side by side; they are written in order, and
+    // the first format that failed is the error.
+    let rendered: Vec<_> = formats.par_iter().map(|f| f.render(r)).collect();
+    for (f, outputs) in formats.iter().zip(rendered) {
+        for out in outputs? {
             if out.path.split('/').any(|c| c.is_empty() || c == "..") {
                 return Err(ReportError::render(
                     f.name(),

@@ -110,8 +110,9 @@ impl Tee<'_> {
         if CHANNELS.iter().all(|&c| self.pushed >= leads[c.index()]) {
             // The usual case: hand over the grids' own samples.
             let g: &PerChannel<ChannelGrid> = grids;
-            self.sink
-                .samples(&PerChannel::from_fn(|c| g.get(c).front(avail - leads[c.index()])));
+            self.sink.samples(&PerChannel::from_fn(|c| {
+                g.get(c).front(avail - leads[c.index()])
+            }));
             for c in CHANNELS {
                 grids.get_mut(c).forget_front(avail - leads[c.index()]);
             }
