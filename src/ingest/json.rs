@@ -122,6 +122,76 @@ impl<'a> Cursor<'a> {
     }
 }
 
+/// The body of a `values` array from `i` on, as long as every element is a short plain
+/// number (`-?D+(.D+)?`, at most 15 digits) followed by `,` (optionally `, `): each is
+/// appended to `out` as `(v * scale) as f32`, with the value [`parse_number`] would give.
+/// Returns where it stopped and whether the array ended there: `(just after the ], true)`, or
+/// `(start of the first element it left to the general loop, false)` for anything else
+/// (whitespace, an exponent, NaN, a malformed element, ...).
+fn values_short(b: &[u8], mut i: usize, scale: f64, out: &mut Vec<f32>) -> (usize, bool) {
+    loop {
+        let start = i;
+        let neg = b.get(i) == Some(&b'-');
+        i += neg as usize;
+        let int_start = i;
+        let mut m: u64 = 0;
+        while let Some(&c) = b.get(i) {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            m = m * 10 + d as u64;
+            i += 1;
+            if i - int_start > 15 {
+                return (start, false);
+            }
+        }
+        let n_int = i - int_start;
+        if n_int == 0 || (n_int > 1 && b[int_start] == b'0') {
+            return (start, false);
+        }
+        let mut n_frac = 0;
+        if b.get(i) == Some(&b'.') {
+            i += 1;
+            let f_start = i;
+            while let Some(&c) = b.get(i) {
+                let d = c.wrapping_sub(b'0');
+                if d > 9 {
+                    break;
+                }
+                m = m * 10 + d as u64;
+                i += 1;
+                if n_int + (i - f_start) > 15 {
+                    return (start, false);
+                }
+            }
+            n_frac = i - f_start;
+            if n_frac == 0 {
+                return (start, false);
+            }
+        }
+        // At most 15 digits: m < 2^53 and the quotient by an exact power of ten rounds once,
+        // as in `parse_number`; the sign without a branch (it is random sample to sample).
+        // (Through i64: m < 2^53, and the signed conversion is one instruction.)
+        let v = m as i64 as f64 / POW10[n_frac];
+        let v = f64::from_bits(v.to_bits() | ((neg as u64) << 63));
+        match b.get(i) {
+            Some(b',') => {
+                out.push((v * scale) as f32);
+                i += 1;
+                if b.get(i) == Some(&b' ') {
+                    i += 1;
+                }
+            }
+            Some(b']') => {
+                out.push((v * scale) as f32);
+                return (i + 1, true);
+            }
+            _ => return (start, false),
+        }
+    }
+}
+
 /// Parse one JSON number at the start of `b`; returns the value and the bytes used.
 /// `None` on anything that is not a JSON number.
 #[inline]
@@ -227,17 +297,22 @@ fn parse_fast_inner(bytes: &[u8], scale: f64, out: &mut Vec<f32>) -> Option<Acce
                     if c.peek() == Some(b']') {
                         c.i += 1;
                     } else {
-                        loop {
-                            let v = c.number()?;
-                            out.push((v * scale) as f32);
-                            c.ws();
-                            match c.peek()? {
-                                b',' => c.i += 1,
-                                b']' => {
-                                    c.i += 1;
-                                    break;
+                        let (at, ended) = values_short(bytes, c.i, scale, out);
+                        c.i = at;
+                        // What the short path left: element by element.
+                        if !ended {
+                            loop {
+                                let v = c.number()?;
+                                out.push((v * scale) as f32);
+                                c.ws();
+                                match c.peek()? {
+                                    b',' => c.i += 1,
+                                    b']' => {
+                                        c.i += 1;
+                                        break;
+                                    }
+                                    _ => return None,
                                 }
-                                _ => return None,
                             }
                         }
                     }
@@ -386,6 +461,70 @@ mod tests {
         assert_eq!(h.t0_ns, Some(17));
         assert_eq!(h.rate_hz, Some(2048.0));
         assert_eq!(out, vec![1.5, -0.002, 300.0]);
+    }
+
+    #[test]
+    fn the_short_array_path_matches_serde_on_random_arrays() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let forms = |rng: &mut rand_chacha::ChaCha8Rng| -> String {
+            let digits = |rng: &mut rand_chacha::ChaCha8Rng, n: usize| -> String {
+                (0..n)
+                    .map(|_| char::from(b'0' + rng.random_range(0..10u8)))
+                    .collect()
+            };
+            let sign = if rng.random_range(0..2) == 0 { "-" } else { "" };
+            match rng.random_range(0..8) {
+                0 => {
+                    let n = rng.random_range(1..4);
+                    format!("{sign}0.{}", digits(rng, n))
+                }
+                1 => format!("{sign}{}", rng.random_range(0..100_000u32)),
+                2 => format!("{sign}1{}.{}", digits(rng, 7), digits(rng, 9)),
+                3 => format!(
+                    "{sign}{}e{}",
+                    rng.random_range(1..99u32),
+                    rng.random_range(-5..5)
+                ),
+                4 => format!("{sign}0.{}", digits(rng, 17)),
+                5 => format!("{sign}{}.{}", rng.random_range(1..999u32), digits(rng, 3)),
+                6 => format!("{sign}0"),
+                _ => format!("{sign}{}.{}", rng.random_range(0..10u32), digits(rng, 12)),
+            }
+        };
+        for case in 0..2000 {
+            let n = rng.random_range(0..40);
+            let seps = [",", ", ", " ,", ",  "];
+            let mut body = String::new();
+            for k in 0..n {
+                if k > 0 {
+                    let j = if rng.random_range(0..10) == 0 {
+                        rng.random_range(1..4)
+                    } else {
+                        0
+                    };
+                    body.push_str(seps[j]);
+                }
+                body.push_str(&forms(&mut rng));
+            }
+            let payload = format!(r#"{{"t0_ns":5,"rate_hz":100.0,"values":[{body}]}}"#);
+            let scale = if case % 3 == 0 { 9.80665 } else { 1.0 };
+            let mut fast = Vec::new();
+            let h = parse_fast(payload.as_bytes(), scale, &mut fast).expect("plain JSON");
+            assert!(h.has_values);
+            let mut slow = Vec::new();
+            parse_serde(payload.as_bytes(), scale, &mut slow).unwrap();
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast), bits(&slow), "{payload}");
+        }
+        // Malformed arrays are still refused by the fast parser.
+        for bad in ["[1,]", "[1,,2]", "[01]", "[1.]", "[-]", "[1 2]"] {
+            let payload = format!(r#"{{"rate_hz":1.0,"values":{bad}}}"#);
+            assert!(
+                parse_fast(payload.as_bytes(), 1.0, &mut Vec::new()).is_none(),
+                "{bad}"
+            );
+        }
     }
 
     #[test]
