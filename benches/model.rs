@@ -5,7 +5,7 @@
 use bogieval::Config;
 use bogieval::config::{Method, Quality, Scaling};
 use bogieval::model::simulate::{simulate_run, spec_for};
-use bogieval::model::{BogieSystem, SimRequest, Track, simulate};
+use bogieval::model::{BogieSystem, SimRequest, Track, TrackMemo, simulate};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -38,6 +38,22 @@ fn benches(c: &mut Criterion) {
                 points
                     .par_iter()
                     .map(|&(v, q)| simulate(&cfg, &req(v, q)).unwrap().mean.axle1)
+                    .sum::<f64>()
+            })
+        },
+    );
+    c.bench_function(
+        "sweep 10 speeds x 2 levels x 100 realisations (freq), tracks shared as `bogieval sweep` does",
+        |b| {
+            b.iter(|| {
+                let memo = TrackMemo::new();
+                points
+                    .par_iter()
+                    .map(|&(v, q)| {
+                        let mut r = req(v, q);
+                        r.memo = Some(&memo);
+                        simulate(&cfg, &r).unwrap().mean.axle1
+                    })
                     .sum::<f64>()
             })
         },
