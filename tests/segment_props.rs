@@ -10,7 +10,7 @@ use bogieval::channel::CHANNELS;
 use bogieval::recording::SpeedSample;
 use bogieval::segment::segment;
 use proptest::prelude::*;
-use segment_support::{busy, covered, profile, recording};
+use segment_support::{busy, covered, knots_from, profile, recording};
 
 const FS: f64 = 64.0;
 
@@ -25,21 +25,6 @@ fn slow_speed(s: &[SpeedSample], t: f64, max_gap: f64) -> Option<f64> {
         }
     }
     None
-}
-
-fn knots_from(steps: &[(f64, f64, bool)], v0: f64) -> Vec<(f64, f64)> {
-    let mut knots = vec![(0.0, v0)];
-    for &(dt, v, hold) in steps {
-        let (t, last) = *knots.last().unwrap();
-        if hold {
-            knots.push((t + dt, last));
-        } else {
-            // Ramps no steeper than 1.5 m/s^2: no GPS sample is an impossible jump.
-            let dt = dt.max((v - last).abs() / 3.6 / 1.5);
-            knots.push((t + dt, v));
-        }
-    }
-    knots
 }
 
 proptest! {

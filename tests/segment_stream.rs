@@ -11,7 +11,7 @@ use bogieval::channel::{CHANNELS, PerChannel};
 use bogieval::recording::{Flag, Recording, SpeedSample};
 use bogieval::segment::{Segmenter, segment};
 use proptest::prelude::*;
-use segment_support::{busy, profile, recording};
+use segment_support::{busy, knots_from, profile, recording};
 
 const FS: f64 = 64.0;
 
@@ -102,20 +102,6 @@ fn streamed(
         prop_assert!(s.context.start >= kept_from);
     }
     Ok(seg.into_segmentation())
-}
-
-fn knots_from(steps: &[(f64, f64, bool)], v0: f64) -> Vec<(f64, f64)> {
-    let mut knots = vec![(0.0, v0)];
-    for &(dt, v, hold) in steps {
-        let (t, last) = *knots.last().unwrap();
-        if hold {
-            knots.push((t + dt, last));
-        } else {
-            let dt = dt.max((v - last).abs() / 3.6 / 1.5);
-            knots.push((t + dt, v));
-        }
-    }
-    knots
 }
 
 proptest! {

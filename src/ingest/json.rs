@@ -63,6 +63,20 @@ impl<'a> Cursor<'a> {
         }
     }
 
+    /// After an element: `,` (more follow: `false`) or `close` (done: `true`), past
+    /// whitespace; `None` for anything else.
+    #[inline]
+    fn separator(&mut self, close: u8) -> Option<bool> {
+        self.ws();
+        let c = self.peek()?;
+        if c == b',' || c == close {
+            self.i += 1;
+            Some(c == close)
+        } else {
+            None
+        }
+    }
+
     /// A key without escapes.
     fn key(&mut self) -> Option<&'a [u8]> {
         self.eat(b'"')?;
@@ -122,6 +136,25 @@ impl<'a> Cursor<'a> {
     }
 }
 
+/// Append the decimal digits from `b[i]` on to `m`; returns where they end, or `None` past
+/// `room` digits.
+#[inline(always)]
+fn digit_run(b: &[u8], mut i: usize, m: &mut u64, room: usize) -> Option<usize> {
+    let start = i;
+    while let Some(&c) = b.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        *m = *m * 10 + d as u64;
+        i += 1;
+        if i - start > room {
+            return None;
+        }
+    }
+    Some(i)
+}
+
 /// The body of a `values` array from `i` on, as long as every element is a short plain
 /// number (`-?D+(.D+)?`, at most 15 digits) followed by `,` (optionally `, `): each is
 /// appended to `out` as `(v * scale) as f32`, with the value [`parse_number`] would give.
@@ -135,17 +168,10 @@ fn values_short(b: &[u8], mut i: usize, scale: f64, out: &mut Vec<f32>) -> (usiz
         i += neg as usize;
         let int_start = i;
         let mut m: u64 = 0;
-        while let Some(&c) = b.get(i) {
-            let d = c.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            m = m * 10 + d as u64;
-            i += 1;
-            if i - int_start > 15 {
-                return (start, false);
-            }
-        }
+        let Some(e) = digit_run(b, i, &mut m, 15) else {
+            return (start, false);
+        };
+        i = e;
         let n_int = i - int_start;
         if n_int == 0 || (n_int > 1 && b[int_start] == b'0') {
             return (start, false);
@@ -154,17 +180,10 @@ fn values_short(b: &[u8], mut i: usize, scale: f64, out: &mut Vec<f32>) -> (usiz
         if b.get(i) == Some(&b'.') {
             i += 1;
             let f_start = i;
-            while let Some(&c) = b.get(i) {
-                let d = c.wrapping_sub(b'0');
-                if d > 9 {
-                    break;
-                }
-                m = m * 10 + d as u64;
-                i += 1;
-                if n_int + (i - f_start) > 15 {
-                    return (start, false);
-                }
-            }
+            let Some(e) = digit_run(b, i, &mut m, 15 - n_int) else {
+                return (start, false);
+            };
+            i = e;
             n_frac = i - f_start;
             if n_frac == 0 {
                 return (start, false);
@@ -304,14 +323,8 @@ fn parse_fast_inner(bytes: &[u8], scale: f64, out: &mut Vec<f32>) -> Option<Acce
                             loop {
                                 let v = c.number()?;
                                 out.push((v * scale) as f32);
-                                c.ws();
-                                match c.peek()? {
-                                    b',' => c.i += 1,
-                                    b']' => {
-                                        c.i += 1;
-                                        break;
-                                    }
-                                    _ => return None,
+                                if c.separator(b']')? {
+                                    break;
                                 }
                             }
                         }
@@ -319,14 +332,8 @@ fn parse_fast_inner(bytes: &[u8], scale: f64, out: &mut Vec<f32>) -> Option<Acce
                 }
                 _ => return None,
             }
-            c.ws();
-            match c.peek()? {
-                b',' => c.i += 1,
-                b'}' => {
-                    c.i += 1;
-                    break;
-                }
-                _ => return None,
+            if c.separator(b'}')? {
+                break;
             }
         }
     }

@@ -86,3 +86,20 @@ pub fn covered(
     }
     None
 }
+
+/// Knots of a speed profile from `v0`: each step `(dt, v, hold)` holds the last speed for `dt`
+/// s, or ramps to `v` over at least `dt` s and never steeper than 1.5 m/s^2 (so no GPS sample
+/// is an impossible jump).
+pub fn knots_from(steps: &[(f64, f64, bool)], v0: f64) -> Vec<(f64, f64)> {
+    let mut knots = vec![(0.0, v0)];
+    for &(dt, v, hold) in steps {
+        let (t, last) = *knots.last().unwrap();
+        if hold {
+            knots.push((t + dt, last));
+        } else {
+            let dt = dt.max((v - last).abs() / 3.6 / 1.5);
+            knots.push((t + dt, v));
+        }
+    }
+    knots
+}
