@@ -9,7 +9,8 @@ use bogieval::Config;
 use bogieval::ingest::{ReadOptions, read_recording};
 use bogieval::pipeline::{self, Measurement};
 use bogieval::recording::Damage;
-use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
@@ -124,20 +125,33 @@ fn nothing_in_the_conformance_suite_streams_or_panics() {
     }
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
-
-    #[test]
-    fn a_flipped_byte_gives_the_same_result_both_ways(pos in 0.0f64..1.0, bit in 0u8..8) {
-        let src = root().join("fixtures/twin-117.mcap");
-        let mut bytes = std::fs::read(&src).unwrap();
-        let i = ((bytes.len() - 1) as f64 * pos) as usize;
-        bytes[i] ^= 1 << bit;
-        let dir = std::env::temp_dir().join(format!("bogieval-stream-eq-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join(format!("flip-{i}-{bit}.mcap"));
+#[test]
+fn a_flipped_bit_gives_the_same_result_both_ways() {
+    // 48 copies of a demo run (many chunks), each with one bit flipped somewhere; most still
+    // stream (a damaged chunk is skipped, a cut record ends the read), and then the two routes
+    // agree. (A flip in the chunk holding the channel records loses the whole file: both
+    // routes refuse it.)
+    let src = root().join("recordings/demo/demo-run1.mcap");
+    let clean = std::fs::read(&src).unwrap();
+    let dir = std::env::temp_dir().join(format!("bogieval-stream-eq-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let mut streamed = 0;
+    for k in 0..48 {
+        let mut bytes = clean.clone();
+        let i = rng.random_range(0..bytes.len());
+        bytes[i] ^= 1 << rng.random_range(0..8u32);
+        let path = dir.join(format!("flip-{k}.mcap"));
         std::fs::write(&path, &bytes).unwrap();
-        check(&path, &Config::default(), &ReadOptions::default());
+        if check(&path, &Config::default(), &ReadOptions::default()).0 {
+            streamed += 1;
+        }
         std::fs::remove_file(&path).ok();
     }
+    std::fs::remove_dir(&dir).ok();
+    eprintln!("{streamed} of 48 damaged copies streamed and agreed");
+    assert!(
+        streamed >= 24,
+        "only {streamed} of 48 damaged copies streamed"
+    );
 }
