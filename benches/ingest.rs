@@ -6,8 +6,11 @@
 //!   (decompression and record parsing only: the floor);
 //! - `serde_json_typed_1thread`: typed serde_json parsing of every block, one thread (the
 //!   straightforward way, for comparison);
+//! - `block_parser_1thread`: bogieval's own block parser (`ingest::json::parse_accel`) over
+//!   every acceleration payload, already decompressed, one thread;
 //! - `read`: `ingest::mcap::read`, the full reader (dedicated parser, rayon batches, grid).
 
+use bogieval::ingest::json::parse_accel;
 use bogieval::ingest::mcap::{self as imcap, McapWriteOptions};
 use bogieval::{Config, PerChannel, Recording};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -102,6 +105,45 @@ fn bench(c: &mut Criterion) {
             black_box(sum)
         })
     });
+    // The file as written (shortest f32 digits), and the same samples at a logger's 1 mm/s^2
+    // resolution (what the fixtures and most loggers write: "-0.199").
+    let accel_payloads = |bytes: &[u8]| -> Vec<Vec<u8>> {
+        mcap::MessageStream::new(bytes)
+            .unwrap()
+            .map(|m| m.unwrap())
+            .filter(|m| m.channel.topic.starts_with("/accel/"))
+            .map(|m| m.data.into_owned())
+            .collect()
+    };
+    let mut rec3 = synth(minutes);
+    for c in bogieval::CHANNELS {
+        for v in rec3.accel.get_mut(c) {
+            *v = (*v * 1000.0).round() / 1000.0;
+        }
+    }
+    let mut buf3 = Cursor::new(Vec::new());
+    imcap::write(&rec3, &mut buf3, &McapWriteOptions::default()).unwrap();
+    drop(rec3);
+    for (name, payloads) in [
+        ("block_parser_1thread", accel_payloads(&bytes)),
+        (
+            "block_parser_1thread_3_decimals",
+            accel_payloads(buf3.get_ref()),
+        ),
+    ] {
+        g.bench_function(name, |b| {
+            let mut out = Vec::new();
+            b.iter(|| {
+                let mut sum = 0usize;
+                for p in &payloads {
+                    out.clear();
+                    parse_accel(p, 1.0, &mut out).unwrap();
+                    sum += out.len();
+                }
+                black_box(sum)
+            })
+        });
+    }
     g.bench_function("read", |b| {
         b.iter(|| {
             let r = imcap::read(&bytes, "bench.mcap", &cfg.channels, true).unwrap();
