@@ -177,4 +177,12 @@ fn unwritable_place_names_the_path_and_the_os_error() {
         msg.to_lowercase().contains("not a directory") || msg.contains("os error"),
         "{msg}"
     );
+    // The whole chain, as `error: {e:#}` prints it, says the OS error once.
+    let mut chain = msg.clone();
+    let mut cause = std::error::Error::source(&e);
+    while let Some(c) = cause {
+        chain = format!("{chain}: {c}");
+        cause = c.source();
+    }
+    assert_eq!(chain.matches("(os error").count(), 1, "{chain}");
 }

@@ -50,13 +50,13 @@ pub enum ReportError {
     /// A format failed to render.
     #[error("cannot render {format}: {message}")]
     Render { format: String, message: String },
-    /// A file-system operation failed.
-    #[error("cannot {action} `{path}`: {source}")]
+    /// A file-system operation failed. The OS error is part of the message and not also the
+    /// error's `source`, so an error chain prints it once.
+    #[error("cannot {action} `{path}`: {os_error}")]
     Io {
         action: &'static str,
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        os_error: std::io::Error,
     },
     /// The target exists and is not a report folder bogieval wrote.
     #[error(

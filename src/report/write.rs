@@ -29,10 +29,10 @@ pub struct WrittenReport {
 
 fn io_err(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> ReportError {
     let path = path.to_path_buf();
-    move |source| ReportError::Io {
+    move |os_error| ReportError::Io {
         action,
         path,
-        source,
+        os_error,
     }
 }
 
@@ -66,7 +66,7 @@ pub fn write_reports_with(
         .ok_or_else(|| ReportError::Io {
             action: "use as a report folder",
             path: dir.to_path_buf(),
-            source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no folder name"),
+            os_error: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no folder name"),
         })?
         .to_string_lossy()
         .into_owned();
@@ -218,7 +218,7 @@ fn build(
             let file = target.file_name().ok_or_else(|| ReportError::Io {
                 action: "write the JUnit copy",
                 path: target.to_path_buf(),
-                source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"),
+                os_error: std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"),
             })?;
             let parent = match target.parent() {
                 Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
