@@ -105,9 +105,7 @@ pub(super) struct Stream<'a> {
     pub(super) fed: usize,
     pub(super) done: bool,
     past_data_end: bool,
-    schemas: HashMap<u16, (String, String)>,
-    channels: HashMap<u16, ChanInfo>,
-    topics: BTreeSet<String>,
+    catalog: Catalog,
     pub(super) seen: [bool; 4],
     pub(super) speed: Vec<(u64, f64)>,
     first_accel_ns: Option<u64>,
@@ -121,6 +119,112 @@ pub(super) struct Stream<'a> {
     /// Damaged chunks skipped: (byte offset of the chunk record, its first and last message
     /// log time as its header gives them, ns, what was wrong).
     skipped: Vec<(usize, u64, u64, String)>,
+}
+
+/// The schemas and channels the file has defined so far.
+#[derive(Default)]
+struct Catalog {
+    schemas: HashMap<u16, (String, String)>,
+    channels: HashMap<u16, ChanInfo>,
+    topics: BTreeSet<String>,
+    /// The summary section's channels, once read (see [`Catalog::channel_from_summary`]).
+    summary: Option<HashMap<u16, std::sync::Arc<mcap::Channel<'static>>>>,
+}
+
+impl Catalog {
+    /// The channel `id` as the file's summary section defines it, for a message whose channel
+    /// record was lost (it sits in the first chunk, so one damaged chunk there would otherwise
+    /// lose the whole file). The summary is read once, on first need; `None` when there is
+    /// none, it is damaged, it lacks the channel, or the channel is not one we can read (the
+    /// caller then treats the message as damage, as before).
+    fn channel_from_summary(
+        &mut self,
+        bytes: &[u8],
+        cfg: &ChannelsConfig,
+        source: &str,
+        id: u16,
+        warnings: &mut Vec<String>,
+    ) -> Option<Role> {
+        if self.summary.is_none() {
+            let channels = mcap::Summary::read(bytes)
+                .ok()
+                .flatten()
+                .map(|s| s.channels)
+                .unwrap_or_default();
+            self.summary = Some(channels);
+        }
+        let ch = self.summary.as_ref()?.get(&id)?.clone();
+        if let Some(schema) = &ch.schema {
+            self.schemas
+                .entry(schema.id)
+                .or_insert_with(|| (schema.name.clone(), schema.encoding.clone()));
+        }
+        let record = mcap::records::Channel {
+            id: ch.id,
+            schema_id: ch.schema.as_ref().map_or(0, |s| s.id),
+            topic: ch.topic.clone(),
+            message_encoding: ch.message_encoding.clone(),
+            metadata: ch.metadata.clone(),
+        };
+        let role = role_of(cfg, &record.topic);
+        self.check_channel(source, warnings, role, &record).ok()?;
+        self.topics.insert(record.topic.clone());
+        self.channels.insert(id, ChanInfo { role });
+        warnings.push(format!(
+            "{source}: channel `{}` (id {id}) taken from the file's summary section: its record in the data was lost to damage",
+            record.topic
+        ));
+        Some(role)
+    }
+
+    fn check_channel(
+        &self,
+        source: &str,
+        warnings: &mut Vec<String>,
+        role: Role,
+        ch: &mcap::records::Channel,
+    ) -> Result<(), IngestError> {
+        if role == Role::Other {
+            return Ok(());
+        }
+        let schema_err = |what: &str, found: &str, expected: &str| IngestError::Schema {
+            file: source.to_string(),
+            topic: ch.topic.clone(),
+            found: format!("{what} `{found}`"),
+            expected: expected.to_string(),
+        };
+        if ch.message_encoding != MESSAGE_ENCODING {
+            return Err(schema_err(
+                "message encoding",
+                &ch.message_encoding,
+                MESSAGE_ENCODING,
+            ));
+        }
+        if ch.schema_id != 0 {
+            let Some((name, enc)) = self.schemas.get(&ch.schema_id).cloned() else {
+                return Err(schema_err(
+                    "schema id",
+                    &ch.schema_id.to_string(),
+                    "a schema record defined before the channel",
+                ));
+            };
+            if enc != SCHEMA_ENCODING {
+                return Err(schema_err("schema encoding", &enc, SCHEMA_ENCODING));
+            }
+            let want = if role == Role::Speed {
+                SPEED_SCHEMA
+            } else {
+                ACCEL_SCHEMA
+            };
+            if name != want {
+                warnings.push(format!(
+                    "{source}: topic `{}` has schema `{name}`, expected `{want}`; read as the default layout",
+                    ch.topic
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Reader options for a file of `file_len` bytes: chunk CRCs checked before a chunk's
@@ -166,9 +270,7 @@ impl<'a> Stream<'a> {
             fed: 0,
             done: false,
             past_data_end: false,
-            schemas: HashMap::new(),
-            channels: HashMap::new(),
-            topics: BTreeSet::new(),
+            catalog: Catalog::default(),
             seen: [false; 4],
             speed: Vec::new(),
             first_accel_ns: None,
@@ -304,22 +406,38 @@ impl<'a> Stream<'a> {
                     };
                     match rec {
                         Record::Schema { header, .. } => {
-                            self.schemas
+                            self.catalog
+                                .schemas
                                 .insert(header.id, (header.name, header.encoding));
                         }
                         Record::Channel(ch) => {
                             let role = role_of(self.cfg, &ch.topic);
-                            self.topics.insert(ch.topic.clone());
-                            if let Err(e) = self.check_channel(role, &ch) {
+                            self.catalog.topics.insert(ch.topic.clone());
+                            if let Err(e) = self.catalog.check_channel(
+                                self.source,
+                                &mut self.warnings,
+                                role,
+                                &ch,
+                            ) {
                                 self.error = Some(e);
                                 self.done = true;
                                 break;
                             }
-                            self.channels.insert(ch.id, ChanInfo { role });
+                            self.catalog.channels.insert(ch.id, ChanInfo { role });
                         }
                         Record::Message { header, data } if !self.past_data_end => {
-                            let role = match self.channels.get(&header.channel_id) {
-                                Some(ci) => ci.role,
+                            let known = match self.catalog.channels.get(&header.channel_id) {
+                                Some(ci) => Some(ci.role),
+                                None => self.catalog.channel_from_summary(
+                                    self.bytes,
+                                    self.cfg,
+                                    self.source,
+                                    header.channel_id,
+                                    &mut self.warnings,
+                                ),
+                            };
+                            let role = match known {
+                                Some(role) => role,
                                 None => {
                                     self.damage = Some((
                                         self.fed as u64,
@@ -415,53 +533,6 @@ impl<'a> Stream<'a> {
             at = end;
         }
         false
-    }
-
-    fn check_channel(
-        &mut self,
-        role: Role,
-        ch: &mcap::records::Channel,
-    ) -> Result<(), IngestError> {
-        if role == Role::Other {
-            return Ok(());
-        }
-        let schema_err = |what: &str, found: &str, expected: &str| IngestError::Schema {
-            file: self.source.to_string(),
-            topic: ch.topic.clone(),
-            found: format!("{what} `{found}`"),
-            expected: expected.to_string(),
-        };
-        if ch.message_encoding != MESSAGE_ENCODING {
-            return Err(schema_err(
-                "message encoding",
-                &ch.message_encoding,
-                MESSAGE_ENCODING,
-            ));
-        }
-        if ch.schema_id != 0 {
-            let Some((name, enc)) = self.schemas.get(&ch.schema_id).cloned() else {
-                return Err(schema_err(
-                    "schema id",
-                    &ch.schema_id.to_string(),
-                    "a schema record defined before the channel",
-                ));
-            };
-            if enc != SCHEMA_ENCODING {
-                return Err(schema_err("schema encoding", &enc, SCHEMA_ENCODING));
-            }
-            let want = if role == Role::Speed {
-                SPEED_SCHEMA
-            } else {
-                ACCEL_SCHEMA
-            };
-            if name != want {
-                self.warnings.push(format!(
-                    "{}: topic `{}` has schema `{name}`, expected `{want}`; read as the default layout",
-                    self.source, ch.topic
-                ));
-            }
-        }
-        Ok(())
     }
 }
 
@@ -586,19 +657,22 @@ pub fn read(
         ));
     }
     let expected_topics = CHANNELS.map(|c| format!("`{}`", topic(cfg, c))).join(", ");
-    let present = if st.topics.is_empty() {
+    let present = if st.catalog.topics.is_empty() {
         "none".to_string()
     } else {
-        st.topics
+        st.catalog
+            .topics
             .iter()
             .map(|t| format!("`{t}`"))
             .collect::<Vec<_>>()
             .join(", ")
     };
-    if !CHANNELS
-        .iter()
-        .any(|&c| st.channels.values().any(|ci| ci.role == Role::Accel(c)))
-    {
+    if !CHANNELS.iter().any(|&c| {
+        st.catalog
+            .channels
+            .values()
+            .any(|ci| ci.role == Role::Accel(c))
+    }) {
         return Err(IngestError::NoChannels {
             file: source.to_string(),
             present: format!("{present}{damage_note}"),
@@ -606,7 +680,11 @@ pub fn read(
         });
     }
     for c in CHANNELS {
-        let defined = st.channels.values().any(|ci| ci.role == Role::Accel(c));
+        let defined = st
+            .catalog
+            .channels
+            .values()
+            .any(|ci| ci.role == Role::Accel(c));
         if !grids.get(c).has_data() {
             return Err(IngestError::MissingChannel {
                 file: source.to_string(),
