@@ -17,7 +17,7 @@
 
 use super::quality::BadFinder;
 use super::scan::{self, Checkpoint};
-use super::{Rejected, Segmentation, Sequence, speed};
+use super::{Rejected, Segmentation, Sequence, SpeedTrack, speed};
 use crate::channel::PerChannel;
 use crate::config::Config;
 use crate::recording::{Flag, SpeedSample};
@@ -44,6 +44,8 @@ pub struct Segmenter<'c> {
     rejected: Vec<Rejected>,
     /// How many of `sequences` were handed out.
     handed: usize,
+    /// The final speed track and its warnings, once finished.
+    track: Option<(SpeedTrack, Vec<String>)>,
 }
 
 /// The streamed result could differ from reading the file whole: GPS samples came out of time
@@ -69,6 +71,7 @@ impl<'c> Segmenter<'c> {
             sequences: Vec::new(),
             rejected: Vec::new(),
             handed: 0,
+            track: None,
         }
     }
 
@@ -164,12 +167,13 @@ impl<'c> Segmenter<'c> {
         }
         let len = len.min(self.len);
         self.finder.finish(len);
-        let (track, _) = speed::build_track(&self.gps, &self.cfg.segmentation);
+        let (track, warnings) = speed::build_track(&self.gps, &self.cfg.segmentation);
         let bad = self.finder.merged(len);
         let sc = scan::scan(&track, &bad, len, self.fs, self.cfg, &self.from);
         self.sequences.extend(sc.sequences);
         self.rejected.extend(sc.rejected);
         self.len = len;
+        self.track = Some((track, warnings));
         Ok(self.hand_out())
     }
 
@@ -177,7 +181,9 @@ impl<'c> Segmenter<'c> {
     /// warnings of the speed track and the track.
     pub fn into_segmentation(self) -> Segmentation {
         let g = &self.cfg.segmentation;
-        let (track, warnings) = speed::build_track(&self.gps, g);
+        let (track, warnings) = self
+            .track
+            .unwrap_or_else(|| speed::build_track(&self.gps, g));
         let mut rejected = self.rejected;
         rejected.extend(scan::no_speed(&track, self.len as f64 / self.fs, g));
         rejected.sort_by(|a, b| a.t_start_s.total_cmp(&b.t_start_s));

@@ -250,8 +250,8 @@ pub fn stream(
     }
     tee.flags(&grids, true);
     let len = tee.samples(&mut grids);
-    // Everything the filler read, the last batch's speed messages included.
-    tee.raw_speed.clone_from(&st.speed);
+    // `after` ran for every batch, the last (empty) one too, so `raw_speed` holds every speed
+    // message the filler read.
     tee.speed().map_err(NotStreamed)?;
     let rate = tee.rate;
     st.note_skipped();
