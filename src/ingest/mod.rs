@@ -21,6 +21,7 @@ pub(crate) mod grid;
 pub mod json;
 pub mod mcap;
 pub mod nmea;
+pub mod source;
 
 pub use error::IngestError;
 pub use grid::MAX_GAP_S;
