@@ -24,6 +24,7 @@ pub mod recording;
 pub mod report;
 pub mod segment;
 pub mod signal;
+pub mod units;
 
 pub use channel::{CHANNELS, Channel, PerChannel};
 pub use config::Config;

@@ -7,6 +7,7 @@
 
 mod validate;
 
+use crate::channel::Channel;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -406,6 +407,117 @@ pub struct ChannelsConfig {
     pub accel_unit: AccelUnit,
     /// Added to GPS times (separate GPS files) to put them on the recording's clock, s.
     pub gps_time_offset_s: f64,
+    /// Channel map of axle-box 1 (`[channels.axle1]`); overrides the shorthand keys.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axle1: Option<ChannelMap>,
+    /// Channel map of axle-box 2 (`[channels.axle2]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axle2: Option<ChannelMap>,
+    /// Channel map of the frame above axle 1 (`[channels.frame1]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame1: Option<ChannelMap>,
+    /// Channel map of the frame above axle 2 (`[channels.frame2]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame2: Option<ChannelMap>,
+    /// Channel map of the GPS speed (`[channels.speed]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<ChannelMap>,
+}
+
+/// One quantity bogieval reads from a recording: an acceleration channel or the speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// One of the four vertical accelerations.
+    Accel(Channel),
+    /// The GPS ground speed.
+    Speed,
+}
+
+impl Quantity {
+    /// The five quantities, accelerations in [`crate::CHANNELS`] order, then speed.
+    pub const ALL: [Quantity; 5] = [
+        Quantity::Accel(Channel::Axle1),
+        Quantity::Accel(Channel::Axle2),
+        Quantity::Accel(Channel::Frame1),
+        Quantity::Accel(Channel::Frame2),
+        Quantity::Speed,
+    ];
+
+    /// The name of its `[channels.<name>]` table (`axle1` ... `frame2`, `speed`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Accel(c) => c.name(),
+            Quantity::Speed => "speed",
+        }
+    }
+}
+
+/// Where one quantity is found in a recording, and how its values are turned into bogieval's
+/// units. The same keys serve every format:
+///
+/// ```toml
+/// [channels.axle1]
+/// source = "/bogie/axlebox1/imu"    # MCAP topic, TDMS "group/channel", MDF4 channel, CSV column
+/// field = "linear_acceleration.z"   # MCAP only: path inside the decoded message
+/// unit = "g"                        # else the file's own unit metadata, else m/s^2 (km/h)
+/// sign = -1                         # a sensor mounted upside down
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelMap {
+    /// The signal's name in the file: MCAP topic, TDMS `group/channel`, MDF4 channel name
+    /// (`group/channel` where a name repeats), CSV column header.
+    pub source: String,
+    /// MCAP only: the path of the value inside the decoded message (`linear_acceleration.z`,
+    /// `values`); an array field is a block of samples.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field: Option<String>,
+    /// The unit of the values in the file (see [`crate::units`]): overrides the file's own
+    /// unit metadata; without either, m/s^2 for accelerations and km/h for speed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// +1, or -1 for a sensor mounted upside down (accelerations only).
+    #[serde(default = "plus_one")]
+    pub sign: f64,
+}
+
+fn plus_one() -> f64 {
+    1.0
+}
+
+impl ChannelsConfig {
+    /// The `[channels.<name>]` table of a quantity, if the config has one.
+    pub fn map(&self, q: Quantity) -> Option<&ChannelMap> {
+        match q {
+            Quantity::Accel(Channel::Axle1) => self.axle1.as_ref(),
+            Quantity::Accel(Channel::Axle2) => self.axle2.as_ref(),
+            Quantity::Accel(Channel::Frame1) => self.frame1.as_ref(),
+            Quantity::Accel(Channel::Frame2) => self.frame2.as_ref(),
+            Quantity::Speed => self.speed.as_ref(),
+        }
+    }
+
+    /// The shorthand MCAP topic key of a quantity (`axle1_topic`, ...).
+    pub fn topic(&self, q: Quantity) -> &str {
+        match q {
+            Quantity::Accel(Channel::Axle1) => &self.axle1_topic,
+            Quantity::Accel(Channel::Axle2) => &self.axle2_topic,
+            Quantity::Accel(Channel::Frame1) => &self.frame1_topic,
+            Quantity::Accel(Channel::Frame2) => &self.frame2_topic,
+            Quantity::Speed => &self.speed_topic,
+        }
+    }
+
+    /// The shorthand CSV column key of a quantity (`axle1_column`, ...).
+    pub fn column(&self, q: Quantity) -> &str {
+        match q {
+            Quantity::Accel(Channel::Axle1) => &self.axle1_column,
+            Quantity::Accel(Channel::Axle2) => &self.axle2_column,
+            Quantity::Accel(Channel::Frame1) => &self.frame1_column,
+            Quantity::Accel(Channel::Frame2) => &self.frame2_column,
+            Quantity::Speed => &self.speed_column,
+        }
+    }
 }
 
 impl Default for ChannelsConfig {
@@ -424,6 +536,11 @@ impl Default for ChannelsConfig {
             speed_column: "speed_kmh".into(),
             accel_unit: AccelUnit::MetresPerSecond2,
             gps_time_offset_s: 0.0,
+            axle1: None,
+            axle2: None,
+            frame1: None,
+            frame2: None,
+            speed: None,
         }
     }
 }

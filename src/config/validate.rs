@@ -76,6 +76,58 @@ fn at_most(key: &str, v: f64, max: f64, unit: &str) -> Result<(), ConfigError> {
     }
 }
 
+/// A `[channels.<name>]` table: a source, a unit bogieval knows for that quantity, a sign of
+/// +1 or -1 (accelerations only).
+fn validate_map(q: super::Quantity, m: &super::ChannelMap) -> Result<(), ConfigError> {
+    use crate::units;
+    let table = format!("channels.{}", q.name());
+    if m.source.trim().is_empty() {
+        return Err(invalid(
+            &format!("{table}.source"),
+            "\"\"",
+            "the signal's name in the file (MCAP topic, TDMS group/channel, MDF4 channel, CSV column)",
+        ));
+    }
+    if let Some(f) = &m.field
+        && (f.trim().is_empty() || f.split('.').any(|p| p.trim().is_empty()))
+    {
+        return Err(invalid(
+            &format!("{table}.field"),
+            format!("{f:?}"),
+            "a dotted path inside the message, e.g. \"linear_acceleration.z\"",
+        ));
+    }
+    if let Some(u) = &m.unit {
+        let known = match q {
+            super::Quantity::Speed => units::parse_speed_unit(u).is_some(),
+            super::Quantity::Accel(_) => units::parse_accel_unit(u).is_some(),
+        };
+        if !known {
+            let spellings = match q {
+                super::Quantity::Speed => units::SPEED_SPELLINGS,
+                super::Quantity::Accel(_) => units::ACCEL_SPELLINGS,
+            };
+            return Err(invalid(
+                &format!("{table}.unit"),
+                format!("{u:?}"),
+                &format!("one of {spellings}"),
+            ));
+        }
+    }
+    let sign_ok = match q {
+        super::Quantity::Speed => m.sign == 1.0,
+        super::Quantity::Accel(_) => m.sign == 1.0 || m.sign == -1.0,
+    };
+    if !sign_ok {
+        let expected = match q {
+            super::Quantity::Speed => "1 (a speed has no sign to flip)",
+            super::Quantity::Accel(_) => "1 or -1 (-1 for a sensor mounted upside down)",
+        };
+        return Err(invalid(&format!("{table}.sign"), m.sign, expected));
+    }
+    Ok(())
+}
+
 fn ordered(key_lo: &str, lo: f64, key_hi: &str, hi: f64) -> Result<(), ConfigError> {
     if lo < hi {
         Ok(())
@@ -233,6 +285,11 @@ impl Config {
         ] {
             if name.trim().is_empty() {
                 return Err(invalid(key, "\"\"", "a non-empty name"));
+            }
+        }
+        for q in super::Quantity::ALL {
+            if let Some(m) = self.channels.map(q) {
+                validate_map(q, m)?;
             }
         }
 
@@ -471,6 +528,44 @@ mod tests {
     fn unknown_quality_refused() {
         let e = err("[comparison]\nreference_quality = \"QN3\"\n");
         assert!(e.contains("QN3"), "{e}");
+    }
+
+    #[test]
+    fn channel_map_reads_and_is_checked() {
+        let cfg = Config::from_toml_str(
+            "[channels.axle1]\nsource = \"/imu/ab1\"\nfield = \"linear_acceleration.z\"\nunit = \"g\"\nsign = -1\n[channels.speed]\nsource = \"GPS/Speed\"\nunit = \"m/s\"\n",
+            "t.toml",
+        )
+        .unwrap();
+        let m = cfg.channels.axle1.as_ref().unwrap();
+        assert_eq!(m.source, "/imu/ab1");
+        assert_eq!(m.field.as_deref(), Some("linear_acceleration.z"));
+        assert_eq!(m.sign, -1.0);
+        assert_eq!(cfg.channels.speed.as_ref().unwrap().sign, 1.0);
+        assert!(cfg.channels.frame1.is_none());
+        // The shorthand keys stay beside the tables.
+        assert_eq!(cfg.channels.axle2_topic, "/accel/axle2");
+
+        let e = err("[channels.frame2]\nsource = \"x\"\nunit = \"furlong\"\n");
+        assert!(
+            e.contains("channels.frame2.unit") && e.contains("mg"),
+            "{e}"
+        );
+        let e = err("[channels.speed]\nsource = \"x\"\nunit = \"g\"\n");
+        assert!(
+            e.contains("channels.speed.unit") && e.contains("km/h"),
+            "{e}"
+        );
+        let e = err("[channels.axle1]\nsource = \"x\"\nsign = 2\n");
+        assert!(e.contains("channels.axle1.sign") && e.contains("-1"), "{e}");
+        let e = err("[channels.speed]\nsource = \"x\"\nsign = -1\n");
+        assert!(e.contains("channels.speed.sign"), "{e}");
+        let e = err("[channels.axle1]\nsource = \" \"\n");
+        assert!(e.contains("channels.axle1.source"), "{e}");
+        let e = err("[channels.axle1]\nsource = \"x\"\nfield = \"a..z\"\n");
+        assert!(e.contains("channels.axle1.field"), "{e}");
+        let e = err("[channels.axle1]\nsource = \"x\"\nscale = 2\n");
+        assert!(e.contains("unknown") && e.contains("scale"), "{e}");
     }
 
     #[test]

@@ -21,6 +21,10 @@ pub struct SignalInfo {
     /// The name a channel map's `source` matches: TDMS `group/channel`, MDF4 channel name
     /// (`group/channel` where a name repeats across channel groups), MCAP topic, CSV column.
     pub name: String,
+    /// MCAP only: the path of this signal's value inside the decoded message
+    /// (`linear_acceleration.z`; an array field such as `values` is a block of samples), as a
+    /// channel map's `field` names it; `None` in formats whose signals are plain channels.
+    pub field: Option<String>,
     /// The file's own unit string, as written (`g`, `m/s^2`, `km/h`), if any.
     pub unit: Option<String>,
     /// Nominal sample rate, Hz, of a uniformly sampled signal; `None` for a time-stamped one
