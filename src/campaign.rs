@@ -107,8 +107,10 @@ impl CampaignOutcome {
     }
 }
 
-/// The recording files named by `inputs`: files as given, folders expanded to their `.mcap`
-/// and `.csv` files (not recursing; sorted by name so runs are reproducible).
+/// The recording files named by `inputs`: files as given, folders expanded to their files
+/// whose extension is a format bogieval reads (`.mcap`, `.csv`, and those of
+/// [`ingest::registry::SIGNAL_FORMATS`]; not recursing; sorted by name so runs are
+/// reproducible).
 pub fn expand_inputs(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CampaignError> {
     let mut out = Vec::new();
     for p in inputs {
@@ -127,9 +129,10 @@ pub fn expand_inputs(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CampaignError> 
             .filter(|f| f.is_file() && is_recording_name(f))
             .collect();
         if found.is_empty() {
-            return Err(err(
-                "folder holds no recording (.mcap or .csv files)".to_string()
-            ));
+            return Err(err(format!(
+                "folder holds no recording (files named like one: {})",
+                ingest::registry::known_formats()
+            )));
         }
         found.sort();
         out.extend(found);
@@ -144,11 +147,7 @@ pub fn expand_inputs(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CampaignError> 
 }
 
 fn is_recording_name(p: &Path) -> bool {
-    let ext = p
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase());
-    matches!(ext.as_deref(), Some("mcap" | "csv"))
+    ingest::registry::is_recording_name(p)
 }
 
 /// One file, read and measured.
@@ -176,10 +175,7 @@ pub fn measure_file(
         path: name.clone(),
         error,
     };
-    let format = match path.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("csv") => "csv",
-        _ => "mcap",
-    };
+    let format = ingest::format_of(path);
     if let Some((measurement, damage, _)) = pipeline::measure_path(path, cfg, read) {
         return Ok(FileMeasurement {
             path: name,
@@ -616,16 +612,7 @@ pub fn timestamp_utc() -> String {
 fn rfc3339(secs: i64) -> String {
     let days = secs.div_euclid(86_400);
     let tod = secs.rem_euclid(86_400);
-    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm, restated).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
+    let (year, month, day) = crate::ingest::clock::civil_from_days(days);
     format!(
         "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
         tod / 3600,

@@ -3,6 +3,7 @@
 
 mod config_cmd;
 mod fixture;
+mod inspect;
 mod progress;
 mod sequences;
 mod simulate;
@@ -46,6 +47,8 @@ pub enum Command {
     Config(config_cmd::Args),
     /// List a recording's 20 s constant-speed sequences with their band-passed RMS.
     Sequences(sequences::Args),
+    /// Show what a recording file holds and suggest the channel map that reads it.
+    Inspect(inspect::Args),
     /// Compare a campaign with the simulated bogie: report folder, verdict, exit code.
     Validate(validate::Args),
     /// Write a synthetic recording from the model, with a truth file of its in-band RMS.
@@ -65,6 +68,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Config(a) => config_cmd::run(a, config),
         Command::Sequences(a) => sequences::run(a, config),
+        Command::Inspect(a) => inspect::run(a, config),
         Command::Validate(a) => validate::run(a, config),
         Command::Fixture(a) => fixture::run(a, config),
         Command::Simulate(a) => simulate::run(a, config),

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 pub use validate::ConfigError;
+pub(crate) use validate::edit_distance;
 
 /// The full default configuration file, with a comment on every key.
 pub const DEFAULT_TOML: &str = include_str!("default.toml");

@@ -415,8 +415,8 @@ pub(crate) fn locate_invalid(e: ConfigError, text: &str, origin: &str) -> Config
     }
 }
 
-/// Levenshtein distance, for key suggestions.
-fn edit_distance(a: &str, b: &str) -> usize {
+/// Levenshtein distance, for key suggestions (and the nearest signal names in a file).
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {

@@ -17,6 +17,7 @@
 //! from the growing span as the data comes in.
 
 use crate::channel::{CHANNELS, Channel, PerChannel};
+use crate::ingest::IngestError;
 use crate::recording::Flag;
 
 /// Longest gap inside one recording, s (1 h).
@@ -539,6 +540,71 @@ pub(crate) fn assemble(grids: PerChannel<ChannelGrid>) -> Result<Assembled, Asse
         flags,
         warnings,
     })
+}
+
+/// The warning for a file read up to damage at byte `off`.
+pub(crate) fn damage_warning(source: &str, off: u64, message: &str, last_good_t_s: f64) -> String {
+    format!(
+        "{source}: damaged or cut short at byte {off} ({message}); read up to t = {last_good_t_s:.3} s, anything after is lost"
+    )
+}
+
+/// A grid error as the user reads it: file, channel, time in s from `base_ns` (the file
+/// clock's time of the recording's first sample, or of the first sample read).
+pub(crate) fn grid_error(source: &str, c: Channel, e: GridError, base_ns: i128) -> IngestError {
+    let s = |t: i128| (t - base_ns) as f64 / 1e9;
+    let file = source.to_string();
+    let channel = c.name().to_string();
+    match e {
+        GridError::RateMismatch {
+            t_ns,
+            found_hz,
+            expected_hz,
+        } => IngestError::RateMismatch {
+            file,
+            channel,
+            t_s: s(t_ns),
+            found_hz,
+            expected_hz,
+            basis: "the rate of its first block".into(),
+        },
+        GridError::NonMonotonic { t_ns, prev_ns } => IngestError::NonMonotonic {
+            file,
+            channel,
+            t_s: s(t_ns),
+            prev_t_s: s(prev_ns),
+        },
+        GridError::GapTooLong { t_ns, gap_s } => IngestError::GapTooLong {
+            file,
+            channel,
+            t_s: s(t_ns),
+            gap_s,
+            limit_s: MAX_GAP_S,
+        },
+        GridError::OffGrid {
+            t_ns,
+            offset,
+            rate_hz,
+        } => IngestError::OffGrid {
+            file,
+            channel,
+            t_s: s(t_ns),
+            offset,
+            rate_hz,
+        },
+        GridError::TooFewSamples { found } => IngestError::TooFewSamples {
+            file,
+            channel,
+            found,
+        },
+        GridError::BadRate { t_ns, found_hz } => IngestError::BadRate {
+            file,
+            channel,
+            t_s: s(t_ns),
+            found_hz,
+            max_hz: MAX_RATE_HZ,
+        },
+    }
 }
 
 #[cfg(test)]

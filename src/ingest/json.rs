@@ -431,6 +431,26 @@ pub fn parse_accel(
     }
 }
 
+/// `{"speed_kmh": v}` or `{"speed_mps": v}` -> km/h.
+pub fn parse_speed(data: &[u8]) -> Result<f64, (String, String)> {
+    let expected =
+        || "a JSON object {\"speed_kmh\": number} or {\"speed_mps\": number}".to_string();
+    let v: serde_json::Value = serde_json::from_slice(data)
+        .map_err(|e| (format!("payload is not valid JSON ({e})"), expected()))?;
+    if let Some(x) = v.get("speed_kmh") {
+        return x
+            .as_f64()
+            .ok_or_else(|| (format!("`speed_kmh` is {x}"), "a number".into()));
+    }
+    if let Some(x) = v.get("speed_mps") {
+        return x
+            .as_f64()
+            .map(|m| m * 3.6)
+            .ok_or_else(|| (format!("`speed_mps` is {x}"), "a number".into()));
+    }
+    Err((format!("payload {v} has neither field"), expected()))
+}
+
 fn kind(v: &serde_json::Value) -> &'static str {
     use serde_json::Value;
     match v {

@@ -1,6 +1,12 @@
 //! Reading recordings into [`Recording`] and writing them (MCAP, CSV), plus separate GPS files
 //! (CSV `time_s, speed_kmh` or NMEA 0183).
 //!
+//! Formats are found by [`registry`] (content first, then extension). bogieval's own MCAP
+//! layout and CSV have readers of their own; every format of named signals (TDMS, MDF4, ROS 2
+//! and protobuf MCAP, CSV with a channel map) implements [`source::SignalFile`] and goes
+//! through [`assemble`]: the channel map, units, signs, resampling of mixed rates. [`inspect`]
+//! says what a file holds and suggests the map.
+//!
 //! Conventions (see `recording` for the time base): accelerations are converted to m/s^2
 //! (`channels.accel_unit = "g"` multiplies by 9.80665) and stored as f32; speeds are km/h
 //! (`speed_mps` and NMEA knots are converted). Every time in a [`Recording`] is s from its first
@@ -14,20 +20,27 @@
 //! aligned by subtracting the recording's start, and with a CSV recording (relative time only)
 //! the first fix is taken as the recording's start, with a warning saying so.
 
+pub mod assemble;
+pub mod clock;
 pub mod csv;
 mod error;
 pub mod gps;
 pub(crate) mod grid;
+pub mod inspect;
 pub mod json;
 pub mod mcap;
 pub mod nmea;
+pub mod registry;
 pub mod source;
 
 pub use error::IngestError;
 pub use grid::MAX_GAP_S;
+pub use mcap::NotStreamed;
+pub use registry::{Format, detect_format};
 
-use crate::config::Config;
+use crate::config::{Config, Quantity};
 use crate::recording::{Recording, RecordingSink, StreamEnd};
+use registry::McapRoute;
 use std::path::{Path, PathBuf};
 
 /// The first `max` bytes of `s`, cut at a character boundary (for quoting bad input).
@@ -42,64 +55,133 @@ pub(crate) fn prefix(s: &str, max: usize) -> &str {
 /// Options for [`read_recording`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReadOptions {
-    /// Refuse a damaged or cut-short MCAP file instead of reading it up to the damage.
+    /// Refuse a damaged or cut-short file instead of reading it up to the damage.
     pub strict: bool,
     /// A separate GPS file (CSV `time_s, speed_kmh` or NMEA) whose speeds replace the
     /// recording's own.
     pub gps: Option<PathBuf>,
 }
 
-/// The formats [`read_recording`] tells apart.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Format {
-    Mcap,
-    Csv,
+/// Whether the config has any `[channels.<q>]` table (CSV files are then read as named
+/// signals, so the tables apply).
+pub(crate) fn has_channel_map(cfg: &Config) -> bool {
+    Quantity::ALL.iter().any(|&q| cfg.channels.map(q).is_some())
 }
 
-/// Pick the format by content (the MCAP magic) and then by extension.
-pub fn detect_format(path: &Path, head: &[u8]) -> Option<Format> {
-    if head.starts_with(::mcap::MAGIC) {
-        return Some(Format::Mcap);
+/// The format of the file at `path` in lower case for reports (`mcap`, `csv`, `tdms`),
+/// `unknown` when it is none bogieval reads or cannot be opened.
+pub fn format_of(path: &Path) -> String {
+    open(path, "")
+        .map(|o| o.format.name().to_ascii_lowercase())
+        .unwrap_or_else(|_| "unknown".to_string())
+}
+
+/// An opened recording file: its format and its first bytes.
+struct Opened {
+    file: std::fs::File,
+    len: u64,
+    format: Format,
+}
+
+/// Open `path` and find its format (see [`registry`]).
+fn open(path: &Path, source: &str) -> Result<Opened, IngestError> {
+    let file = std::fs::File::open(path).map_err(|e| IngestError::io(source, e))?;
+    let meta = file.metadata().map_err(|e| IngestError::io(source, e))?;
+    if meta.is_dir() {
+        return Err(IngestError::io(source, "is a directory"));
     }
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase());
-    match ext.as_deref() {
-        Some("mcap") => Some(Format::Mcap),
-        Some("csv" | "txt" | "tsv") => Some(Format::Csv),
-        _ => None,
+    let mut head = [0u8; registry::HEAD_BYTES];
+    let head_len = {
+        use std::io::Read;
+        let mut f = &file;
+        let mut n = 0;
+        while n < head.len() {
+            match f.read(&mut head[n..]) {
+                Ok(0) => break,
+                Ok(k) => n += k,
+                Err(e) => return Err(IngestError::io(source, e)),
+            }
+        }
+        use std::io::Seek;
+        (&file)
+            .seek(std::io::SeekFrom::Start(0))
+            .map_err(|e| IngestError::io(source, e))?;
+        n
+    };
+    let format = detect_format(path, &head[..head_len]).ok_or_else(|| {
+        IngestError::format(
+            source,
+            format!("unknown format: expected {}", registry::known_formats()),
+        )
+    })?;
+    Ok(Opened {
+        file,
+        len: meta.len(),
+        format,
+    })
+}
+
+impl Opened {
+    /// Map the file (binary formats); an empty file is refused.
+    fn map(&self, source: &str) -> Result<memmap2::Mmap, IngestError> {
+        if self.len == 0 {
+            return Err(IngestError::format(
+                source,
+                format!("empty file, expected {} data", self.format.name()),
+            ));
+        }
+        // Safety: the map is read-only and lives only for the read; a file truncated by another
+        // process while mapped is the documented risk of memmap2.
+        unsafe { memmap2::Mmap::map(&self.file) }.map_err(|e| IngestError::io(source, e))
     }
 }
 
-/// Stream a recording into `sink` without holding it (see [`mcap::stream`]): MCAP files
-/// without a separate GPS file. `Err` means: read it with [`read_recording`] instead (which
-/// also gives any error); the sink's state is then to be thrown away.
+/// Stream a recording into `sink` without holding it: MCAP (both routes), formats of named
+/// signals, CSV with a channel map; not with a separate GPS file. `Err` means: read it with
+/// [`read_recording`] instead (which also gives any error); the sink's state is then to be
+/// thrown away.
 pub fn stream_recording(
     path: &Path,
     cfg: &Config,
     opts: &ReadOptions,
     sink: &mut dyn RecordingSink,
-) -> Result<StreamEnd, mcap::NotStreamed> {
+) -> Result<StreamEnd, NotStreamed> {
     if opts.gps.is_some() {
-        return Err(mcap::NotStreamed("a separate GPS file"));
+        return Err(NotStreamed("a separate GPS file"));
     }
     let source = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|_| mcap::NotStreamed("cannot open"))?;
-    let mut head = [0u8; 8];
-    {
-        use std::io::Read;
-        (&file)
-            .read_exact(&mut head)
-            .map_err(|_| mcap::NotStreamed("shorter than the MCAP magic"))?;
-    }
-    if detect_format(path, &head) != Some(Format::Mcap) || !head.starts_with(::mcap::MAGIC) {
-        return Err(mcap::NotStreamed("not MCAP"));
-    }
-    // Safety: as in `read_recording`.
-    let map = unsafe { memmap2::Mmap::map(&file) }.map_err(|_| mcap::NotStreamed("cannot map"))?;
+    let opened = open(path, &source).map_err(|_| NotStreamed("cannot open"))?;
+    let map = match opened.format {
+        Format::Csv if !has_channel_map(cfg) => return Err(NotStreamed("CSV")),
+        _ => opened.map(&source).map_err(|_| NotStreamed("cannot map"))?,
+    };
     let release = |upto: usize| release_pages(&map, upto);
-    mcap::stream(&map, &source, &cfg.channels, opts.strict, sink, &release)
+    let release_all = || release_pages(&map, map.len());
+    match opened.format {
+        Format::Mcap => {
+            if !map.starts_with(::mcap::MAGIC) {
+                return Err(NotStreamed("not MCAP"));
+            }
+            match registry::mcap_route(&map, &cfg.channels) {
+                McapRoute::Blocks => {
+                    mcap::stream(&map, &source, &cfg.channels, opts.strict, sink, &release)
+                }
+                McapRoute::Signals(open) => {
+                    let f = open(&map, &source).map_err(|_| NotStreamed("cannot open"))?;
+                    assemble::stream(&*f, &source, cfg, opts.strict, sink, &release_all)
+                }
+            }
+        }
+        Format::Csv => {
+            let f = csv::columns::CsvColumns::open(&map, &source, &cfg.channels.time_column)
+                .map_err(|_| NotStreamed("cannot open"))?;
+            assemble::stream(&f, &source, cfg, opts.strict, sink, &release_all)
+        }
+        Format::Signals(fmt) => {
+            let f = (fmt.open)(&map, &source).map_err(|_| NotStreamed("cannot open"))?;
+            assemble::stream(&*f, &source, cfg, opts.strict, sink, &release_all)
+        }
+    }
 }
 
 /// Give the pages of `map` before byte `upto` back to the operating system: a streaming read
@@ -125,67 +207,55 @@ pub fn read_recording(
     opts: &ReadOptions,
 ) -> Result<Recording, IngestError> {
     let source = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| IngestError::io(&source, e))?;
-    let meta = file.metadata().map_err(|e| IngestError::io(&source, e))?;
-    if meta.is_dir() {
-        return Err(IngestError::io(&source, "is a directory"));
-    }
-    let mut head = [0u8; 8];
-    let head_len = {
-        use std::io::Read;
-        let mut f = &file;
-        let mut n = 0;
-        while n < head.len() {
-            match f.read(&mut head[n..]) {
-                Ok(0) => break,
-                Ok(k) => n += k,
-                Err(e) => return Err(IngestError::io(&source, e)),
-            }
-        }
-        n
-    };
-    let format = detect_format(path, &head[..head_len]).ok_or_else(|| {
-        IngestError::format(
-            &source,
-            "unknown format: expected an MCAP file (magic bytes) or a .csv/.txt/.tsv file",
-        )
-    })?;
-    let mut rec = match format {
+    let opened = open(path, &source)?;
+    let mut signals_read = false;
+    let mut rec = match opened.format {
         Format::Mcap => {
-            if meta.len() == 0 {
-                return Err(IngestError::format(
-                    &source,
-                    "empty file, expected MCAP data",
-                ));
+            let map = opened.map(&source)?;
+            match registry::mcap_route(&map, &cfg.channels) {
+                McapRoute::Blocks => mcap::read(&map, &source, &cfg.channels, opts.strict)?,
+                McapRoute::Signals(open) => {
+                    signals_read = true;
+                    let f = open(&map, &source)?;
+                    assemble::read(&*f, &source, cfg, opts.strict)?
+                }
             }
-            // Safety: the map is read-only and lives only for this call; a file truncated by
-            // another process while mapped is the documented risk of memmap2.
-            let map =
-                unsafe { memmap2::Mmap::map(&file) }.map_err(|e| IngestError::io(&source, e))?;
-            mcap::read(&map, &source, &cfg.channels, opts.strict)?
         }
-        Format::Csv => {
-            let f = std::fs::File::open(path).map_err(|e| IngestError::io(&source, e))?;
-            csv::read(f, &source, &cfg.channels)?
+        Format::Csv if has_channel_map(cfg) => {
+            signals_read = true;
+            let map = opened.map(&source)?;
+            let f = csv::columns::CsvColumns::open(&map, &source, &cfg.channels.time_column)?;
+            assemble::read(&f, &source, cfg, opts.strict)?
+        }
+        Format::Csv => csv::read(opened.file, &source, &cfg.channels)?,
+        Format::Signals(fmt) => {
+            signals_read = true;
+            let map = opened.map(&source)?;
+            let f = (fmt.open)(&map, &source)?;
+            assemble::read(&*f, &source, cfg, opts.strict)?
         }
     };
     if let Some(gps_path) = &opts.gps {
         gps::merge_into(&mut rec, gps_path, cfg)?;
     }
     if rec.speed.is_empty() {
-        let what = match format {
-            Format::Mcap => format!(
-                "no messages on `{}` (set `channels.speed_topic` if the speed has another topic)",
-                cfg.channels.speed_topic
-            ),
-            Format::Csv => format!(
-                "no `{}` column, or every cell of it empty (set `channels.speed_column` if it has another name)",
-                cfg.channels.speed_column
-            ),
-        };
-        rec.warnings.push(format!(
-            "{source}: no GPS speed: {what}; without speed no sequence can be found: give a separate GPS log (`--gps FILE`, CSV or NMEA)"
-        ));
+        if signals_read {
+            rec.warnings.push(assemble::no_speed_warning(&source));
+        } else {
+            let what = match opened.format {
+                Format::Csv => format!(
+                    "no `{}` column, or every cell of it empty (set `channels.speed_column` if it has another name)",
+                    cfg.channels.speed_column
+                ),
+                _ => format!(
+                    "no messages on `{}` (set `channels.speed_topic` if the speed has another topic)",
+                    cfg.channels.speed_topic
+                ),
+            };
+            rec.warnings.push(format!(
+                "{source}: no GPS speed: {what}; without speed no sequence can be found: give a separate GPS log (`--gps FILE`, CSV or NMEA)"
+            ));
+        }
     }
     Ok(rec)
 }

@@ -18,6 +18,7 @@
 //! unknown day 0 (`has_date` false).
 
 use crate::ingest::IngestError;
+use crate::ingest::clock::days_from_civil;
 use std::io::{BufRead, BufReader, Read};
 
 /// One GPS speed sample with its absolute time.
@@ -48,17 +49,6 @@ pub struct GpsLog {
     pub has_date: bool,
     /// Things the user should know (counts of skipped sentences).
     pub warnings: Vec<String>,
-}
-
-/// Days from 1970-01-01 to a civil date (proleptic Gregorian).
-fn days_from_civil(y: i64, m: i64, d: i64) -> i64 {
-    let y = if m <= 2 { y - 1 } else { y };
-    let era = y.div_euclid(400);
-    let yoe = y - era * 400;
-    let mp = (m + 9) % 12;
-    let doy = (153 * mp + 2) / 5 + d - 1;
-    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-    era * 146097 + doe - 719468
 }
 
 fn parse_tod(s: &str) -> Option<f64> {
@@ -327,19 +317,4 @@ pub fn parse(reader: impl Read, source: &str) -> Result<GpsLog, IngestError> {
         ));
     }
     Ok(log)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn civil_days() {
-        assert_eq!(days_from_civil(1970, 1, 1), 0);
-        assert_eq!(days_from_civil(2000, 3, 1), 11017);
-        assert_eq!(
-            days_from_civil(2024, 2, 29) + 1,
-            days_from_civil(2024, 3, 1)
-        );
-    }
 }

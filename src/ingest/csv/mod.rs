@@ -13,6 +13,7 @@
 //! row's is an error naming the line. Times in the recording are s from the first row's.
 //! The speed column (km/h) is sparse: an empty cell means no GPS update on that row.
 
+pub mod columns;
 pub(crate) mod read;
 mod write;
 

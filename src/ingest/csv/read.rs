@@ -17,7 +17,7 @@ struct Columns {
     names: Vec<String>,
 }
 
-fn clean(cell: &str) -> &str {
+pub(crate) fn clean(cell: &str) -> &str {
     let c = cell.trim();
     c.strip_prefix('"')
         .and_then(|c| c.strip_suffix('"'))
@@ -104,10 +104,7 @@ pub fn read(
         v.extend(CHANNELS.map(|c| column_name(cfg, c).to_string()));
         v
     };
-    if names
-        .iter()
-        .all(|n| n.is_empty() || parse_num(n, decimal_comma).is_some())
-    {
+    if looks_like_data(&names, decimal_comma) {
         return Err(text_err(
             lineno,
             None,
@@ -162,26 +159,8 @@ pub fn read(
         }
         let cells: Vec<&str> = l.split(delim).collect();
         if cells.len() != cols.names.len() {
-            let other = ['\t', ';', ',']
-                .into_iter()
-                .find(|&d| d != delim && l.split(d).count() == cols.names.len());
-            let hint = if let Some(d) = other {
-                format!(
-                    "; this line is split by `{}` but the header by `{}`: use one delimiter throughout",
-                    d.escape_default(),
-                    delim.escape_default()
-                )
-            } else if delim == ',' && cells.len() > cols.names.len() {
-                "; a decimal comma with the `,` delimiter is ambiguous: export with `;` as the delimiter or use decimal points".to_string()
-            } else {
-                String::new()
-            };
-            return Err(text_err(
-                lineno,
-                None,
-                format!("{} cells{hint}", cells.len()),
-                format!("{} cells as in the header", cols.names.len()),
-            ));
+            let (found, expected) = cell_count_problem(l, cells.len(), cols.names.len(), delim);
+            return Err(text_err(lineno, None, found, expected));
         }
         let num = |i: usize| -> Result<f64, IngestError> {
             let cell = clean(cells[i]);
@@ -208,17 +187,12 @@ pub fn read(
             ));
         }
         if let Some((pt, pl)) = prev
-            && t <= pt
+            && let Some(found) = time_order_problem(t, pt, pl)
         {
-            let what = if t == pt {
-                "duplicated time"
-            } else {
-                "time goes backwards"
-            };
             return Err(text_err(
                 lineno,
                 Some(col_label(cols.time)),
-                format!("{what}: {t} s after {pt} s on line {pl}"),
+                found,
                 "times increasing from row to row".into(),
             ));
         }
@@ -341,6 +315,54 @@ pub fn read(
     })
 }
 
+/// Whether a header row's cells are all numbers or empty (then it is data, not a header).
+pub(crate) fn looks_like_data(names: &[String], decimal_comma: bool) -> bool {
+    names
+        .iter()
+        .all(|n| n.is_empty() || parse_num(n, decimal_comma).is_some())
+}
+
+/// What is wrong with a row of `cells` cells where the header has `expected`, with a hint at
+/// the likely cause (found, expected).
+pub(crate) fn cell_count_problem(
+    line: &str,
+    cells: usize,
+    expected: usize,
+    delim: char,
+) -> (String, String) {
+    let other = ['\t', ';', ',']
+        .into_iter()
+        .find(|&d| d != delim && line.split(d).count() == expected);
+    let hint = if let Some(d) = other {
+        format!(
+            "; this line is split by `{}` but the header by `{}`: use one delimiter throughout",
+            d.escape_default(),
+            delim.escape_default()
+        )
+    } else if delim == ',' && cells > expected {
+        "; a decimal comma with the `,` delimiter is ambiguous: export with `;` as the delimiter or use decimal points".to_string()
+    } else {
+        String::new()
+    };
+    (
+        format!("{cells} cells{hint}"),
+        format!("{expected} cells as in the header"),
+    )
+}
+
+/// A time `t` (s) at or before the previous row's `pt` (on line `pl`): what is wrong.
+pub(crate) fn time_order_problem(t: f64, pt: f64, pl: usize) -> Option<String> {
+    if t > pt {
+        return None;
+    }
+    let what = if t == pt {
+        "duplicated time"
+    } else {
+        "time goes backwards"
+    };
+    Some(format!("{what}: {t} s after {pt} s on line {pl}"))
+}
+
 /// A number, with a decimal comma where allowed; `NaN`/`inf` as the standard library reads them.
 pub(crate) fn parse_num(cell: &str, decimal_comma: bool) -> Option<f64> {
     if decimal_comma && cell.contains(',') {
@@ -353,7 +375,7 @@ pub(crate) fn parse_num(cell: &str, decimal_comma: bool) -> Option<f64> {
     }
 }
 
-fn short(s: &str) -> String {
+pub(crate) fn short(s: &str) -> String {
     if s.len() > 40 {
         format!("{}...", crate::ingest::prefix(s, 40))
     } else {

@@ -20,9 +20,9 @@ use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::config::ChannelsConfig;
 use crate::ingest::IngestError;
 use crate::ingest::grid::{
-    AssembleError, ChannelGrid, GridError, MAX_GAP_S, MAX_RATE_HZ, assemble,
+    AssembleError, ChannelGrid, MAX_RATE_HZ, assemble, damage_warning, grid_error,
 };
-use crate::ingest::json::parse_accel;
+use crate::ingest::json::{parse_accel, parse_speed};
 use crate::recording::{Damage, Recording, SpeedSample};
 use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
@@ -558,26 +558,6 @@ fn role_of(cfg: &ChannelsConfig, t: &str) -> Role {
     }
 }
 
-/// `{"speed_kmh": v}` or `{"speed_mps": v}` -> km/h.
-fn parse_speed(data: &[u8]) -> Result<f64, (String, String)> {
-    let expected =
-        || "a JSON object {\"speed_kmh\": number} or {\"speed_mps\": number}".to_string();
-    let v: serde_json::Value = serde_json::from_slice(data)
-        .map_err(|e| (format!("payload is not valid JSON ({e})"), expected()))?;
-    if let Some(x) = v.get("speed_kmh") {
-        return x
-            .as_f64()
-            .ok_or_else(|| (format!("`speed_kmh` is {x}"), "a number".into()));
-    }
-    if let Some(x) = v.get("speed_mps") {
-        return x
-            .as_f64()
-            .map(|m| m * 3.6)
-            .ok_or_else(|| (format!("`speed_mps` is {x}"), "a number".into()));
-    }
-    Err((format!("payload {v} has neither field"), expected()))
-}
-
 fn parse_batch(batch: &Batch, scale: f64) -> Vec<Result<Parsed, (String, String)>> {
     batch
         .items
@@ -768,67 +748,4 @@ pub fn read(
         });
     }
     Ok(rec)
-}
-
-/// The warning for a file read up to damage at byte `off`.
-pub(super) fn damage_warning(source: &str, off: u64, message: &str, last_good_t_s: f64) -> String {
-    format!(
-        "{source}: damaged or cut short at byte {off} ({message}); read up to t = {last_good_t_s:.3} s, anything after is lost"
-    )
-}
-
-fn grid_error(source: &str, c: Channel, e: GridError, base_ns: i128) -> IngestError {
-    let s = |t: i128| (t - base_ns) as f64 / 1e9;
-    let file = source.to_string();
-    let channel = c.name().to_string();
-    match e {
-        GridError::RateMismatch {
-            t_ns,
-            found_hz,
-            expected_hz,
-        } => IngestError::RateMismatch {
-            file,
-            channel,
-            t_s: s(t_ns),
-            found_hz,
-            expected_hz,
-            basis: "the rate of its first block".into(),
-        },
-        GridError::NonMonotonic { t_ns, prev_ns } => IngestError::NonMonotonic {
-            file,
-            channel,
-            t_s: s(t_ns),
-            prev_t_s: s(prev_ns),
-        },
-        GridError::GapTooLong { t_ns, gap_s } => IngestError::GapTooLong {
-            file,
-            channel,
-            t_s: s(t_ns),
-            gap_s,
-            limit_s: MAX_GAP_S,
-        },
-        GridError::OffGrid {
-            t_ns,
-            offset,
-            rate_hz,
-        } => IngestError::OffGrid {
-            file,
-            channel,
-            t_s: s(t_ns),
-            offset,
-            rate_hz,
-        },
-        GridError::TooFewSamples { found } => IngestError::TooFewSamples {
-            file,
-            channel,
-            found,
-        },
-        GridError::BadRate { t_ns, found_hz } => IngestError::BadRate {
-            file,
-            channel,
-            t_s: s(t_ns),
-            found_hz,
-            max_hz: MAX_RATE_HZ,
-        },
-    }
 }

@@ -9,10 +9,10 @@
 //! Whatever is streamed is what the whole read would have held: the same samples, flags and
 //! warnings, in the same order.
 
-use super::read::{Batch, Hooks, Stream, damage_warning};
+use super::read::{Batch, Hooks, Stream};
 use crate::channel::{CHANNELS, PerChannel};
 use crate::config::ChannelsConfig;
-use crate::ingest::grid::{ChannelGrid, lead_flag, trim_warning};
+use crate::ingest::grid::{ChannelGrid, damage_warning, lead_flag, trim_warning};
 use crate::recording::{Damage, RecordingSink, SpeedSample, StreamEnd};
 
 /// The file cannot be streamed; read it whole. The reason is for tests and logs.
