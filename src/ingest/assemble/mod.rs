@@ -17,7 +17,7 @@
 //!    flat passband at any rate a logger uses. The grid's origin is the earliest start of the
 //!    channels at the common rate; those channels are placed to the nearest sample, the
 //!    resampled ones are evaluated exactly on it. A resampled channel starts and ends half
-//!    the filter's span (12.5 ms at 2048 Hz) inside its own data, and its gaps widen by as
+//!    the filter's span (7 ms at 2048 Hz) inside its own data, and its gaps widen by as
 //!    much (NaN, flagged); clipping on it is found at its own rate, before the filter rounds
 //!    a clipped plateau off;
 //! 4. speed samples (any rate, or time-stamped) are put on the recording's time base; NaN

@@ -8,10 +8,11 @@
 //! - passband edge [`PASS_EDGE`] x the output rate, stopband edge [`STOP_EDGE`] x the output
 //!   rate (its Nyquist frequency, so nothing above it folds back at all), cutoff half way;
 //! - [`ATTENUATION_DB`] = 100 dB, so the passband ripple and the stopband gain are both at most
-//!   [`RIPPLE`] = 1e-5 (Kaiser's formulas: beta = 0.1102 (A - 8.7), length
-//!   (A - 7.95) / (14.36 transition) samples). At an output rate of 2048 Hz that is flat within
-//!   1e-5 up to 512 Hz and 100 dB down from 1024 Hz; the filter spans 25.6 output samples
-//!   (12.5 ms), whatever the input rate;
+//!   [`RIPPLE`] = 1e-5 (Kaiser's formulas, beta = 0.1102 (A - 8.7) and length
+//!   (A - 7.95) / (14.36 transition) samples, applied at A = 112 dB for margin, see
+//!   `DESIGN_DB`). At an output rate of 2048 Hz that is flat within 1e-5 up to 512 Hz and
+//!   100 dB down from 1024 Hz; the filter spans 29 output samples (14.1 ms), whatever the
+//!   input rate;
 //! - zero phase: `h` is symmetric about `p_k`, so no channel is delayed against another.
 //!
 //! What it does to the measurement: the band of interest is V / 3 m to V / 120 m; its top is
@@ -40,6 +41,13 @@ pub const STOP_EDGE: f64 = 0.5;
 pub const ATTENUATION_DB: f64 = 100.0;
 /// Passband ripple and stopband gain, amplitude: 10^(-100/20).
 pub const RIPPLE: f64 = 1e-5;
+
+/// The attenuation the kernel is designed for, dB: 12 dB beyond [`ATTENUATION_DB`], because
+/// scaling each row to sum exactly 1 moves the whole passband by up to the design ripple, and
+/// a kernel of few taps (rates close to each other) sampled at a fractional position strays
+/// from the continuous design by as much again; at 112 dB the passband stays within 4.3e-6 of
+/// 1 (measured, `tests/ingest_resample.rs`).
+const DESIGN_DB: f64 = ATTENUATION_DB + 12.0;
 
 /// Modified Bessel function of the first kind, order 0 (power series; x up to about 30).
 fn bessel_i0(x: f64) -> f64 {
@@ -80,7 +88,7 @@ impl Kernel {
         // Frequencies in cycles per input sample.
         let fc = 0.5 * (PASS_EDGE + STOP_EDGE) / ratio;
         let width = (STOP_EDGE - PASS_EDGE) / ratio;
-        let a = ATTENUATION_DB;
+        let a = DESIGN_DB;
         let beta = 0.1102 * (a - 8.7);
         let half = 0.5 * (a - 7.95) / (14.36 * width);
         let m = half.ceil() as usize;
@@ -327,9 +335,9 @@ mod tests {
             for row in k.rows.chunks_exact(k.taps()) {
                 assert!((row.iter().sum::<f64>() - 1.0).abs() < 1e-14);
             }
-            // 2 x half / ratio output samples: 25.6 for 100 dB and a transition of 0.25 fs_out.
+            // 2 x half / ratio output samples: 28.98 for 112 dB and a transition of 0.25 fs_out.
             let span_out = 2.0 * k.half_span_in() / k.ratio();
-            assert!((span_out - 25.64).abs() < 0.01, "{span_out}");
+            assert!((span_out - 28.98).abs() < 0.01, "{span_out}");
         }
     }
 
