@@ -21,6 +21,7 @@
 //! the first fix is taken as the recording's start, with a warning saying so.
 
 pub mod assemble;
+mod block_map;
 pub mod clock;
 pub mod csv;
 mod error;
@@ -164,7 +165,18 @@ pub fn stream_recording(
             }
             match registry::mcap_route(&map, &cfg.channels) {
                 McapRoute::Blocks => {
-                    mcap::stream(&map, &source, &cfg.channels, opts.strict, sink, &release)
+                    let bm = block_map::BlockMap::new(&cfg.channels);
+                    if bm.scales() {
+                        let mut scaled = block_map::Scaled {
+                            inner: sink,
+                            factor: bm.factor,
+                            buf: Default::default(),
+                        };
+                        let s = &mut scaled;
+                        mcap::stream(&map, &source, &bm.channels, opts.strict, s, &release)
+                    } else {
+                        mcap::stream(&map, &source, &bm.channels, opts.strict, sink, &release)
+                    }
                 }
                 McapRoute::Signals(open) => {
                     let f = open(&map, &source).map_err(|_| NotStreamed("cannot open"))?;
@@ -213,7 +225,12 @@ pub fn read_recording(
         Format::Mcap => {
             let map = opened.map(&source)?;
             match registry::mcap_route(&map, &cfg.channels) {
-                McapRoute::Blocks => mcap::read(&map, &source, &cfg.channels, opts.strict)?,
+                McapRoute::Blocks => {
+                    let bm = block_map::BlockMap::new(&cfg.channels);
+                    let mut rec = mcap::read(&map, &source, &bm.channels, opts.strict)?;
+                    bm.apply(&mut rec);
+                    rec
+                }
                 McapRoute::Signals(open) => {
                     signals_read = true;
                     let f = open(&map, &source)?;
@@ -248,8 +265,10 @@ pub fn read_recording(
                     cfg.channels.speed_column
                 ),
                 _ => format!(
-                    "no messages on `{}` (set `channels.speed_topic` if the speed has another topic)",
-                    cfg.channels.speed_topic
+                    "no messages on `{}` (set [channels.speed] source, or `channels.speed_topic`, if the speed has another topic)",
+                    cfg.channels
+                        .map(Quantity::Speed)
+                        .map_or(cfg.channels.speed_topic.as_str(), |m| m.source.trim())
                 ),
             };
             rec.warnings.push(format!(
