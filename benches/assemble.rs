@@ -10,6 +10,8 @@
 //! file's bytes, the double's signals) is allocated before the measurement starts, so the
 //! peak heap is what the read itself adds.
 
+#[path = "../tests/alloc_support/mod.rs"]
+mod alloc_support;
 #[path = "../tests/signals_support/mod.rs"]
 mod signals_support;
 
@@ -19,40 +21,13 @@ use bogieval::fixture::{FixtureOptions, OutputFormat, SpeedProfile};
 use bogieval::ingest::{ReadOptions, assemble, mcap as imcap, read_recording};
 use bogieval::pipeline::{Measurement, Streamer};
 use signals_support::{Delivery, MemSignals};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-
-struct Counting;
-static NOW: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
-        if !p.is_null() {
-            let now = NOW.fetch_add(l.size(), Ordering::Relaxed) + l.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
-        NOW.fetch_sub(l.size(), Ordering::Relaxed);
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
 
 /// Run `f` and return its result, the wall time (s) and the heap it added at its peak (B).
 fn measured<T>(f: impl FnOnce() -> T) -> (T, f64, usize) {
-    let base = NOW.load(Ordering::Relaxed);
-    PEAK.store(base, Ordering::Relaxed);
     let t = Instant::now();
-    let out = f();
-    let s = t.elapsed().as_secs_f64();
-    (out, s, PEAK.load(Ordering::Relaxed).saturating_sub(base))
+    let (out, peak) = alloc_support::peak_added(f);
+    (out, t.elapsed().as_secs_f64(), peak)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

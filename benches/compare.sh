@@ -52,10 +52,8 @@ has_cmd sequences && has_sequences=1
 has_cmd validate && has_validate=1
 
 # --- time -v -------------------------------------------------------------------------------------
-if ! /usr/bin/time -v true >/dev/null 2>&1; then
-  say "== installing GNU time"
-  (apt-get install -y time || { apt-get update && apt-get install -y time; }) >&2
-fi
+. "$repo/benches/common.sh"
+ensure_gnu_time
 
 # --- 3. the peer's venv -------------------------------------------------------------------------
 venv="$cache/venv"
@@ -72,12 +70,7 @@ py="$venv/bin/python"
 # --- 2. campaigns --------------------------------------------------------------------------------
 if [ "$has_fixture" = 1 ]; then
   generator="bogieval fixture"
-  # The cache key follows the code that writes the campaigns (fixture, model, writers,
-  # config), so a changed generator makes new files and a changed reader does not.
-  # (With BOGIEVAL_BIN the repo's sources may not be the binary's: key on the binary itself.)
-  gen_key="bv-$( (if [ -n "${BOGIEVAL_BIN:-}" ]; then sha256sum "$bin"; else
-    cd "$repo" && git ls-files -s src/fixture src/model src/ingest/mcap/write.rs src/ingest/csv/write.rs src/config; fi
-    cat "$peer_dir/schedule.py"; "$bin" --version 2>/dev/null || true) | sha256sum | cut -c1-10)"
+  gen_key="$(fixture_key "$bin" "$repo")"
 else
   generator="benches/peer/make_mcap.py"
   gen_key="py-$(sha256sum "$peer_dir/make_mcap.py" | cut -c1-10)"

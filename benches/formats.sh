@@ -49,16 +49,12 @@ if [ "$build" = 1 ]; then
   (cd "$repo" && cargo build --release --bin bogieval) >&2
 fi
 [ -x "$bin" ] || { say "formats.sh: $bin missing (build it, or drop --no-build)"; exit 2; }
-if ! /usr/bin/time -v true >/dev/null 2>&1; then
-  say "== installing GNU time"
-  (apt-get install -y time || { apt-get update && apt-get install -y time; }) >&2
-fi
+. "$repo/benches/common.sh"
+ensure_gnu_time
 
 # The 1 h campaign, made and named as benches/compare.sh does (so the two share it).
 if [ "${#files[@]}" = 0 ] || [ "$csv" = 1 ]; then
-  gen_key="bv-$( (if [ -n "${BOGIEVAL_BIN:-}" ]; then sha256sum "$bin"; else
-    cd "$repo" && git ls-files -s src/fixture src/model src/ingest/mcap/write.rs src/ingest/csv/write.rs src/config; fi
-    cat "$repo/benches/peer/schedule.py"; "$bin" --version 2>/dev/null || true) | sha256sum | cut -c1-10)"
+  gen_key="$(fixture_key "$bin" "$repo")"
   mcap="$cache/campaign-3600s-seed1-${gen_key}.mcap"
   profile="$(python3 "$repo/benches/peer/schedule.py" 3600)"
   effects=(--noise 0.05 --gps-noise-kmh 0.1 --out-of-band --dropouts --gap)

@@ -439,7 +439,7 @@ fn same(a: &Recording, b: &Recording) {
 /// Mixed rates, a gap, late starts, NaN values and a clipped stretch.
 fn awkward(cut: bool) -> MemSignals {
     let mut f = MemSignals::new();
-    let rates = [2048.0, 2000.0, 1706.666_666_666_666_7, 2048.0];
+    let rates = [2048.0, 2000.0, 5120.0 / 3.0, 2048.0];
     for (k, n) in ["axle1", "axle2", "frame1", "frame2"].iter().enumerate() {
         let r = rates[k];
         let mut d = sine(

@@ -86,7 +86,7 @@ fn fixtures_at_other_rates_give_their_truth_and_the_2048_hz_truth() {
         &WriteOptions::default(),
     )
     .unwrap();
-    for fs in [1000.0, 1706.666_666_666_666_7, 5000.0] {
+    for fs in [1000.0, 5120.0 / 3.0, 5000.0] {
         let cfg = at_rate(fs);
         let path = dir.path().join(format!("r{}.mcap", fs.round()));
         let w = write_fixture(&cfg, &opts(5), &path, &WriteOptions::default()).unwrap();
@@ -147,7 +147,7 @@ fn fft_resample(x: &[f32], n_out: usize) -> Vec<f64> {
     let keep = out_spec.len().min(spec.len());
     out_spec[..keep].copy_from_slice(&spec[..keep]);
     let last = out_spec.len() - 1;
-    if n_out % 2 == 0 {
+    if n_out.is_multiple_of(2) {
         out_spec[last].im = 0.0;
         out_spec[last].re = 0.0;
     }

@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 const RATES: [(f64, f64); 5] = [
     (2048.0, 2000.0),
-    (2048.0, 1706.666_666_666_666_7),
+    (2048.0, 5120.0 / 3.0),
     (5120.0, 2048.0),
     (2560.0, 2048.0),
     (51200.0, 1000.0),
@@ -77,7 +77,7 @@ fn run(fs_in: f64, fs_out: f64, x: &[f32]) -> (Vec<f32>, f64) {
 
 #[test]
 fn sines_come_through_as_the_design_says() {
-    for (fs_in, fs_out) in [(5120.0, 2048.0), (2048.0, 1706.666_666_666_666_7)] {
+    for (fs_in, fs_out) in [(5120.0, 2048.0), (2048.0, 5120.0 / 3.0)] {
         let n = (fs_in * 4.0) as usize;
         let tone = |f: f64| -> Vec<f32> {
             (0..n)
@@ -111,7 +111,7 @@ fn sines_come_through_as_the_design_says() {
 
 #[test]
 fn the_measurement_band_is_in_the_flat_passband_at_any_speed() {
-    for fs_out in [1000.0, 1706.666_666_666_666_7, 2048.0, 5000.0] {
+    for fs_out in [1000.0, 5120.0 / 3.0, 2048.0, 5000.0] {
         let k = Kernel::design(2.3 * fs_out, fs_out);
         for kmh in [30.0, 80.0, 117.0, 137.0, 200.0, 350.0] {
             let band = Band::for_speed(kmh, 3.0, 120.0);

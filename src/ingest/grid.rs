@@ -18,7 +18,7 @@
 
 use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::ingest::IngestError;
-use crate::recording::Flag;
+use crate::recording::{Flag, RecordingSink};
 
 /// Longest gap inside one recording, s (1 h).
 pub const MAX_GAP_S: f64 = 3600.0;
@@ -379,6 +379,39 @@ pub(crate) fn lead_flag(c: Channel, lead: usize, rate: f64) -> Flag {
             lead as f64 / rate
         ),
     }
+}
+
+/// Hand the samples `pushed..avail` of the common grid to `sink` (a streaming read): channel
+/// `c`'s sample `i` of the grid is its own sample `i - leads[c]`, which `front(c, upto)` gives
+/// among those it holds before its index `upto`, and NaN before its first. The caller then
+/// forgets what was handed over (`avail - leads[c]` of each channel).
+pub(crate) fn hand_over<'a>(
+    sink: &mut dyn RecordingSink,
+    pushed: usize,
+    avail: usize,
+    leads: [usize; 4],
+    front: impl Fn(Channel, usize) -> &'a [f32],
+    scratch: &mut PerChannel<Vec<f32>>,
+) {
+    if CHANNELS.iter().all(|&c| pushed >= leads[c.index()]) {
+        // The usual case: the channels' own samples.
+        sink.samples(&PerChannel::from_fn(|c| front(c, avail - leads[c.index()])));
+        return;
+    }
+    // A channel that starts late gets NaN before its first sample.
+    for c in CHANNELS {
+        let lead = leads[c.index()];
+        let v = scratch.get_mut(c);
+        v.clear();
+        let nan_end = lead.min(avail);
+        if pushed < nan_end {
+            v.resize(nan_end - pushed, f32::NAN);
+        }
+        if avail > lead {
+            v.extend_from_slice(front(c, avail - lead));
+        }
+    }
+    sink.samples(&PerChannel::from_fn(|c| scratch.get(c).as_slice()));
 }
 
 /// The warning for a channel longer than the common length by `extra` samples.

@@ -154,7 +154,7 @@ const ROUTE_SCAN_MESSAGES: usize = 20_000;
 ///   `{"speed_mps"}`), or
 /// - no topic the map names is in the file and some topic's encoding is not `json`.
 ///
-/// The first messages of the file are read to decide (at most [`ROUTE_SCAN_MESSAGES`], fewer
+/// The first messages of the file are read to decide (at most 20 000, fewer
 /// once every named topic was seen); a file whose start is damaged takes the JSON-block path,
 /// which says where the damage is.
 pub fn mcap_route(bytes: &[u8], cfg: &ChannelsConfig) -> McapRoute {

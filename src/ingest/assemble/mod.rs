@@ -6,7 +6,7 @@
 //! Steps, the same for every format:
 //! 1. the map is resolved against the file's signals ([`map`]: names, units, signs);
 //! 2. each signal's pieces are scaled to m/s^2 (km/h) and placed on a uniform grid of their
-//!    own rate ([`crate::ingest::grid::ChannelGrid`]: blocks and time-stamped samples, gaps
+//!    own rate (`ingest::grid::ChannelGrid`: blocks and time-stamped samples, gaps
 //!    NaN-filled and flagged, overlaps, non-finite values);
 //! 3. the common grid: when the four accelerations share a rate it is theirs (nothing is
 //!    resampled); when they do not, it is the **lowest** of their rates, and the faster
@@ -41,7 +41,9 @@ pub use collect::Collector;
 use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::config::{Config, Quantity};
 use crate::ingest::IngestError;
-use crate::ingest::grid::{ChannelGrid, damage_warning, grid_error, lead_flag, trim_warning};
+use crate::ingest::grid::{
+    ChannelGrid, damage_warning, grid_error, hand_over, lead_flag, trim_warning,
+};
 use crate::ingest::mcap::NotStreamed;
 use crate::ingest::source::{Piece, PieceSink, ReadEnd, SignalFile};
 use crate::recording::{Damage, Flag, Recording, RecordingSink, SpeedSample, StreamEnd};
@@ -230,6 +232,19 @@ fn run(
 
 impl PieceSink for Engine<'_> {
     fn piece(&mut self, signal: usize, piece: Piece<'_>) -> Result<(), IngestError> {
+        if let Piece::Stamped { t_ns, values } = piece
+            && t_ns.len() != values.len()
+        {
+            return Err(IngestError::format(
+                self.source,
+                format!(
+                    "a piece of signal {} with {} values and {} times (a reader's fault)",
+                    self.wanted[signal],
+                    values.len(),
+                    t_ns.len()
+                ),
+            ));
+        }
         let roles = std::mem::take(&mut self.roles[signal]);
         let mut r = Ok(());
         for &(q, f) in &roles {
@@ -277,16 +292,6 @@ impl Engine<'_> {
                 self.since_emit += values.len();
             }
             Piece::Stamped { t_ns, values } => {
-                if t_ns.len() != values.len() {
-                    return Err(IngestError::format(
-                        source,
-                        format!(
-                            "channel `{c}`: a piece of {} values with {} times",
-                            values.len(),
-                            t_ns.len()
-                        ),
-                    ));
-                }
                 for (&t, &v) in t_ns.iter().zip(values) {
                     g.push_point(t, (v * factor) as f32)
                         .map_err(|e| grid_error(source, c, e, base))?;
@@ -555,38 +560,18 @@ impl Engine<'_> {
             return false;
         }
         let leads = st.leads;
-        let pushed = st.pushed;
-        if CHANNELS.iter().all(|&c| pushed >= leads[c.index()]) {
-            let lanes = &st.lanes;
-            let g: &PerChannel<ChannelGrid> = grids;
-            self.sink.samples(&PerChannel::from_fn(|c| {
-                let upto = avail - leads[c.index()];
-                match &lanes[c.index()] {
-                    Lane::Direct => g.get(c).front(upto),
-                    Lane::Resampled { r, .. } => r.front(upto),
-                }
-            }));
-        } else {
-            // A channel that starts late gets NaN before its first sample.
-            for c in CHANNELS {
-                let lead = leads[c.index()];
-                let v = self.scratch.get_mut(c);
-                v.clear();
-                let nan_end = lead.min(avail);
-                if pushed < nan_end {
-                    v.resize(nan_end - pushed, f32::NAN);
-                }
-                if avail > lead {
-                    v.extend_from_slice(match &st.lanes[c.index()] {
-                        Lane::Direct => grids.get(c).front(avail - lead),
-                        Lane::Resampled { r, .. } => r.front(avail - lead),
-                    });
-                }
-            }
-            let scratch = &self.scratch;
-            self.sink
-                .samples(&PerChannel::from_fn(|c| scratch.get(c).as_slice()));
-        }
+        let (lanes, g) = (&st.lanes, &*grids);
+        hand_over(
+            self.sink,
+            st.pushed,
+            avail,
+            leads,
+            |c, upto| match &lanes[c.index()] {
+                Lane::Direct => g.get(c).front(upto),
+                Lane::Resampled { r, .. } => r.front(upto),
+            },
+            &mut self.scratch,
+        );
         for c in CHANNELS {
             let upto = avail.saturating_sub(leads[c.index()]);
             match &mut st.lanes[c.index()] {

@@ -3,7 +3,7 @@
 //!
 //! Formats of named signals (and CSV, column by column) are read through
 //! [`SignalFile`] in one pass, keeping only counts and extremes, so memory does not grow with
-//! the file; bogieval's own MCAP layout is read message by message ([`blocks`]). Values are
+//! the file; bogieval's own MCAP layout is read message by message (`inspect/blocks.rs`). Values are
 //! shown in the file's own units (as written, before any map); times in s from the file's
 //! start (its absolute start time when it has one, else its first sample).
 //!

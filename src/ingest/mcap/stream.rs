@@ -12,7 +12,7 @@
 use super::read::{Batch, Hooks, Stream};
 use crate::channel::{CHANNELS, PerChannel};
 use crate::config::ChannelsConfig;
-use crate::ingest::grid::{ChannelGrid, damage_warning, lead_flag, trim_warning};
+use crate::ingest::grid::{ChannelGrid, damage_warning, hand_over, lead_flag, trim_warning};
 use crate::recording::{Damage, RecordingSink, SpeedSample, StreamEnd};
 
 /// The file cannot be streamed; read it whole. The reason is for tests and logs.
@@ -107,32 +107,19 @@ impl Tee<'_> {
             return self.pushed;
         }
         let leads = self.leads;
-        if CHANNELS.iter().all(|&c| self.pushed >= leads[c.index()]) {
-            // The usual case: hand over the grids' own samples.
-            let g: &PerChannel<ChannelGrid> = grids;
-            self.sink.samples(&PerChannel::from_fn(|c| {
-                g.get(c).front(avail - leads[c.index()])
-            }));
-            for c in CHANNELS {
-                grids.get_mut(c).forget_front(avail - leads[c.index()]);
-            }
-        } else {
-            // A channel that starts late gets NaN before its first sample.
-            for c in CHANNELS {
-                let lead = leads[c.index()];
-                let v = self.scratch.get_mut(c);
-                v.clear();
-                let nan_end = lead.min(avail);
-                if self.pushed < nan_end {
-                    v.resize(nan_end - self.pushed, f32::NAN);
-                }
-                if avail > lead {
-                    grids.get_mut(c).take_front(avail - lead, v);
-                }
-            }
-            let scratch = &self.scratch;
-            self.sink
-                .samples(&PerChannel::from_fn(|c| scratch.get(c).as_slice()));
+        let g: &PerChannel<ChannelGrid> = grids;
+        hand_over(
+            self.sink,
+            self.pushed,
+            avail,
+            leads,
+            |c, upto| g.get(c).front(upto),
+            &mut self.scratch,
+        );
+        for c in CHANNELS {
+            grids
+                .get_mut(c)
+                .forget_front(avail.saturating_sub(leads[c.index()]));
         }
         self.pushed = avail;
         avail
