@@ -47,6 +47,12 @@ fn four(names: [&str; 4], unit: Option<&str>, speed_name: &str) -> MemSignals {
     f.with(speed_name, Some("km/h"), speed(10.0, 4.0, 100.0, 0))
 }
 
+/// Four channels in g named as a DAQ names them, in a group, and a speed.
+fn daq_named() -> MemSignals {
+    let names = ["AB1_Z", "AB2_Z", "BF1_Z", "BF2_Z"].map(|n| format!("Measurement/{n}"));
+    four(names.each_ref().map(|n| n.as_str()), Some("g"), "GPS/Speed")
+}
+
 fn map(source: &str) -> Option<ChannelMap> {
     Some(ChannelMap {
         source: source.into(),
@@ -89,16 +95,7 @@ fn default_names_need_no_map() {
 
 #[test]
 fn tables_pick_signals_by_name_group_and_unit_and_sign() {
-    let f = four(
-        [
-            "Measurement/AB1_Z",
-            "Measurement/AB2_Z",
-            "Measurement/BF1_Z",
-            "Measurement/BF2_Z",
-        ],
-        Some("g"),
-        "GPS/Speed",
-    );
+    let f = daq_named();
     let mut cfg = Config::default();
     cfg.channels.axle1 = map("AB1_Z"); // the channel's name without its group
     cfg.channels.axle2 = map("Measurement/AB2_Z");
@@ -152,16 +149,7 @@ fn speed_units_and_irregular_gps() {
 
 #[test]
 fn a_missing_signal_lists_the_nearest_names_and_what_the_file_holds() {
-    let f = four(
-        [
-            "Measurement/AB1_Z",
-            "Measurement/AB2_Z",
-            "Measurement/BF1_Z",
-            "Measurement/BF2_Z",
-        ],
-        Some("g"),
-        "GPS/Speed",
-    );
+    let f = daq_named();
     let mut cfg = Config::default();
     cfg.channels.axle1 = map("Measurement/AB1-Z");
     let e = read(&f, &cfg).unwrap_err();
