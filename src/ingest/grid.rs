@@ -120,13 +120,6 @@ impl ChannelGrid {
         self.taken + self.values.len()
     }
 
-    /// Append the held samples before index `upto` (of the whole channel) to `out` and forget
-    /// them, so a streaming reader holds only the newest data.
-    pub fn take_front(&mut self, upto: usize, out: &mut Vec<f32>) {
-        out.extend_from_slice(self.front(upto));
-        self.forget_front(upto);
-    }
-
     /// The held samples before index `upto` (of the whole channel).
     pub fn front(&self, upto: usize) -> &[f32] {
         let k = upto.saturating_sub(self.taken).min(self.values.len());

@@ -198,7 +198,7 @@ pub fn stream_recording(
 
 /// Give the pages of `map` before byte `upto` back to the operating system: a streaming read
 /// is done with them, and a mapped file's pages otherwise stay resident as it is read.
-fn release_pages(map: &memmap2::Mmap, upto: usize) {
+pub(crate) fn release_pages(map: &memmap2::Mmap, upto: usize) {
     const PAGE: usize = 4096;
     let len = upto / PAGE * PAGE;
     #[cfg(unix)]

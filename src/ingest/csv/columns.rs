@@ -14,6 +14,7 @@ use super::read::{
     time_order_problem,
 };
 use crate::ingest::IngestError;
+use crate::ingest::json::parse_number;
 use crate::ingest::source::{Piece, PieceSink, ReadEnd, SignalFile, SignalInfo};
 
 /// Rows gathered per signal before a piece is handed over.
@@ -158,6 +159,13 @@ impl<'a> CsvColumns<'a> {
     }
 
     fn number(&self, cell: &str, line: usize, col: usize) -> Result<f64, IngestError> {
+        // The JSON reader's number parser first (correctly rounded, as the standard
+        // library's, and faster); anything it does not take whole goes the usual way.
+        if let Some((v, n)) = parse_number(cell.as_bytes())
+            && n == cell.len()
+        {
+            return Ok(v);
+        }
         parse_num(cell, self.decimal_comma).ok_or_else(|| {
             self.err(
                 line,
@@ -223,6 +231,7 @@ impl SignalFile for CsvColumns<'_> {
         let mut prev: Option<(f64, usize)> = None;
         let mut t_first: Option<f64> = None;
         let mut rows = 0usize;
+        let mut cells: Vec<&str> = Vec::with_capacity(self.names.len());
         while let Some((line, next)) = next_line(self.body, at) {
             at = next;
             lineno += 1;
@@ -230,7 +239,8 @@ impl SignalFile for CsvColumns<'_> {
             if skip(l) {
                 continue;
             }
-            let cells: Vec<&str> = l.split(self.delim).collect();
+            cells.clear();
+            cells.extend(l.split(self.delim));
             if cells.len() != self.names.len() {
                 let (found, expected) =
                     cell_count_problem(l, cells.len(), self.names.len(), self.delim);

@@ -23,7 +23,10 @@ struct Topic {
     schema: String,
 }
 
-pub(super) fn inspect(bytes: &[u8], source: &str, cfg: &Config) -> Inspection {
+/// Messages read between two calls of `release`.
+const RELEASE_MESSAGES: u64 = 4096;
+
+pub(super) fn inspect(bytes: &[u8], source: &str, cfg: &Config, release: &dyn Fn()) -> Inspection {
     let mut topics: Vec<Topic> = Vec::new();
     let mut by_id: HashMap<u16, usize> = HashMap::new();
     let mut warnings = Vec::new();
@@ -45,6 +48,9 @@ pub(super) fn inspect(bytes: &[u8], source: &str, cfg: &Config) -> Inspection {
                     }
                 };
                 messages += 1;
+                if messages.is_multiple_of(RELEASE_MESSAGES) {
+                    release();
+                }
                 first_log = Some(first_log.map_or(m.log_time, |f| f.min(m.log_time)));
                 let k = *by_id.entry(m.channel.id).or_insert_with(|| {
                     topics.push(Topic {

@@ -178,11 +178,24 @@ impl Tally {
     }
 }
 
-struct Tallies(Vec<Tally>);
+/// Samples tallied between two calls of `release`.
+const RELEASE_SAMPLES: u64 = 1 << 22;
 
-impl PieceSink for Tallies {
+struct Tallies<'r> {
+    t: Vec<Tally>,
+    since: u64,
+    release: &'r dyn Fn(),
+}
+
+impl PieceSink for Tallies<'_> {
     fn piece(&mut self, signal: usize, piece: Piece<'_>) -> Result<(), IngestError> {
-        self.0[signal].piece(&piece);
+        let before = self.t[signal].samples;
+        self.t[signal].piece(&piece);
+        self.since += self.t[signal].samples - before;
+        if self.since >= RELEASE_SAMPLES {
+            (self.release)();
+            self.since = 0;
+        }
         Ok(())
     }
 }
@@ -193,9 +206,24 @@ pub fn inspect_signals(
     source: &str,
     cfg: &Config,
 ) -> Result<Inspection, IngestError> {
+    inspect_signals_releasing(file, source, cfg, &|| {})
+}
+
+/// [`inspect_signals`], calling `release` now and then (a memory-mapped file gives its pages
+/// back there, so the file's size does not count).
+fn inspect_signals_releasing(
+    file: &dyn SignalFile,
+    source: &str,
+    cfg: &Config,
+    release: &dyn Fn(),
+) -> Result<Inspection, IngestError> {
     let infos = file.signals();
     let all: Vec<usize> = (0..infos.len()).collect();
-    let mut t = Tallies(vec![Tally::new(); infos.len()]);
+    let mut t = Tallies {
+        t: vec![Tally::new(); infos.len()],
+        since: 0,
+        release,
+    };
     let end = file.read(&all, &mut t)?;
     let mut warnings: Vec<String> = end.warnings;
     if let Some(d) = &end.damage {
@@ -210,7 +238,7 @@ pub fn inspect_signals(
         file.start_ns(),
         props(file.properties()),
         infos,
-        &t.0,
+        &t.t,
         warnings,
         cfg,
     ))
@@ -258,16 +286,21 @@ pub fn inspect_path(path: &Path, cfg: &Config) -> Result<Inspection, IngestError
     let source = path.display().to_string();
     let opened = super::open(path, &source)?;
     let map = opened.map(&source)?;
+    let release = || super::release_pages(&map, map.len());
     match opened.format {
         Format::Mcap => match registry::mcap_route(&map, &cfg.channels) {
-            McapRoute::Blocks => Ok(blocks::inspect(&map, &source, cfg)),
-            McapRoute::Signals(open) => inspect_signals(&*open(&map, &source)?, &source, cfg),
+            McapRoute::Blocks => Ok(blocks::inspect(&map, &source, cfg, &release)),
+            McapRoute::Signals(open) => {
+                inspect_signals_releasing(&*open(&map, &source)?, &source, cfg, &release)
+            }
         },
         Format::Csv => {
             let f = CsvColumns::open(&map, &source, &cfg.channels.time_column)?;
-            inspect_signals(&f, &source, cfg)
+            inspect_signals_releasing(&f, &source, cfg, &release)
         }
-        Format::Signals(fmt) => inspect_signals(&*(fmt.open)(&map, &source)?, &source, cfg),
+        Format::Signals(fmt) => {
+            inspect_signals_releasing(&*(fmt.open)(&map, &source)?, &source, cfg, &release)
+        }
     }
 }
 
