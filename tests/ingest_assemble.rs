@@ -531,6 +531,112 @@ fn without_speed_the_stream_warns_as_the_whole_read_does() {
     );
 }
 
+#[test]
+fn rates_far_apart_are_refused() {
+    let mut f = four(["axle1", "axle2", "frame1", "frame2"], None, "speed");
+    f.data[3] = sine(1.0, 4, 0.1, 1.0, 0);
+    f.infos[3].rate_hz = Some(1.0);
+    let e = read(&f, &Config::default()).unwrap_err();
+    assert!(
+        e.contains("channel `axle1`") && e.contains("2048 Hz") && e.contains("`frame2`") && e.contains("1024 times"),
+        "{e}"
+    );
+    assert!(streamed(&f, &Config::default()).is_none());
+}
+
+/// What an adversarial reader may hand over: pieces with any times, rates and values.
+#[derive(Debug, Clone)]
+enum Wild {
+    Block { t_ms: i64, rate: f64, values: Vec<f64> },
+    Stamped { t_ms: Vec<i64>, values: Vec<f64> },
+}
+
+/// A reader that delivers the given pieces as they are, in order.
+struct WildFile {
+    infos: Vec<bogieval::ingest::source::SignalInfo>,
+    pieces: Vec<(usize, Wild)>,
+}
+
+impl bogieval::ingest::source::SignalFile for WildFile {
+    fn format_name(&self) -> String {
+        "wild".into()
+    }
+    fn start_ns(&self) -> Option<i128> {
+        None
+    }
+    fn properties(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
+    fn signals(&self) -> &[bogieval::ingest::source::SignalInfo] {
+        &self.infos
+    }
+    fn read(
+        &self,
+        wanted: &[usize],
+        sink: &mut dyn bogieval::ingest::source::PieceSink,
+    ) -> Result<bogieval::ingest::source::ReadEnd, bogieval::ingest::IngestError> {
+        use bogieval::ingest::source::Piece;
+        for (s, p) in &self.pieces {
+            let Some(w) = wanted.iter().position(|x| x == s) else { continue };
+            match p {
+                Wild::Block { t_ms, rate, values } => sink.piece(
+                    w,
+                    Piece::Block { t_ns: *t_ms as i128 * 1_000_000, rate_hz: *rate, values },
+                )?,
+                Wild::Stamped { t_ms, values } => {
+                    let t: Vec<i128> = t_ms.iter().map(|&t| t as i128 * 1_000_000).collect();
+                    sink.piece(w, Piece::Stamped { t_ns: &t, values })?
+                }
+            }
+        }
+        Ok(Default::default())
+    }
+}
+
+fn wild_piece() -> impl Strategy<Value = (usize, Wild)> {
+    let value = prop_oneof![
+        8 => -100.0f64..100.0,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+    ];
+    let rate = prop_oneof![
+        4 => Just(100.0f64),
+        2 => Just(250.0),
+        1 => Just(0.05),
+        1 => Just(-1.0),
+        1 => Just(f64::NAN),
+        1 => Just(1e7),
+        1 => 1.0f64..200_000.0,
+    ];
+    let block = (-2000i64..20_000, rate, prop::collection::vec(value.clone(), 0..300))
+        .prop_map(|(t_ms, rate, values)| Wild::Block { t_ms, rate, values });
+    let stamped = (prop::collection::vec(-2000i64..20_000, 0..40), prop::collection::vec(value, 0..40))
+        .prop_map(|(t_ms, values)| Wild::Stamped { t_ms, values });
+    (0usize..5, prop_oneof![block, stamped])
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Whatever a reader hands over, the assembler answers with a recording or an error,
+    /// never a panic, and where the stream and the whole read both answer, they agree.
+    #[test]
+    fn any_reader_output_gets_an_answer(pieces in prop::collection::vec(wild_piece(), 0..40)) {
+        let infos = ["axle1", "axle2", "frame1", "frame2", "speed"]
+            .iter()
+            .map(|n| bogieval::ingest::source::SignalInfo { name: n.to_string(), ..Default::default() })
+            .collect();
+        let f = WildFile { infos, pieces };
+        let cfg = Config::default();
+        let whole = assemble::read(&f, "w", &cfg, false);
+        let mut col = Collector::new();
+        let s = assemble::stream(&f, "w", &cfg, false, &mut col, &|| {});
+        if let (Ok(w), Ok(end)) = (&whole, s) {
+            same(&col.into_recording("w", 0, end), w);
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 

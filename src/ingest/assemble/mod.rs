@@ -54,6 +54,11 @@ use std::sync::Arc;
 /// Samples placed (over all channels) between two hand-overs in a streaming read.
 const EMIT_SAMPLES: usize = 1 << 16;
 
+/// Channels whose rates are further apart than this do not go onto one grid: a channel at a
+/// thousandth of another's rate is not a vibration signal (a temperature, a status mapped by
+/// mistake), and its filter would be long out of all proportion.
+pub const MAX_RATE_RATIO: f64 = 1024.0;
+
 /// Samples per channel handed over between two calls of a streaming read's `release`.
 pub const RELEASE_SAMPLES: usize = 1 << 20;
 
@@ -355,6 +360,29 @@ impl Engine<'_> {
         }
         let rates = CHANNELS.map(|c| self.grids.get(c).rate_hz());
         let rate = rates.iter().copied().fold(f64::INFINITY, f64::min);
+        if let Some(c) = CHANNELS
+            .into_iter()
+            .find(|c| rates[c.index()] > MAX_RATE_RATIO * rate)
+        {
+            if self.streaming {
+                return Err(self.bail("rates too far apart"));
+            }
+            let slow = CHANNELS
+                .into_iter()
+                .find(|c| rates[c.index()] == rate)
+                .expect("the lowest rate is some channel's");
+            let base = self.first_ns.unwrap_or(0);
+            return Err(IngestError::RateMismatch {
+                file: self.source.to_string(),
+                channel: c.name().to_string(),
+                t_s: (self.grids.get(c).start_ns() - base) as f64 / 1e9,
+                found_hz: rates[c.index()],
+                expected_hz: rate,
+                basis: format!(
+                    "the rate of `{slow}`, the lowest, which the channels are resampled to; rates more than {MAX_RATE_RATIO} times apart cannot share one grid: is the map right?"
+                ),
+            });
+        }
         let same = |r: f64| (r - rate).abs() <= 1e-6 * rate;
         let starts = CHANNELS.map(|c| self.grids.get(c).start_ns());
         let t_ref = CHANNELS
