@@ -538,7 +538,10 @@ fn rates_far_apart_are_refused() {
     f.infos[3].rate_hz = Some(1.0);
     let e = read(&f, &Config::default()).unwrap_err();
     assert!(
-        e.contains("channel `axle1`") && e.contains("2048 Hz") && e.contains("`frame2`") && e.contains("1024 times"),
+        e.contains("channel `axle1`")
+            && e.contains("2048 Hz")
+            && e.contains("`frame2`")
+            && e.contains("1024 times"),
         "{e}"
     );
     assert!(streamed(&f, &Config::default()).is_none());
@@ -547,8 +550,15 @@ fn rates_far_apart_are_refused() {
 /// What an adversarial reader may hand over: pieces with any times, rates and values.
 #[derive(Debug, Clone)]
 enum Wild {
-    Block { t_ms: i64, rate: f64, values: Vec<f64> },
-    Stamped { t_ms: Vec<i64>, values: Vec<f64> },
+    Block {
+        t_ms: i64,
+        rate: f64,
+        values: Vec<f64>,
+    },
+    Stamped {
+        t_ms: Vec<i64>,
+        values: Vec<f64>,
+    },
 }
 
 /// A reader that delivers the given pieces as they are, in order.
@@ -577,11 +587,17 @@ impl bogieval::ingest::source::SignalFile for WildFile {
     ) -> Result<bogieval::ingest::source::ReadEnd, bogieval::ingest::IngestError> {
         use bogieval::ingest::source::Piece;
         for (s, p) in &self.pieces {
-            let Some(w) = wanted.iter().position(|x| x == s) else { continue };
+            let Some(w) = wanted.iter().position(|x| x == s) else {
+                continue;
+            };
             match p {
                 Wild::Block { t_ms, rate, values } => sink.piece(
                     w,
-                    Piece::Block { t_ns: *t_ms as i128 * 1_000_000, rate_hz: *rate, values },
+                    Piece::Block {
+                        t_ns: *t_ms as i128 * 1_000_000,
+                        rate_hz: *rate,
+                        values,
+                    },
                 )?,
                 Wild::Stamped { t_ms, values } => {
                     let t: Vec<i128> = t_ms.iter().map(|&t| t as i128 * 1_000_000).collect();
@@ -608,9 +624,16 @@ fn wild_piece() -> impl Strategy<Value = (usize, Wild)> {
         1 => Just(1e7),
         1 => 1.0f64..200_000.0,
     ];
-    let block = (-2000i64..20_000, rate, prop::collection::vec(value.clone(), 0..300))
+    let block = (
+        -2000i64..20_000,
+        rate,
+        prop::collection::vec(value.clone(), 0..300),
+    )
         .prop_map(|(t_ms, rate, values)| Wild::Block { t_ms, rate, values });
-    let stamped = (prop::collection::vec(-2000i64..20_000, 0..40), prop::collection::vec(value, 0..40))
+    let stamped = (
+        prop::collection::vec(-2000i64..20_000, 0..40),
+        prop::collection::vec(value, 0..40),
+    )
         .prop_map(|(t_ms, values)| Wild::Stamped { t_ms, values });
     (0usize..5, prop_oneof![block, stamped])
 }
