@@ -24,7 +24,9 @@ pub enum Format {
 /// groups of about equal speed with n, mean, min and max per channel.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The recording: MCAP (DESIGN default layout) or CSV.
+    /// The recording, in any format bogieval reads (found by content: MCAP, CSV, and the
+    /// formats of named signals this build has); `bogieval inspect` shows what it holds and
+    /// suggests the `[channels]` map for `--config`.
     recording: PathBuf,
     /// A separate GPS log: CSV `time_s, speed_kmh` or NMEA 0183 (RMC/VTG); its clock is
     /// shifted by `channels.gps_time_offset_s`.
