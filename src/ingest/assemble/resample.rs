@@ -45,7 +45,7 @@ pub const RIPPLE: f64 = 1e-5;
 /// The attenuation the kernel is designed for, dB: 12 dB beyond [`ATTENUATION_DB`], because
 /// scaling each row to sum exactly 1 moves the whole passband by up to the design ripple, and
 /// a kernel of few taps (rates close to each other) sampled at a fractional position strays
-/// from the continuous design by as much again; at 112 dB the passband stays within 4.3e-6 of
+/// from the continuous design by as much again; at 112 dB the passband stays within 5e-6 of
 /// 1 (measured, `tests/ingest_resample.rs`).
 const DESIGN_DB: f64 = ATTENUATION_DB + 12.0;
 
