@@ -437,10 +437,12 @@ fn compare_group(
     let equivalent = equivalent_track(&channels, levels[reference], &sim_stats[reference], track);
     // The limits come from the track config's class; a simulation made with other UIC values
     // (a glue or config mismatch) would make eta_eq meaningless against them.
+    // The simulated targets are the class's times `track.amplitude_scale` (1 unless calibrated).
+    let a = track.amplitude_scale;
     for l in &levels {
         let class = track.class_for(l.speed_kmh);
-        if (l.eta_adm_mm - class.peak_mm(l.quality)).abs() > 1e-9
-            || (l.sigma_uic_mm - class.sigma_mm(l.quality)).abs() > 1e-9
+        if (l.eta_adm_mm - a * class.peak_mm(l.quality)).abs() > 1e-9
+            || (l.sigma_uic_mm - a * class.sigma_mm(l.quality)).abs() > 1e-9
         {
             warnings.push(format!(
                 "group `{name}`: level {} was simulated with eta_adm {} mm and sigma {} mm, but \
@@ -449,8 +451,8 @@ fn compare_group(
                 l.eta_adm_mm,
                 l.sigma_uic_mm,
                 track.class_label(class),
-                class.peak_mm(l.quality),
-                class.sigma_mm(l.quality)
+                a * class.peak_mm(l.quality),
+                a * class.sigma_mm(l.quality)
             ));
         }
     }

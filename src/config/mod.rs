@@ -237,6 +237,10 @@ pub struct TrackConfig {
     pub speed_class: SpeedClassRule,
     /// The vehicle's top speed, km/h; picks the class under the `vehicle` rule.
     pub vehicle_top_speed_kmh: f64,
+    /// Factor on the track's amplitude targets (eta_adm under `peak`, the UIC sigma under
+    /// `sigma` scaling): 1 is the UIC level; a calibrated campaign's equivalent track is
+    /// another (`bogieval calibrate --params track.amplitude_scale`). RMS is linear in it.
+    pub amplitude_scale: f64,
     /// The UIC 518 table, rows in increasing speed.
     pub quality_table: Vec<QualityClass>,
 }
@@ -264,6 +268,7 @@ impl Default for TrackConfig {
             scaling: Scaling::Peak,
             speed_class: SpeedClassRule::Vehicle,
             vehicle_top_speed_kmh: 140.0,
+            amplitude_scale: 1.0,
             quality_table: vec![
                 row(80.0, 2.3, 2.6, 12.0, 16.0),
                 row(120.0, 1.8, 2.1, 8.0, 12.0),

@@ -213,6 +213,7 @@ impl Config {
             ));
         }
         positive("track.vehicle_top_speed_kmh", t.vehicle_top_speed_kmh)?;
+        positive("track.amplitude_scale", t.amplitude_scale)?;
         if t.quality_table.is_empty() {
             return Err(invalid(
                 "track.quality_table",
@@ -448,6 +449,12 @@ mod tests {
             e.contains("vehicle.bogie_mass_kg") && e.contains("-5"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn amplitude_factor_must_be_positive() {
+        let e = err("[track]\namplitude_scale = 0.0\n");
+        assert!(e.contains("track.amplitude_scale"), "{e}");
     }
 
     #[test]

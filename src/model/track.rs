@@ -14,6 +14,8 @@
 //!   the variance integral; phase `phi_k` uniform on `[0, 2 pi)` from ChaCha8 seeded with the
 //!   seed (the same track on every machine and thread count).
 //! - `A` (eqs. 3-4) makes the standard deviation of the 3-25 m band equal the UIC sigma.
+//! - `track.amplitude_scale` (1 by default) multiplies both UIC targets, sigma and eta_adm,
+//!   so the whole track, and every simulated RMS, scales by it under either scaling rule.
 //! - `eta(x) = K_eta f(x) sum_k U_k cos(Omega_k x + phi_k)` for `x > 0`, 0 for `x <= 0`,
 //!   with the smoothstep fade-in `f` over `L_0` (eq. 6) and `K_eta` (eq. 5):
 //!   `eta_adm / max_[0, L] |f(x) sum ...|` under `peak` scaling, 1 under `sigma` scaling.
@@ -43,9 +45,10 @@ pub struct TrackSpec {
     pub scaling: Scaling,
     /// Label of the UIC speed class used ("120-160 km/h").
     pub class_label: String,
-    /// UIC 518 standard deviation of the 3-25 m band for this class and level, mm.
+    /// UIC 518 standard deviation of the 3-25 m band for this class and level, times
+    /// `track.amplitude_scale`, mm.
     pub sigma_uic_mm: f64,
-    /// UIC 518 admissible isolated-defect peak eta_adm, mm.
+    /// UIC 518 admissible isolated-defect peak eta_adm, times `track.amplitude_scale`, mm.
     pub eta_adm_mm: f64,
     /// PSD constant A of eq. 2 (eqs. 3-4), m^2 rad/m.
     pub psd_a: f64,
@@ -190,9 +193,12 @@ impl TrackSpec {
         if cfg.quality_table.is_empty() {
             return Err(bad("track.quality_table", 0.0, "at least one speed class"));
         }
+        pos("track.amplitude_scale", cfg.amplitude_scale)?;
         let class = cfg.class_for(speed_kmh);
-        let sigma_uic_mm = class.sigma_mm(quality);
-        let eta_adm_mm = class.peak_mm(quality);
+        // The run's targets: the UIC values times the campaign's amplitude factor (1 unless
+        // calibrated), so either scaling rule scales the track by it.
+        let sigma_uic_mm = class.sigma_mm(quality) * cfg.amplitude_scale;
+        let eta_adm_mm = class.peak_mm(quality) * cfg.amplitude_scale;
         let (oc, or) = (cfg.omega_c_rad_per_m, cfg.omega_r_rad_per_m);
         // Eqs. 3-4: the 3-25 m band, Omega_1 = 2pi/3 (upper), Omega_2 = 2pi/25 (lower).
         let i0 = i0_closed_form(
@@ -587,6 +593,32 @@ mod tests {
             assert!(m >= s.eta_adm_mm * (1.0 - 1e-4), "{m} < {}", s.eta_adm_mm);
             assert!((t.eval(t.peak_position_m()).abs() * 1e3 - s.eta_adm_mm).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn the_amplitude_factor_scales_the_whole_track_under_either_rule() {
+        for scaling in [Scaling::Peak, Scaling::Sigma] {
+            let base = spec(Quality::QN2, scaling);
+            let cfg = TrackConfig {
+                scaling,
+                amplitude_scale: 1.25,
+                ..TrackConfig::default()
+            };
+            let scaled = TrackSpec::from_config(&cfg, 117.0, Quality::QN2).unwrap();
+            assert!((scaled.eta_adm_mm / base.eta_adm_mm - 1.25).abs() < 1e-12);
+            let (a, b) = (Track::synthesize(&base, 3), Track::synthesize(&scaled, 3));
+            for x in [150.0, 777.7, 1900.0] {
+                assert!(
+                    (b.eval(x) / a.eval(x) - 1.25).abs() < 1e-9,
+                    "{scaling:?} at {x} m"
+                );
+            }
+        }
+        let bad = TrackConfig {
+            amplitude_scale: 0.0,
+            ..TrackConfig::default()
+        };
+        assert!(TrackSpec::from_config(&bad, 117.0, Quality::QN2).is_err());
     }
 
     #[test]
