@@ -204,11 +204,25 @@ pub fn run(
     opts: &CampaignOptions,
     progress: &dyn Progress,
 ) -> Result<CampaignOutcome, CampaignError> {
+    let memo = TrackMemo::new();
+    let (measured, failures) = read_files(cfg, opts, progress, &memo)?;
+    let report = build_report(cfg, opts, &measured, &failures, progress, &memo)?;
+    Ok(CampaignOutcome { report, failures })
+}
+
+/// Read and measure every input file, in parallel (one unreadable file is reported and the
+/// others go on), while the model's tracks are synthesised into `memo` (when they do not
+/// depend on the speeds found) on whatever the reading leaves idle. Errs when no file could be
+/// read. `calibrate` and `sensitivity` measure a campaign with this once and re-run only the
+/// model.
+pub fn read_files(
+    cfg: &Config,
+    opts: &CampaignOptions,
+    progress: &dyn Progress,
+    memo: &TrackMemo,
+) -> Result<(Vec<FileMeasurement>, Vec<FileFailure>), CampaignError> {
     let files = expand_inputs(&opts.inputs)?;
     progress.stage("reading recordings", files.len() as u64);
-    // The model's tracks are synthesised while the files are read (when they do not depend on
-    // the speeds found), on whatever the reading leaves idle.
-    let memo = TrackMemo::new();
     let (results, ()) = rayon::join(
         || -> Vec<Result<FileMeasurement, FileFailure>> {
             files
@@ -234,14 +248,81 @@ pub fn run(
     if measured.is_empty() {
         return Err(CampaignError::NothingRead { failures });
     }
-    let report = build_report(cfg, opts, &measured, &failures, progress, &memo)?;
-    Ok(CampaignOutcome { report, failures })
+    Ok((measured, failures))
 }
 
 /// A pooled sequence: which file, and its result.
-struct Pooled<'a> {
-    file: &'a str,
-    seq: &'a SequenceResult,
+#[derive(Debug, Clone, Copy)]
+pub struct Pooled<'a> {
+    /// The file, as named.
+    pub file: &'a str,
+    /// Its measurement.
+    pub seq: &'a SequenceResult,
+}
+
+/// One speed group of the pooled sequences.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoolGroup {
+    /// Its name in reports ("117 km/h"), unique in the campaign.
+    pub label: String,
+    /// Mean speed of its sequences, km/h (the simulated speed).
+    pub speed_kmh: f64,
+    /// Its sequences' speeds, km/h, in `members` order.
+    pub speeds_kmh: Vec<f64>,
+    /// Indices into [`Pool::sequences`].
+    pub members: Vec<usize>,
+}
+
+/// The sequences of every file, pooled and grouped by speed (`segmentation.group_width_kmh`).
+#[derive(Debug, Clone)]
+pub struct Pool<'a> {
+    /// Every sequence, file by file in input order.
+    pub sequences: Vec<Pooled<'a>>,
+    /// The groups, in [`segment::group`] order.
+    pub groups: Vec<PoolGroup>,
+    /// The sample rate the simulated measurement chain uses, Hz: the recordings' (ingest checks
+    /// each file's four channels share one), else `simulation.output_rate_hz`.
+    pub sample_rate_hz: f64,
+}
+
+/// Pool the files' sequences and group them by speed.
+pub fn pool<'a>(cfg: &Config, measured: &'a [FileMeasurement]) -> Pool<'a> {
+    let sequences: Vec<Pooled> = measured
+        .iter()
+        .flat_map(|f| {
+            f.measurement
+                .sequences
+                .iter()
+                .map(move |seq| Pooled { file: &f.path, seq })
+        })
+        .collect();
+    let speeds: Vec<f64> = sequences.iter().map(|p| p.seq.speed_kmh).collect();
+    let mut labels: Vec<String> = Vec::new();
+    let groups = segment::group(&speeds, cfg.segmentation.group_width_kmh)
+        .into_iter()
+        .map(|members| {
+            let sp: Vec<f64> = members.iter().map(|&i| speeds[i]).collect();
+            let mean = sp.iter().sum::<f64>() / sp.len() as f64;
+            let label = segment::group_label(mean, &labels);
+            labels.push(label.clone());
+            PoolGroup {
+                label,
+                speed_kmh: mean,
+                speeds_kmh: sp,
+                members,
+            }
+        })
+        .collect();
+    let sample_rate_hz = measured
+        .iter()
+        .map(|m| m.measurement.sample_rate_hz)
+        .find(|r| *r > 0.0)
+        .unwrap_or(cfg.simulation.output_rate_hz);
+    Pool {
+        sequences,
+        groups,
+        sample_rate_hz,
+    }
 }
 
 /// One group's simulations: the band, the levels for the comparison, and each level's mean
@@ -250,6 +331,34 @@ struct SimulatedGroup {
     band: Band,
     levels: Vec<SimulatedLevel>,
     k_eta_sq: Vec<(Quality, f64)>,
+}
+
+/// Simulate one level at a group's speed as the campaign compares it: the config's
+/// realisations, seed and solver, measured through the recordings' band-pass (designed at
+/// their sample rate), tracks from `memo`.
+pub fn simulate_level(
+    cfg: &Config,
+    speed_kmh: f64,
+    quality: Quality,
+    sample_rate_hz: f64,
+    memo: &TrackMemo,
+) -> Result<model::SimStats, CampaignError> {
+    let sim_err = |message: String| CampaignError::Simulation {
+        speed_kmh,
+        quality,
+        message,
+    };
+    let band = Band::for_speed(
+        speed_kmh,
+        cfg.filter.wavelength_min_m,
+        cfg.filter.wavelength_max_m,
+    );
+    let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz)
+        .map_err(|e| sim_err(e.to_string()))?;
+    let mut req = SimRequest::from_config(cfg, speed_kmh, quality);
+    req.filter = Some(&filter);
+    req.memo = Some(memo);
+    model::simulate(cfg, &req).map_err(|e| sim_err(e.to_string()))
 }
 
 /// Simulate one group speed at every level, through the recordings' band-pass.
@@ -267,17 +376,7 @@ fn simulate_group(
     let mut levels = Vec::new();
     let mut k_eta_sq = Vec::new();
     for &quality in &cfg.comparison.qualities {
-        let sim_err = |message: String| CampaignError::Simulation {
-            speed_kmh,
-            quality,
-            message,
-        };
-        let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz)
-            .map_err(|e| sim_err(e.to_string()))?;
-        let mut req = SimRequest::from_config(cfg, speed_kmh, quality);
-        req.filter = Some(&filter);
-        req.memo = Some(memo);
-        let s = model::simulate(cfg, &req).map_err(|e| sim_err(e.to_string()))?;
+        let s = simulate_level(cfg, speed_kmh, quality, sample_rate_hz, memo)?;
         k_eta_sq.push((quality, s.mean_k_eta_sq));
         levels.push(SimulatedLevel {
             quality,
@@ -306,38 +405,23 @@ fn build_report(
     progress: &dyn Progress,
     memo: &TrackMemo,
 ) -> Result<ValidationReport, CampaignError> {
-    let pooled: Vec<Pooled> = measured
-        .iter()
-        .flat_map(|f| {
-            f.measurement
-                .sequences
-                .iter()
-                .map(move |seq| Pooled { file: &f.path, seq })
-        })
-        .collect();
-    let speeds: Vec<f64> = pooled.iter().map(|p| p.seq.speed_kmh).collect();
-    let groups = segment::group(&speeds, cfg.segmentation.group_width_kmh);
-    // One sample rate for the simulated measurement chain: the recordings' (ingest checks each
-    // file's four channels share one; files of different rates each filter at their own).
-    let fs = measured
-        .iter()
-        .map(|m| m.measurement.sample_rate_hz)
-        .find(|r| *r > 0.0)
-        .unwrap_or(cfg.simulation.output_rate_hz);
-
-    let mut labels: Vec<String> = Vec::new();
+    // One sample rate for the simulated measurement chain (files of different rates each
+    // filter at their own).
+    let Pool {
+        sequences: pooled,
+        groups,
+        sample_rate_hz: fs,
+    } = pool(cfg, measured);
     let mut group_of = vec![None; pooled.len()];
-    let mut measured_groups = Vec::new();
-    for members in &groups {
-        let sp: Vec<f64> = members.iter().map(|&i| speeds[i]).collect();
-        let mean = sp.iter().sum::<f64>() / sp.len() as f64;
-        let label = segment::group_label(mean, &labels);
-        labels.push(label.clone());
-        for &i in members {
-            group_of[i] = Some(label.clone());
+    for g in &groups {
+        for &i in &g.members {
+            group_of[i] = Some(g.label.clone());
         }
-        measured_groups.push((label, mean, sp, members.clone()));
     }
+    let measured_groups: Vec<(String, f64, Vec<f64>, Vec<usize>)> = groups
+        .into_iter()
+        .map(|g| (g.label, g.speed_kmh, g.speeds_kmh, g.members))
+        .collect();
 
     // The groups' speeds mostly share UIC classes, so their tracks are synthesised once.
     progress.stage("simulating", measured_groups.len() as u64);
