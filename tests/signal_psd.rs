@@ -59,6 +59,35 @@ fn a_tone_carries_half_its_amplitude_squared() {
     assert!((p.freqs_hz[peak] - 7.3).abs() <= 0.25);
 }
 
+#[test]
+fn the_welch_window_predicts_how_a_tone_spreads_over_the_bins() {
+    // A tone between bins (7.3 Hz = bin 29.2 at 0.25 Hz): the estimate at each bin near it is
+    // its power times the window at the bin's offset from the tone, over df.
+    let fs = 2048.0;
+    let x: Vec<f64> = (0..40960)
+        .map(|i| 1.5 * (2.0 * PI * 7.3 * i as f64 / fs).sin())
+        .collect();
+    let p = welch(&x, fs, 8192, 0.5).unwrap();
+    let per_bin = 5;
+    let win = psd::welch_window(8192, per_bin, 4);
+    let total: f64 = win.iter().map(|w| w.1).sum();
+    assert!((total - 1.0).abs() < 1e-4 && total < 1.0, "{total}");
+    for k in 27..=31usize {
+        let d = k as f64 - 29.2;
+        let w = win
+            .iter()
+            .find(|(o, _)| (o - d).abs() < 1e-9)
+            .expect("offset on the grid")
+            .1;
+        let expect = 1.5 * 1.5 / 2.0 * w * per_bin as f64 / p.df_hz();
+        let got = p.density[k];
+        assert!(
+            (got / expect - 1.0).abs() < 0.02,
+            "bin {k}: {got} vs {expect}"
+        );
+    }
+}
+
 /// One segment, no overlap: the estimate is the Hann-windowed periodogram, checked against a
 /// naive O(n^2) DFT.
 #[test]

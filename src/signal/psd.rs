@@ -109,6 +109,37 @@ pub fn welch(x: &[f64], fs_hz: f64, nfft: usize, overlap: f64) -> Result<Psd, Si
     Ok(Psd { freqs_hz, density })
 }
 
+/// The spectral window of a [`welch`] estimate with segments of `nfft` samples: the weights
+/// with which the expected estimate at a bin averages the true one-sided PSD around it,
+/// `E[P(f_k)] = sum_j weight_j S(f_k + offset_j df)` (df = fs / nfft).
+///
+/// Offsets run over `-half_width..=half_width` bins in steps of `1 / per_bin`; the weight of
+/// offset `d` is `|W(d)|^2 / (nfft sum w^2) / per_bin`, with `W` the transform of the periodic
+/// Hann window at `d` bins: a sample of the continuous window (which integrates to 1 over
+/// the offsets) times the step. The weights sum to 1 less the window's energy beyond
+/// `half_width` bins (below 1e-4 from 4 bins on). A model spectrum compared with Welch
+/// estimates goes through this first, so a resonance or a notch narrower than a few bins is
+/// smoothed in both alike.
+pub fn welch_window(nfft: usize, per_bin: usize, half_width: usize) -> Vec<(f64, f64)> {
+    let w = super::plans::hann(nfft);
+    let w2: f64 = w.iter().map(|x| x * x).sum();
+    let per = per_bin.max(1);
+    let span = (half_width * per) as i64;
+    (-span..=span)
+        .map(|j| {
+            let d = j as f64 / per as f64;
+            let step = std::f64::consts::TAU * d / nfft as f64;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (n, &wn) in w.iter().enumerate() {
+                let (s, c) = (step * n as f64).sin_cos();
+                re += wn * c;
+                im -= wn * s;
+            }
+            (d, (re * re + im * im) / (nfft as f64 * w2) / per as f64)
+        })
+        .collect()
+}
+
 /// The bin-by-bin mean of spectra on one frequency grid (e.g. a group's sequences); `None`
 /// for no spectra.
 pub fn average<'a>(psds: impl IntoIterator<Item = &'a Psd>) -> Result<Option<Psd>, SignalError> {
