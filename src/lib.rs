@@ -10,6 +10,7 @@
 //! Units: SI throughout (m, s, kg, N, m/s^2) except speeds in km/h where the name says `_kmh`
 //! and track irregularity in mm where the name says `_mm`.
 
+pub mod calibrate;
 pub mod campaign;
 pub mod channel;
 pub mod compare;

@@ -1,0 +1,158 @@
+//! Elasticities of the simulated outputs to the parameters, by central differences on common
+//! random numbers.
+//!
+//! The elasticity of an output y to a parameter p is `d ln y / d ln p`: the % change of y per
+//! % change of p. It is estimated as `(ln y(p e^h) - ln y(p e^-h)) / 2h` with the step `h` in
+//! ln p ([`DEFAULT_STEP_LN`], 1 %), every other parameter at its base value. Both runs use the
+//! same track realisations (same seeds, same K_eta), so the difference holds no sampling
+//! noise and the error is the central difference's, O(h^2) of the curvature.
+//!
+//! For each group speed and channel: the elasticity of the mean RMS (band-passed like the
+//! recordings), of the expected PSD at every compared bin, and the RMS over the bins of the PSD
+//! elasticity less its mean over the bins (`psd_shape`): how much the parameter changes the
+//! spectrum's shape rather than its level. Stiffness and damping of one suspension can move
+//! the RMS alike; they move the shape differently, which is why the fit compares shapes.
+
+use super::evaluate::{Evaluator, Output};
+use super::{CalibrateError, Param};
+use crate::channel::{CHANNELS, PerChannel};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Default step of the central differences, in ln of the parameter (e^0.01: 1 %).
+pub const DEFAULT_STEP_LN: f64 = 0.01;
+
+/// The runs at `p e^-h` and `p e^h` of each parameter, every other one at `at`.
+pub(crate) fn central_runs(
+    ev: &Evaluator,
+    at: &[(Param, f64)],
+    params: &[Param],
+    step_ln: f64,
+) -> Result<Vec<[Vec<Output>; 2]>, CalibrateError> {
+    let base = |p: Param| {
+        at.iter()
+            .find(|(q, _)| *q == p)
+            .map_or_else(|| ev.start(p), |(_, v)| *v)
+    };
+    let jobs: Vec<(usize, f64)> = params
+        .iter()
+        .enumerate()
+        .flat_map(|(i, _)| [(i, -step_ln), (i, step_ln)])
+        .collect();
+    let runs: Vec<Vec<Output>> = jobs
+        .par_iter()
+        .map(|&(i, h)| {
+            let p = params[i];
+            let mut values: Vec<(Param, f64)> =
+                at.iter().copied().filter(|(q, _)| *q != p).collect();
+            values.push((p, base(p) * h.exp()));
+            ev.eval(&values)
+        })
+        .collect::<Result<_, _>>()?;
+    let mut it = runs.into_iter();
+    Ok(params
+        .iter()
+        .map(|_| {
+            let lo = it.next().expect("two runs per parameter");
+            let hi = it.next().expect("two runs per parameter");
+            [lo, hi]
+        })
+        .collect())
+}
+
+/// The elasticities of one parameter at one group speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupElasticity {
+    /// d ln RMS / d ln p per channel.
+    pub rms: PerChannel<f64>,
+    /// d ln PSD / d ln p per channel at each of the group's bins.
+    pub psd: PerChannel<Vec<f64>>,
+    /// RMS over the bins of the PSD elasticity less its mean: the change of shape.
+    pub psd_shape: PerChannel<f64>,
+}
+
+/// Elasticities of every output to one parameter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamElasticity {
+    pub param: Param,
+    /// Its config key.
+    pub key: String,
+    /// The value the derivative is taken at, in the key's unit.
+    pub value: f64,
+    /// One entry per target (group), in order.
+    pub groups: Vec<GroupElasticity>,
+}
+
+/// Elasticities of the outputs at `at` (other parameters at the base config) to each of
+/// `params`, with step `step_ln`; also the outputs at `at` themselves.
+pub fn elasticities(
+    ev: &Evaluator,
+    at: &[(Param, f64)],
+    params: &[Param],
+    step_ln: f64,
+) -> Result<(Vec<Output>, Vec<ParamElasticity>), CalibrateError> {
+    if !(step_ln.is_finite() && step_ln > 0.0 && step_ln <= 0.5) {
+        return Err(CalibrateError::Usage(format!(
+            "step {step_ln}: expected a step in ln of the parameter between 0 and 0.5 \
+             (0.01 is a 1 % step)"
+        )));
+    }
+    let centre = ev.eval(at)?;
+    let runs = central_runs(ev, at, params, step_ln)?;
+    let out = params
+        .iter()
+        .zip(runs)
+        .map(|(&p, [lo, hi])| {
+            let value = at
+                .iter()
+                .find(|(q, _)| *q == p)
+                .map_or_else(|| ev.start(p), |(_, v)| *v);
+            let groups = lo
+                .iter()
+                .zip(&hi)
+                .map(|(a, b)| elasticity_of(a, b, step_ln))
+                .collect();
+            ParamElasticity {
+                param: p,
+                key: p.key().to_string(),
+                value,
+                groups,
+            }
+        })
+        .collect();
+    Ok((centre, out))
+}
+
+fn elasticity_of(lo: &Output, hi: &Output, h: f64) -> GroupElasticity {
+    let d = |a: f64, b: f64| (b.ln() - a.ln()) / (2.0 * h);
+    let rms = PerChannel::from_fn(|c| d(*lo.rms_mps2.get(c), *hi.rms_mps2.get(c)));
+    let psd = PerChannel::from_fn(|c| {
+        lo.psd
+            .get(c)
+            .iter()
+            .zip(hi.psd.get(c))
+            .map(|(&a, &b)| if a > 0.0 && b > 0.0 { d(a, b) } else { 0.0 })
+            .collect::<Vec<f64>>()
+    });
+    let psd_shape = PerChannel::from_fn(|c| {
+        let e = psd.get(c);
+        if e.is_empty() {
+            return 0.0;
+        }
+        let m = e.iter().sum::<f64>() / e.len() as f64;
+        (e.iter().map(|x| (x - m).powi(2)).sum::<f64>() / e.len() as f64).sqrt()
+    });
+    GroupElasticity {
+        rms,
+        psd,
+        psd_shape,
+    }
+}
+
+/// The channel whose RMS a parameter moves most at a group (for one-line summaries).
+pub fn strongest_channel(g: &GroupElasticity) -> crate::Channel {
+    CHANNELS
+        .into_iter()
+        .max_by(|a, b| g.rms.get(*a).abs().total_cmp(&g.rms.get(*b).abs()))
+        .expect("four channels")
+}
