@@ -162,6 +162,25 @@ pub struct FitResult {
     pub converged: bool,
     /// Things the user must know: parameters the data cannot separate, values at a bound.
     pub warnings: Vec<String>,
+    /// When `track.amplitude_scale` was fitted: the campaign's equivalent track per group.
+    pub equivalent_track: Vec<EquivalentTrackFit>,
+}
+
+/// The fitted track amplitude as an equivalent isolated-defect amplitude, beside the ratio
+/// estimate `validate` gives (`eta_eq = eta_adm measured / simulated`, mean over the channels,
+/// at the start values: it holds the vehicle at its start, the fit does not).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EquivalentTrackFit {
+    pub group: String,
+    /// UIC speed class of the group ("120-160 km/h").
+    pub class_label: String,
+    /// UIC eta_adm of the reference level in that class, mm.
+    pub eta_adm_mm: f64,
+    /// Fitted amplitude factor times eta_adm, mm, with its 95 % interval.
+    pub eta_eq_fit_mm: f64,
+    pub eta_eq_fit_ci95_mm: [f64; 2],
+    /// The ratio estimate at the start, mm.
+    pub eta_eq_ratio_start_mm: f64,
 }
 
 impl FitResult {
@@ -556,7 +575,9 @@ pub fn fit(
         }
     }
 
+    let equivalent_track = equivalent(cfg, data, &params_out, &obj.summary(&start_out));
     Ok(FitResult {
+        equivalent_track,
         fitted_keys: fit_params.iter().map(|p| p.key().to_string()).collect(),
         params: params_out,
         correlation,
@@ -572,6 +593,46 @@ pub fn fit(
         converged,
         warnings,
     })
+}
+
+/// The equivalent track per group when the amplitude factor was fitted (empty otherwise).
+fn equivalent(
+    cfg: &Config,
+    data: &CampaignData,
+    params: &[FittedParam],
+    before: &[GroupFit],
+) -> Vec<EquivalentTrackFit> {
+    let Some((a, ci)) = params.iter().find_map(|p| match p.outcome {
+        Outcome::Fitted { value, ci95, .. } if p.param == Param::AmplitudeScale => {
+            Some((value, ci95))
+        }
+        _ => None,
+    }) else {
+        return Vec::new();
+    };
+    let start_a = cfg.track.amplitude_scale;
+    data.groups
+        .iter()
+        .zip(before)
+        .map(|(g, b)| {
+            let class = cfg.track.class_for(g.speed_kmh);
+            let eta = class.peak_mm(data.quality);
+            let ratio = b
+                .channels
+                .iter()
+                .map(|c| c.measured_mps2 / c.simulated_mps2)
+                .sum::<f64>()
+                / b.channels.len() as f64;
+            EquivalentTrackFit {
+                group: g.label.clone(),
+                class_label: cfg.track.class_label(class),
+                eta_adm_mm: eta,
+                eta_eq_fit_mm: a * eta,
+                eta_eq_fit_ci95_mm: [ci[0] * eta, ci[1] * eta],
+                eta_eq_ratio_start_mm: start_a * eta * ratio,
+            }
+        })
+        .collect()
 }
 
 /// The joint screen at the start: with `J^T J` of the parameters that pass the single screen,
@@ -621,14 +682,28 @@ fn joint_screen(
     out
 }
 
-/// A number in a short general form (`616000`, `1.5e9`, `0.2`).
+/// A number with 6 significant digits, trailing zeros dropped (`616000`, `801299`, `1.02084`);
+/// exponent form beyond 1e7 and below 1e-3 (`1.5e9`).
 pub fn fmt_g(v: f64) -> String {
-    if v != 0.0 && (v.abs() >= 1e7 || v.abs() < 1e-3) {
-        format!("{v:.4e}")
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    if v.abs() >= 1e7 || v.abs() < 1e-3 {
+        let s = format!("{v:.5e}");
+        let (m, e) = s.split_once('e').expect("exponent form");
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        return format!("{m}e{e}");
+    }
+    let decimals = (5 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
-        let s = format!("{v:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
+        s
     }
 }
 
@@ -655,7 +730,11 @@ mod tests {
     #[test]
     fn short_numbers() {
         assert_eq!(fmt_g(616000.0), "616000");
-        assert_eq!(fmt_g(1.5e9), "1.5000e9");
+        assert_eq!(fmt_g(801299.2484823485), "801299");
+        assert_eq!(fmt_g(6333.172637906065), "6333.17");
+        assert_eq!(fmt_g(1.0208427949024166), "1.02084");
+        assert_eq!(fmt_g(1.5e9), "1.5e9");
+        assert_eq!(fmt_g(3.2965623782e7), "3.29656e7");
         assert_eq!(fmt_g(0.2), "0.2");
     }
 }

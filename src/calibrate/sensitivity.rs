@@ -15,7 +15,7 @@
 
 use super::evaluate::{Evaluator, Output};
 use super::{CalibrateError, Param};
-use crate::channel::{CHANNELS, PerChannel};
+use crate::channel::PerChannel;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -149,10 +149,97 @@ fn elasticity_of(lo: &Output, hi: &Output, h: f64) -> GroupElasticity {
     }
 }
 
-/// The channel whose RMS a parameter moves most at a group (for one-line summaries).
-pub fn strongest_channel(g: &GroupElasticity) -> crate::Channel {
-    CHANNELS
-        .into_iter()
-        .max_by(|a, b| g.rms.get(*a).abs().total_cmp(&g.rms.get(*b).abs()))
-        .expect("four channels")
+/// A parameter as the sensitivity listing names it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamInfo {
+    pub key: String,
+    pub symbol: String,
+    pub unit: String,
+    /// What it is.
+    pub describe: String,
+    /// The value the elasticities are taken at, in `unit`.
+    pub value: f64,
+}
+
+/// One speed group of a sensitivity run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupSensitivity {
+    pub group: String,
+    pub speed_kmh: f64,
+    pub band_lo_hz: f64,
+    pub band_hi_hz: f64,
+    /// The PSD bins the PSD elasticities are at, Hz.
+    pub freqs_hz: Vec<f64>,
+    /// The simulated mean RMS at the base values, m/s^2.
+    pub rms_mps2: PerChannel<f64>,
+    /// One entry per parameter, in [`SensitivityRun::params`] order.
+    pub elasticities: Vec<GroupElasticity>,
+}
+
+/// Elasticities of a campaign's simulated outputs to the parameters (`bogieval sensitivity`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SensitivityRun {
+    /// The level the model runs at.
+    pub quality: crate::config::Quality,
+    /// Realisations and the first seed of the runs (the same for every run).
+    pub realizations: usize,
+    pub seed: u64,
+    /// Step of the central differences, ln of the parameter.
+    pub step_ln: f64,
+    /// The recordings.
+    pub files: Vec<String>,
+    pub params: Vec<ParamInfo>,
+    pub groups: Vec<GroupSensitivity>,
+    /// Groups left out, with the reason.
+    pub skipped: Vec<String>,
+}
+
+/// The elasticities of every group of `data` to `params` under `cfg`.
+pub fn run(
+    cfg: &crate::Config,
+    data: &super::CampaignData,
+    params: &[Param],
+    step_ln: f64,
+) -> Result<SensitivityRun, CalibrateError> {
+    let ev = Evaluator::new(
+        cfg,
+        super::objective::targets(data),
+        data.sample_rate_hz,
+        data.quality,
+    );
+    let (centre, el) = elasticities(&ev, &[], params, step_ln)?;
+    let groups = data
+        .groups
+        .iter()
+        .zip(&centre)
+        .enumerate()
+        .map(|(i, (g, out))| GroupSensitivity {
+            group: g.label.clone(),
+            speed_kmh: g.speed_kmh,
+            band_lo_hz: g.band.lo_hz,
+            band_hi_hz: g.band.hi_hz,
+            freqs_hz: g.freqs_hz.clone(),
+            rms_mps2: out.rms_mps2,
+            elasticities: el.iter().map(|pe| pe.groups[i].clone()).collect(),
+        })
+        .collect();
+    Ok(SensitivityRun {
+        quality: data.quality,
+        realizations: cfg.simulation.realizations,
+        seed: cfg.simulation.seed,
+        step_ln,
+        files: data.files.clone(),
+        params: el
+            .iter()
+            .map(|pe| ParamInfo {
+                key: pe.key.clone(),
+                symbol: pe.param.symbol().to_string(),
+                unit: pe.param.unit().to_string(),
+                describe: pe.param.describe().to_string(),
+                value: pe.value,
+            })
+            .collect(),
+        groups,
+        skipped: data.skipped.clone(),
+    })
 }

@@ -1,9 +1,11 @@
 //! Command-line definitions. Each subcommand lives in its own file with its `Args` and `run`;
 //! they turn arguments into the library's config structs and print what the library returns.
 
+mod calibrate;
 mod config_cmd;
 mod fixture;
 mod progress;
+mod sensitivity;
 mod sequences;
 mod simulate;
 mod sweep;
@@ -57,6 +59,10 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Synthesise one track irregularity profile (the paper's Fig. 5).
     Track(track::Args),
+    /// Elasticities of the simulated RMS and band PSD of a campaign to each model parameter.
+    Sensitivity(sensitivity::Args),
+    /// Fit named model parameters to a campaign; write the fitted configuration.
+    Calibrate(calibrate::Args),
 }
 
 /// Run the chosen subcommand.
@@ -70,6 +76,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(a) => simulate::run(a, config),
         Command::Sweep(a) => sweep::run(a, config),
         Command::Track(a) => track::run(a, config),
+        Command::Sensitivity(a) => sensitivity::run(a, config),
+        Command::Calibrate(a) => calibrate::run(a, config),
     }
 }
 

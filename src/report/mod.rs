@@ -17,6 +17,7 @@
 //! amplitudes in mm. Text reports put the unit in every column header or next to every number;
 //! the JSON report puts it in the key (see [`json`]).
 
+pub mod calibration;
 mod csv_out;
 mod data;
 mod doc;
@@ -27,6 +28,7 @@ pub mod listing;
 mod markdown;
 pub mod plots;
 mod text;
+pub mod tornado;
 pub mod write;
 
 pub use csv_out::SequencesCsv;
