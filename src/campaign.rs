@@ -206,8 +206,27 @@ pub fn run(
 ) -> Result<CampaignOutcome, CampaignError> {
     let memo = TrackMemo::new();
     let (measured, failures) = read_files(cfg, opts, progress, &memo)?;
-    let report = build_report(cfg, opts, &measured, &failures, progress, &memo)?;
+    let mut report = build_report(cfg, opts, &measured, &failures, progress, &memo)?;
+    if !report.comparison.verdict.passed {
+        explain_failure(cfg, &measured, &mut report);
+    }
     Ok(CampaignOutcome { report, failures })
+}
+
+/// Add the "what would explain it" hints of a failed validation to its report (a warning
+/// instead when the model cannot make them).
+fn explain_failure(cfg: &Config, measured: &[FileMeasurement], report: &mut ValidationReport) {
+    use crate::calibrate::explain;
+    let checks = explain::failed_checks(&report.comparison.verdict);
+    if checks.is_empty() {
+        return;
+    }
+    match explain::explain(cfg, &checks, pool(cfg, measured).sample_rate_hz) {
+        Ok(e) => report.explanation = Some(e),
+        Err(e) => report.warnings.push(format!(
+            "the hints on what would explain the failed checks could not be made: {e}"
+        )),
+    }
 }
 
 /// Read and measure every input file, in parallel (one unreadable file is reported and the
@@ -553,6 +572,7 @@ fn build_report(
             rms_curves,
             psds,
         },
+        explanation: None,
     })
 }
 

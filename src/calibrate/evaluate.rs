@@ -129,6 +129,20 @@ impl Evaluator {
 
     /// Run the model at every target with `values` set (others at the base config's).
     pub fn eval(&self, values: &[(Param, f64)]) -> Result<Vec<Output>, CalibrateError> {
+        self.eval_targets(values, &self.targets)
+    }
+
+    /// Run the model at target `i` only.
+    pub fn eval_one(&self, values: &[(Param, f64)], i: usize) -> Result<Output, CalibrateError> {
+        let mut out = self.eval_targets(values, std::slice::from_ref(&self.targets[i]))?;
+        Ok(out.remove(0))
+    }
+
+    fn eval_targets(
+        &self,
+        values: &[(Param, f64)],
+        targets: &[Target],
+    ) -> Result<Vec<Output>, CalibrateError> {
         let mut cfg = self.config_with(values);
         let a = cfg.track.amplitude_scale;
         cfg.track.amplitude_scale = 1.0;
@@ -139,7 +153,7 @@ impl Evaluator {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        self.targets
+        targets
             .par_iter()
             .map(|t| {
                 let model_err = |message: String| CalibrateError::Model {

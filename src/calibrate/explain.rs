@@ -8,9 +8,10 @@
 //! the measured min..max. With the elasticity `e` of the simulated RMS to parameter p at g's
 //! speed ([`super::sensitivity`]), the change in ln p that reaches the nearer end of that
 //! interval (aimed [`AIM_INSIDE`] of its width inside) is `d ln RMS / e`. Parameters with
-//! `|e|` below [`MIN_ELASTICITY`], or whose change would leave 0.2x-5x, are not offered. The
-//! [`CANDIDATES`] smallest changes are then checked by one more model run each, and the
-//! deviation the model gives there is reported with whether the check would pass.
+//! `|e|` below [`MIN_ELASTICITY`], or whose change would leave 0.2x-5x, are not offered, nor is
+//! the wheelbase (geometry, measured off the drawing). The smallest changes are then run, up
+//! to [`MAX_CHECKED`], and the first [`CANDIDATES`] with which the model passes the check are
+//! shown with the deviation it gives there; a linear estimate that misses is not shown.
 //!
 //! The failed checks come from the verdict through one function, [`failed_checks`], the only
 //! place that knows the verdict's types.
@@ -28,8 +29,10 @@ pub const MIN_ELASTICITY: f64 = 0.02;
 /// How far inside the allowed interval the estimated change aims, as a fraction of its width
 /// in ln (so a slightly curved response still lands inside).
 pub const AIM_INSIDE: f64 = 0.1;
-/// Changes checked and shown per failed check.
+/// Changes shown per failed check.
 pub const CANDIDATES: usize = 3;
+/// Most changes run per failed check to find them (smallest first).
+pub const MAX_CHECKED: usize = 6;
 /// Largest factor a hint may propose (and its inverse the smallest).
 pub const MAX_FACTOR: f64 = 5.0;
 
@@ -197,6 +200,7 @@ pub fn explain(
         };
         let mut cands: Vec<(Param, f64, f64)> = el
             .iter()
+            .filter(|pe| pe.param != Param::Wheelbase)
             .filter_map(|pe| {
                 let e = *pe.groups[g].rms.get(check.channel);
                 let ln_f = need / e;
@@ -205,13 +209,24 @@ pub fn explain(
             })
             .collect();
         cands.sort_by(|a, b| a.2.abs().total_cmp(&b.2.abs()));
-        cands.truncate(CANDIDATES);
-        let mut out = Vec::with_capacity(cands.len());
+        cands.truncate(MAX_CHECKED);
+        let mut out = Vec::with_capacity(CANDIDATES);
+        let mut failed_checks = 0;
         for (p, e, ln_f) in cands {
+            if out.len() == CANDIDATES {
+                break;
+            }
             let value = ev.start(p);
             let proposed = value * ln_f.exp();
-            let run = ev.eval(&[(p, proposed)])?;
-            let new_sim = *run[g].rms_mps2.get(check.channel);
+            let new_sim = *ev
+                .eval_one(&[(p, proposed)], g)?
+                .rms_mps2
+                .get(check.channel);
+            if !check.passes_with(new_sim) {
+                // The response bends too much for the linear estimate: not offered.
+                failed_checks += 1;
+                continue;
+            }
             out.push(Candidate {
                 param: p,
                 key: p.key().to_string(),
@@ -227,8 +242,8 @@ pub fn explain(
         }
         let note = out.is_empty().then(|| {
             format!(
-                "no single parameter within 0.2x-5x moves this RMS enough (|elasticity| >= \
-                 {MIN_ELASTICITY} needed for a {:+.0} % change)",
+                "no single parameter within 0.2x-5x moves this RMS enough to pass (a {:+.0} % \
+                 change is needed; {failed_checks} linear estimate(s) missed when run)",
                 100.0 * need.exp_m1()
             )
         });

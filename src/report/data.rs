@@ -192,6 +192,9 @@ pub struct ValidationReport {
     /// Warnings of the run (the comparison's own are in `comparison.warnings`).
     pub warnings: Vec<String>,
     pub plots: PlotData,
+    /// When the validation failed: the single-parameter changes that would bring each failed
+    /// check within tolerance (a hint from the sensitivities, not a fit).
+    pub explanation: Option<crate::calibrate::explain::Explanation>,
 }
 
 impl ValidationReport {

@@ -123,6 +123,7 @@ fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::f
     groups_section(s, r, figures)?;
     overview_section(s, figures)?;
     verdict_section(s, r)?;
+    explain_section(s, r, figures)?;
     run_section(s, r)?;
     inputs_section(s, r, figures)?;
     rejected_section(s, r)?;
@@ -439,6 +440,34 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         "<p class=\"note\">Best-fitting level rule: {}.</p>",
         esc(&r.comparison.best_fit_rule)
     )
+}
+
+fn explain_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::fmt::Result {
+    let Some(e) = &r.explanation else {
+        return Ok(());
+    };
+    writeln!(
+        s,
+        "<h2 id=\"explain\">{}</h2>\n<p class=\"note\">{}</p>",
+        esc(super::explain::TITLE),
+        esc(&super::explain::intro(e))
+    )?;
+    match super::explain::table(e) {
+        Some(t) => table(s, &t)?,
+        None => writeln!(
+            s,
+            "<p>No single parameter within 0.2x-5x explains a failed check.</p>"
+        )?,
+    }
+    let rest = super::explain::unexplained(e);
+    if !rest.is_empty() {
+        write!(s, "<p>Not explained by one parameter:</p>")?;
+        list(s, &rest)?;
+    }
+    for f in figures.iter().filter(|f| f.place == FigurePlace::Explain) {
+        figure(s, f)?;
+    }
+    Ok(())
 }
 
 fn run_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {

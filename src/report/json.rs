@@ -22,7 +22,8 @@
 //! Top level: `schema_version`, `generator` (`"bogieval"`: how a report folder is recognised
 //! before it is replaced), `passed` (the verdict), `units`, `run` (with `config`: the effective config as an object,
 //! besides `config_toml` and `config_digest`), `inputs`, `sequences`, `rejected`,
-//! `comparison` (groups, verdict, settings), `warnings`, `plots`.
+//! `comparison` (groups, verdict, settings), `warnings`, `plots`, and when the validation
+//! failed `explanation` (the single-parameter hints of [`crate::calibrate::explain`]).
 
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
 use serde::Serialize;
@@ -74,6 +75,9 @@ struct Document<'a> {
     comparison: &'a crate::compare::Comparison,
     warnings: &'a [String],
     plots: &'a super::PlotData,
+    /// Only when the validation failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    explanation: Option<&'a crate::calibrate::explain::Explanation>,
 }
 
 /// The JSON text.
@@ -99,6 +103,7 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         comparison: &r.comparison,
         warnings: &r.warnings,
         plots: &r.plots,
+        explanation: r.explanation.as_ref(),
     };
     let mut s =
         serde_json::to_string_pretty(&doc).map_err(|e| ReportError::render("JSON report", e))?;

@@ -40,6 +40,7 @@ fn write_all(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     inputs_section(s, r)?;
     groups_section(s, r)?;
     verdict_section(s, r)?;
+    explain_section(s, r)?;
     rejected_section(s, r)?;
     warnings_section(s, r)?;
     sequences_section(s, r)?;
@@ -177,6 +178,7 @@ fn figure_links(
         FigurePlace::Group(_) => "Figures",
         FigurePlace::Overview => "RMS against speed, all groups",
         FigurePlace::Inputs => "Speed over time",
+        FigurePlace::Explain => "Tornado plot",
     };
     writeln!(s, "{what}: {}.\n", links.join(", "))
 }
@@ -273,6 +275,29 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         "Best-fitting level rule: {}.\n",
         md(&r.comparison.best_fit_rule)
     )
+}
+
+fn explain_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
+    let Some(e) = &r.explanation else {
+        return Ok(());
+    };
+    writeln!(s, "## {}\n", super::explain::TITLE)?;
+    writeln!(s, "{}\n", super::explain::intro(e))?;
+    match super::explain::table(e) {
+        Some(t) => table(s, &t)?,
+        None => writeln!(
+            s,
+            "No single parameter within 0.2x-5x explains a failed check."
+        )?,
+    }
+    writeln!(s)?;
+    let rest = super::explain::unexplained(e);
+    if !rest.is_empty() {
+        writeln!(s, "Not explained by one parameter:\n")?;
+        list(s, &rest)?;
+        writeln!(s)?;
+    }
+    figure_links(s, &super::plots::figure_refs(r), FigurePlace::Explain)
 }
 
 fn rejected_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {

@@ -21,6 +21,7 @@ pub mod calibration;
 mod csv_out;
 mod data;
 mod doc;
+pub mod explain;
 pub mod html;
 pub mod json;
 mod junit;

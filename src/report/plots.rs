@@ -11,6 +11,8 @@
 //!   rejected windows hatched.
 //! - `plots/psd_g<i>_<group>.svg`: measured and simulated PSD per channel of a group, log-log,
 //!   the analysis band shaded.
+//! - `plots/tornado_failed_groups.svg`: when the validation failed, the elasticities of the
+//!   failed groups' simulated RMS to each parameter ([`super::explain`]).
 //!
 //! A figure whose inputs are empty is left out.
 
@@ -29,6 +31,8 @@ pub enum FigurePlace {
     Overview,
     /// With the input files (speed over time).
     Inputs,
+    /// In the "what would explain it" section of a failed validation (the tornado plot).
+    Explain,
 }
 
 /// One drawn figure.
@@ -157,6 +161,13 @@ pub fn figure_refs(r: &ValidationReport) -> Vec<FigureRef> {
             title: "RMS against speed".into(),
         });
     }
+    if r.explanation.as_ref().is_some_and(|e| !e.groups.is_empty()) {
+        out.push(FigureRef {
+            place: FigurePlace::Explain,
+            path: super::explain::TORNADO_PATH.into(),
+            title: "elasticities of the failed groups".into(),
+        });
+    }
     for (i, p) in r.plots.speed_profiles.iter().enumerate() {
         out.push(FigureRef {
             place: FigurePlace::Inputs,
@@ -177,6 +188,9 @@ pub fn figures(r: &ValidationReport) -> Result<Vec<Figure>, ReportError> {
         }
     }
     if let Some(f) = rms_vs_speed(r)? {
+        out.push(f);
+    }
+    if let Some(f) = super::explain::figure(r)? {
         out.push(f);
     }
     for (i, p) in r.plots.speed_profiles.iter().enumerate() {
