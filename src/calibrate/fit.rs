@@ -63,6 +63,19 @@ pub struct FitOptions {
 }
 
 impl FitOptions {
+    /// Refuse options that do not fit together (before any file is read).
+    pub fn check(&self) -> Result<(), CalibrateError> {
+        for (p, _) in &self.bounds {
+            if !self.params.contains(p) {
+                return Err(CalibrateError::Usage(format!(
+                    "--bounds names `{}`, which --params does not fit",
+                    p.key()
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Fit `params` with default bounds and step.
     pub fn new(params: Vec<Param>) -> FitOptions {
         FitOptions {
@@ -347,14 +360,7 @@ pub fn fit(
     data: &CampaignData,
     opts: &FitOptions,
 ) -> Result<FitResult, CalibrateError> {
-    for (p, _) in &opts.bounds {
-        if !opts.params.contains(p) {
-            return Err(CalibrateError::Usage(format!(
-                "--bounds names `{}`, which --params does not fit",
-                p.key()
-            )));
-        }
-    }
+    opts.check()?;
     let ev = Evaluator::new(cfg, targets(data), data.sample_rate_hz, data.quality);
     let start_out = ev.eval(&[])?;
     let mc: Vec<f64> = start_out.iter().map(|o| o.mc_rel_se).collect();

@@ -70,6 +70,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     if let Some(b) = &args.bounds {
         opts.bounds = parse_bounds(b)?;
     }
+    opts.check()?;
     if args.out.exists() && !args.force {
         anyhow::bail!(
             "`{}` exists: refusing to overwrite it (pass --force to replace it)",

@@ -1,0 +1,332 @@
+//! `sensitivity` and `calibrate` end to end, on a 20 min campaign made by the model with a
+//! perturbed vehicle (primary stiffness x1.3 and damping x0.7, bogie mass x1.1, track
+//! stiffness x0.5): the fit recovers the truth, says what it cannot pin down, and the config
+//! it writes passes the validation the default model fails; the sensitivities agree with a
+//! direct two-run difference through `validate` and with the physics.
+
+use bogieval::Config;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+fn bogieval() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_bogieval"))
+}
+
+/// The perturbed vehicle: the truth the fit must find.
+const TRUTH: [(&str, f64); 4] = [
+    ("vehicle.suspension_stiffness_n_per_m", 616000.0 * 1.3),
+    ("vehicle.suspension_damping_n_s_per_m", 9050.0 * 0.7),
+    ("vehicle.bogie_mass_kg", 2700.0 * 1.1),
+    ("vehicle.rail_stiffness_n_per_m", 70e6 * 0.5),
+];
+
+/// 20 minutes: 5 at each of 100, 120, 140 and 160 km/h with 10 s ramps.
+const PROFILE: &str = "0-300:100,300-310:100>120,310-600:120,600-610:120>140,610-900:140,\
+                       900-910:140>160,910-1200:160";
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "exit {:?}\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The campaign, made once for all tests of this file.
+fn campaign() -> &'static (tempfile::TempDir, PathBuf) {
+    static C: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    C.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let mut toml = String::from("[vehicle]\n");
+        for (k, v) in TRUTH {
+            toml.push_str(&format!("{} = {v:?}\n", k.trim_start_matches("vehicle.")));
+        }
+        let cfg = dir.path().join("perturbed.toml");
+        std::fs::write(&cfg, toml).unwrap();
+        let rec = dir.path().join("perturbed.mcap");
+        ok(&bogieval()
+            .arg("--config")
+            .arg(&cfg)
+            .args(["fixture", "--seed", "21", "--profile", PROFILE, "--out"])
+            .arg(&rec)
+            .output()
+            .unwrap());
+        (dir, rec)
+    })
+}
+
+fn json(text: &str) -> Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("{e}: {text}"))
+}
+
+fn param<'a>(fit: &'a Value, key: &str) -> &'a Value {
+    fit["params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["key"] == key)
+        .unwrap_or_else(|| panic!("{key} in {fit}"))
+}
+
+/// The simulated QN2 mean RMS per group and channel of a validate report.
+fn simulated(report_dir: &Path) -> Vec<(String, String, f64)> {
+    let r = json(&std::fs::read_to_string(report_dir.join("report.json")).unwrap());
+    let mut out = Vec::new();
+    for g in r["comparison"]["groups"].as_array().unwrap() {
+        for c in g["channels"].as_array().unwrap() {
+            let l = c["levels"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|l| l["quality"] == "QN2")
+                .unwrap();
+            out.push((
+                g["label"].as_str().unwrap().to_string(),
+                c["channel"].as_str().unwrap().to_string(),
+                l["simulated"]["mean_mps2"].as_f64().unwrap(),
+            ));
+        }
+    }
+    out
+}
+
+fn validate(rec: &Path, config: Option<&Path>, out: &Path) -> Output {
+    let mut cmd = bogieval();
+    if let Some(c) = config {
+        cmd.arg("--config").arg(c);
+    }
+    cmd.arg("validate").arg(rec).arg("--out").arg(out);
+    cmd.output().unwrap()
+}
+
+#[test]
+fn the_fit_recovers_the_vehicle_and_its_config_passes_where_the_default_fails() {
+    let (dir, rec) = campaign();
+    let fitted = dir.path().join("fitted.toml");
+    let out = ok(&bogieval()
+        .arg("calibrate")
+        .arg(rec)
+        .args([
+            "--params",
+            "k_b,c_b,m_b,k_r,k_H,a_track",
+            "--format",
+            "json",
+            "--out",
+        ])
+        .arg(&fitted)
+        .output()
+        .unwrap());
+    let fit = json(&out);
+    for (key, truth) in TRUTH {
+        let p = param(&fit, key);
+        assert_eq!(p["outcome"]["status"], "fitted", "{p}");
+        let v = p["outcome"]["value"].as_f64().unwrap();
+        let ci = p["outcome"]["ci95"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        assert!(
+            lo <= truth && truth <= hi,
+            "{key}: truth {truth} outside [{lo}, {hi}]"
+        );
+        // The suspension and the frame mass within 5 %; the track stiffness moves every
+        // channel's shape alike at the top of the band (like a track spectrum a little off the
+        // ORE shape), so 20 minutes pin it only to about 10 %: its interval says so.
+        let tol = if key.contains("rail_stiffness") {
+            0.2
+        } else {
+            0.05
+        };
+        assert!((v / truth - 1.0).abs() < tol, "{key}: {v} vs {truth}");
+    }
+    // The contact stiffness does not move the outputs in the band: not fitted to noise.
+    let kh = param(&fit, "vehicle.contact_stiffness_n_per_m");
+    assert_eq!(kh["outcome"]["status"], "not_identifiable", "{kh}");
+    let warnings = fit["warnings"].to_string();
+    assert!(
+        warnings.contains("contact_stiffness_n_per_m") && warnings.contains("not identifiable"),
+        "{warnings}"
+    );
+    // The track amplitude is the fixture's (eq. 5 per section), within the sampling of K_eta.
+    let a = param(&fit, "track.amplitude_scale")["outcome"]["value"]
+        .as_f64()
+        .unwrap();
+    assert!((a - 1.0).abs() < 0.06, "{a}");
+    assert!(!fit["equivalent_track"].as_array().unwrap().is_empty());
+    // The objective fell and its history is there.
+    let (c0, c1) = (
+        fit["chi2_start"].as_f64().unwrap(),
+        fit["chi2_fit"].as_f64().unwrap(),
+    );
+    assert!(c1 < 0.01 * c0, "{c0} -> {c1}");
+    assert!(fit["history"].as_array().unwrap().len() >= 3);
+
+    // The written config is complete, commented, and holds exactly the fitted values.
+    let text = std::fs::read_to_string(&fitted).unwrap();
+    assert!(text.starts_with("# bogieval configuration FITTED by `bogieval calibrate`"));
+    assert!(text.contains("perturbed.mcap") && text.contains("# fitted; 95 % interval"));
+    let cfg = Config::load_or_default(Some(&fitted)).unwrap();
+    for (key, _) in TRUTH {
+        let v = param(&fit, key)["outcome"]["value"].as_f64().unwrap();
+        let got = match key {
+            "vehicle.suspension_stiffness_n_per_m" => cfg.vehicle.suspension_stiffness_n_per_m,
+            "vehicle.suspension_damping_n_s_per_m" => cfg.vehicle.suspension_damping_n_s_per_m,
+            "vehicle.bogie_mass_kg" => cfg.vehicle.bogie_mass_kg,
+            _ => cfg.vehicle.rail_stiffness_n_per_m,
+        };
+        // (serde_json's default float parsing may be one unit in the last place off.)
+        assert!((got / v - 1.0).abs() < 1e-14, "{key}: {got} vs {v}");
+    }
+    assert!((cfg.track.amplitude_scale / a - 1.0).abs() < 1e-14);
+
+    // The default model fails the campaign; the fitted config passes it, and its simulation is
+    // the one the fit ended with.
+    let d = validate(rec, None, &dir.path().join("rep-default"));
+    assert_eq!(
+        d.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&d.stdout)
+    );
+    let report = std::fs::read_to_string(dir.path().join("rep-default/report.md")).unwrap();
+    assert!(report.contains("## What would explain it (a hint, not a fit)"));
+    assert!(
+        dir.path()
+            .join("rep-default/plots/tornado_failed_groups.svg")
+            .exists()
+    );
+    let f = validate(rec, Some(&fitted), &dir.path().join("rep-fitted"));
+    assert_eq!(
+        f.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&f.stdout)
+    );
+    let after = fit["after"].as_array().unwrap();
+    for (group, channel, sim) in simulated(&dir.path().join("rep-fitted")) {
+        let g = after.iter().find(|g| g["group"] == group.as_str()).unwrap();
+        let c = g["channels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["channel"] == channel.as_str())
+            .unwrap();
+        let fit_sim = c["simulated_mps2"].as_f64().unwrap();
+        assert!(
+            (sim / fit_sim - 1.0).abs() < 1e-9,
+            "{group} {channel}: {sim} vs {fit_sim}"
+        );
+    }
+}
+
+#[test]
+fn sensitivities_agree_with_a_direct_two_run_difference_and_with_the_physics() {
+    let (dir, rec) = campaign();
+    let out = ok(&bogieval()
+        .arg("sensitivity")
+        .arg(rec)
+        .args(["--params", "k_b,k_H", "--format", "json"])
+        .output()
+        .unwrap());
+    let s = json(&out);
+    let groups = s["groups"].as_array().unwrap();
+    let el = |g: &Value, i: usize, what: &str, c: &str| -> Value {
+        g["elasticities"][i][what][c].clone()
+    };
+
+    // The direct route: two validate runs with k_b up and down by 5 %.
+    let h = 0.05f64;
+    let mut sims = Vec::new();
+    for sign in [-1.0, 1.0] {
+        let cfg = dir.path().join(format!("kb{sign}.toml"));
+        std::fs::write(
+            &cfg,
+            format!(
+                "[vehicle]\nsuspension_stiffness_n_per_m = {:?}\n",
+                616000.0 * (sign * h).exp()
+            ),
+        )
+        .unwrap();
+        let r = dir.path().join(format!("rep-kb{sign}"));
+        validate(rec, Some(&cfg), &r);
+        sims.push(simulated(&r));
+    }
+    for ((group, channel, lo), (_, _, hi)) in sims[0].iter().zip(&sims[1]) {
+        let direct = (hi.ln() - lo.ln()) / (2.0 * h);
+        let g = groups
+            .iter()
+            .find(|g| g["group"] == group.as_str())
+            .unwrap();
+        let e = el(g, 0, "rms", channel).as_f64().unwrap();
+        // Same tracks both ways; the 1 % and 5 % steps differ by the curvature only.
+        assert!(
+            (e - direct).abs() < 0.01,
+            "{group} {channel}: {e} vs {direct}"
+        );
+    }
+
+    for g in groups {
+        // A stiffer primary suspension raises the frame's response near its bounce frequency
+        // (sqrt(4 k_b / m_b) / 2 pi = 4.8 Hz) and its RMS. Checked on frame 1, over the leading
+        // axle; over the trailing one, at these speeds the pitch mode (which stiffening also
+        // moves up) dominates near 4.8 Hz, so its sign there says nothing about bounce.
+        let f: Vec<f64> = g["freqs_hz"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let bounce = (4.0 * 616000.0f64 / 2700.0).sqrt() / std::f64::consts::TAU;
+        let k = (0..f.len())
+            .min_by(|&a, &b| (f[a] - bounce).abs().total_cmp(&(f[b] - bounce).abs()))
+            .unwrap();
+        let kb = el(g, 0, "psd", "frame1")[k].as_f64().unwrap();
+        assert!(
+            kb > 0.0,
+            "{}: k_b PSD elasticity {kb} at {} Hz",
+            g["group"],
+            f[k]
+        );
+        assert!(el(g, 0, "rms", "frame1").as_f64().unwrap() > 0.0, "{g}");
+        // The contact stiffness barely moves anything in the band.
+        for c in ["axle1", "axle2", "frame1", "frame2"] {
+            let e = el(g, 1, "rms", c).as_f64().unwrap();
+            assert!(e.abs() < 0.005, "k_H {c}: {e}");
+        }
+    }
+}
+
+#[test]
+fn bad_requests_are_refused_with_exit_2_and_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let taken = dir.path().join("taken.toml");
+    std::fs::write(&taken, "").unwrap();
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &["--params", "k_x", "--out", "x.toml"],
+            "unknown parameter `k_x`",
+        ),
+        (
+            &["--params", "k_b", "--bounds", "c_b=1:2", "--out", "x.toml"],
+            "--params does not fit",
+        ),
+        (
+            &["--params", "k_b", "--out", taken.to_str().unwrap()],
+            "pass --force",
+        ),
+    ];
+    for (args, want) in cases {
+        let out = bogieval()
+            .current_dir(dir.path())
+            .arg("calibrate")
+            .arg("fixtures/does-not-matter.mcap")
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+}
