@@ -147,9 +147,39 @@ pub struct HistoryPoint {
     pub improved: bool,
 }
 
+/// What a fit compared with and how the model was run: every number traces back to these.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitSetup {
+    /// The recordings used.
+    pub files: Vec<String>,
+    /// The level the model ran at, its realisations and first seed (the same every run).
+    pub quality: crate::config::Quality,
+    pub realizations: usize,
+    pub seed: u64,
+    /// Step of the central differences of the Jacobian, ln of the parameter.
+    pub step_ln: f64,
+    /// The groups compared: label, speed, sequences, PSD bins.
+    pub groups: Vec<SetupGroup>,
+    /// Groups left out, with the reason.
+    pub skipped: Vec<String>,
+}
+
+/// One compared group.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SetupGroup {
+    pub group: String,
+    pub speed_kmh: f64,
+    pub n_sequences: usize,
+    pub band_lo_hz: f64,
+    pub band_hi_hz: f64,
+    pub psd_bins: usize,
+}
+
 /// The outcome of a calibration.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitResult {
+    /// What was compared, and how the model was run.
+    pub setup: FitSetup,
     /// Every requested parameter, in the order given.
     pub params: Vec<FittedParam>,
     /// The keys of the fitted ones (not the unidentifiable), in order.
@@ -582,7 +612,28 @@ pub fn fit(
     }
 
     let equivalent_track = equivalent(cfg, data, &params_out, &obj.summary(&start_out));
+    let setup = FitSetup {
+        files: data.files.clone(),
+        quality: data.quality,
+        realizations: cfg.simulation.realizations,
+        seed: cfg.simulation.seed,
+        step_ln: opts.step_ln,
+        groups: data
+            .groups
+            .iter()
+            .map(|g| SetupGroup {
+                group: g.label.clone(),
+                speed_kmh: g.speed_kmh,
+                n_sequences: g.rms.axle1.n,
+                band_lo_hz: g.band.lo_hz,
+                band_hi_hz: g.band.hi_hz,
+                psd_bins: g.shape.len(),
+            })
+            .collect(),
+        skipped: data.skipped.clone(),
+    };
     Ok(FitResult {
+        setup,
         equivalent_track,
         fitted_keys: fit_params.iter().map(|p| p.key().to_string()).collect(),
         params: params_out,
@@ -725,7 +776,10 @@ mod tests {
         }
         for u in [-40.0, -3.0, 0.0, 3.0, 40.0] {
             let p = m.ln_p(u).exp();
-            assert!(p >= 2.0 * (1.0 - 1e-12) && p <= 50.0 * (1.0 + 1e-12), "{p}");
+            assert!(
+                (2.0 * (1.0 - 1e-12)..=50.0 * (1.0 + 1e-12)).contains(&p),
+                "{p}"
+            );
         }
         // d ln p / du by a difference.
         let (u, h) = (0.7, 1e-6);

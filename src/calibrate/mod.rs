@@ -13,7 +13,7 @@
 //! - [`sensitivity`]: elasticities (% per %) of RMS and PSD by central differences on common
 //!   random numbers.
 //! - [`objective`]: whitened residuals, chi^2, deviation tables and log-spectral distances.
-//! - [`fit`]: Levenberg-Marquardt within bounds, identifiability, 95 % intervals,
+//! - [`mod@fit`]: Levenberg-Marquardt within bounds, identifiability, 95 % intervals,
 //!   correlations.
 //! - [`output`]: the fitted configuration file.
 //! - [`explain`]: the smallest single-parameter changes that would bring each failed check of a

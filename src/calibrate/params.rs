@@ -53,19 +53,15 @@ impl Param {
     ];
 
     /// Every parameter: the vehicle's, then the track amplitude.
-    pub const ALL: [Param; 11] = [
-        Param::BogieMass,
-        Param::WheelsetMass,
-        Param::RailMass,
-        Param::Wheelbase,
-        Param::PitchInertia,
-        Param::SuspensionStiffness,
-        Param::SuspensionDamping,
-        Param::RailStiffness,
-        Param::RailDamping,
-        Param::ContactStiffness,
-        Param::AmplitudeScale,
-    ];
+    pub const ALL: [Param; 11] = {
+        let mut all = [Param::AmplitudeScale; 11];
+        let mut i = 0;
+        while i < Param::VEHICLE.len() {
+            all[i] = Param::VEHICLE[i];
+            i += 1;
+        }
+        all
+    };
 
     /// The full config key (`vehicle.bogie_mass_kg`).
     pub fn key(self) -> &'static str {

@@ -96,14 +96,6 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     )?;
     match args.format {
         Format::Text => {
-            println!(
-                "Fitted against {} sequence(s) in {} group(s) ({}) of {}, level {}:\n",
-                data.n_sequences,
-                data.groups.len(),
-                prov.groups.join(", "),
-                data.files.join(", "),
-                data.quality
-            );
             print!("{}", calibration::fit_text(&fit));
             println!("\nfitted config: {}", args.out.display());
         }

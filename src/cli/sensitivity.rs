@@ -108,21 +108,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         Format::Json => print!("{}", calibration::sensitivity_json(&run)),
     }
     if let Some(path) = &args.plot {
-        let groups: Vec<tornado::TornadoGroup> = run
-            .groups
-            .iter()
-            .map(|g| tornado::TornadoGroup {
-                group: &g.group,
-                speed_kmh: g.speed_kmh,
-                params: run
-                    .params
-                    .iter()
-                    .zip(&g.elasticities)
-                    .map(|(p, e)| (p.symbol.as_str(), e.rms))
-                    .collect(),
-            })
-            .collect();
-        if let Some(svg) = tornado::svg(&groups)? {
+        if let Some(svg) = tornado::svg(&tornado::groups_of(&run))? {
             calibrate::output::write(path, &svg, args.force)?;
             eprintln!("tornado plot: {}", path.display());
         }

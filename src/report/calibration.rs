@@ -138,6 +138,30 @@ pub fn fit_text(fit: &FitResult) -> String {
 }
 
 fn fit_into(s: &mut String, fit: &FitResult) -> std::fmt::Result {
+    let u = &fit.setup;
+    writeln!(
+        s,
+        "Fitted against {} of: {}. Model: level {}, {} realisations from seed {} (the same in \
+         every run), frequency-domain solver, measured through the recordings' band-pass; \
+         Jacobian by central differences with a step of {} in ln.",
+        u.groups
+            .iter()
+            .map(|g| format!(
+                "{} ({} sequences, band {:.2}-{:.2} Hz, {} PSD bins)",
+                g.group, g.n_sequences, g.band_lo_hz, g.band_hi_hz, g.psd_bins
+            ))
+            .collect::<Vec<_>>()
+            .join(", "),
+        u.files.join(", "),
+        u.quality,
+        u.realizations,
+        u.seed,
+        fmt_g(u.step_ln)
+    )?;
+    for k in &u.skipped {
+        writeln!(s, "left out: {k}")?;
+    }
+    writeln!(s)?;
     writeln!(
         s,
         "{:<38} {:<8} {:>14} {:>14} {:>31} {:>9}",

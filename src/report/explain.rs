@@ -115,8 +115,9 @@ pub fn figure(r: &ValidationReport) -> Result<Option<Figure>, ReportError> {
     Ok(tornado::svg(&groups)?.map(|svg| Figure {
         path: TORNADO_PATH.into(),
         caption: format!(
-            "Elasticity of the simulated {} RMS (% per %) to each parameter, per failed group and \
-             channel, largest first",
+            "Elasticity of the simulated {} RMS (% per %) to the parameters that move it most, per \
+             failed group and channel, largest first (the track amplitude, elasticity 1 \
+             everywhere, left out)",
             e.quality
         ),
         place: FigurePlace::Explain,
