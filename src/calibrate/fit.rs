@@ -485,6 +485,14 @@ pub fn fit(
         .collect();
 
     let mut warnings = Vec::new();
+    if cfg.simulation.method != crate::config::Method::Freq {
+        warnings.push(format!(
+            "the fit ran the frequency-domain solver; the config's simulation.method = \
+             \"{}\", which validate will use with the fitted file, agrees with it within about \
+             1 % on RMS",
+            cfg.simulation.method.name()
+        ));
+    }
     let (values, termination, converged, history) = if fit_params.is_empty() {
         (Vec::new(), "nothing to fit".to_string(), true, Vec::new())
     } else {

@@ -107,11 +107,11 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         Format::Table => print!("{}", calibration::sensitivity_table(&run)),
         Format::Json => print!("{}", calibration::sensitivity_json(&run)),
     }
-    if let Some(path) = &args.plot {
-        if let Some(svg) = tornado::svg(&tornado::groups_of(&run))? {
-            calibrate::output::write(path, &svg, args.force)?;
-            eprintln!("tornado plot: {}", path.display());
-        }
+    if let Some(path) = &args.plot
+        && let Some(svg) = tornado::svg(&tornado::groups_of(&run))?
+    {
+        calibrate::output::write(path, &svg, args.force)?;
+        eprintln!("tornado plot: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }

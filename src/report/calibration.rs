@@ -62,8 +62,8 @@ fn sensitivity_into(s: &mut String, run: &SensitivityRun) -> std::fmt::Result {
     writeln!(
         s,
         "Elasticities (% change per % change of the parameter) of the simulated band-passed RMS \
-         and PSD, level {}, {} realisations from seed {}, central differences with a step of \
-         {} in ln (common random numbers).",
+         and PSD, level {}, {} realisations from seed {}, frequency-domain solver, central \
+         differences with a step of {} in ln (common random numbers).",
         run.quality,
         run.realizations,
         run.seed,
