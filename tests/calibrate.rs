@@ -191,7 +191,17 @@ fn the_fit_recovers_the_vehicle_and_its_config_passes_where_the_default_fails() 
         String::from_utf8_lossy(&d.stdout)
     );
     let report = std::fs::read_to_string(dir.path().join("rep-default/report.md")).unwrap();
-    assert!(report.contains("## What would explain it (a hint, not a fit)"));
+    let section = report
+        .split("## What would explain it (a hint, not a fit)")
+        .nth(1)
+        .expect("the section is in the report of a failed validation");
+    // The truth moved the primary suspension: it is among the proposed explanations.
+    assert!(
+        section.contains("(k_b)") && section.contains("(c_b)"),
+        "{section}"
+    );
+    let rj = json(&std::fs::read_to_string(dir.path().join("rep-default/report.json")).unwrap());
+    assert!(!rj["explanation"]["hints"].as_array().unwrap().is_empty());
     assert!(
         dir.path()
             .join("rep-default/plots/tornado_failed_groups.svg")
@@ -203,6 +213,11 @@ fn the_fit_recovers_the_vehicle_and_its_config_passes_where_the_default_fails() 
         Some(0),
         "{}",
         String::from_utf8_lossy(&f.stdout)
+    );
+    let rj = json(&std::fs::read_to_string(dir.path().join("rep-fitted/report.json")).unwrap());
+    assert!(
+        rj.get("explanation").is_none(),
+        "no hints for a passed validation"
     );
     let after = fit["after"].as_array().unwrap();
     for (group, channel, sim) in simulated(&dir.path().join("rep-fitted")) {

@@ -59,9 +59,9 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Synthesise one track irregularity profile (the paper's Fig. 5).
     Track(track::Args),
-    /// Elasticities of the simulated RMS and band PSD of a campaign to each model parameter.
+    // These two take their help from their Args' doc comments (about: the first line, long
+    // help: all of it), so `--help` shows the whole text.
     Sensitivity(sensitivity::Args),
-    /// Fit named model parameters to a campaign; write the fitted configuration.
     Calibrate(calibrate::Args),
 }
 

@@ -23,7 +23,8 @@ pub fn intro(e: &Explanation) -> String {
         "For each failed check, the smallest change of one model parameter that would bring it \
          within tolerance, estimated from the elasticity of the simulated RMS to that parameter \
          (central differences with a {} % step on the same track realisations, level {}) and \
-         checked by one more model run at the proposed value. Each change is taken alone with \
+         checked by one more model run at the proposed value (only changes with which the model \
+         then passes the check are shown). Each change is taken alone with \
          every other parameter held, and different checks may ask for different changes: this \
          points at where to look, it is not a calibration. To fit parameters to the campaign, \
          run bogieval calibrate with the recordings and the parameters in question.",
@@ -44,7 +45,6 @@ pub fn table(e: &Explanation) -> Option<Table> {
         Col::num("value now"),
         Col::num("proposed"),
         Col::num("model there: deviation (%)"),
-        Col::left("passes"),
     ];
     let mut rows = Vec::new();
     for h in &e.hints {
@@ -67,7 +67,6 @@ pub fn table(e: &Explanation) -> Option<Table> {
                 Cell::Lit(format!("{}{unit}", fmt_g(c.value))),
                 Cell::Lit(format!("{}{unit}", fmt_g(c.proposed))),
                 Cell::Lit(signed(c.checked_deviation_pct, 1)),
-                Cell::lit(if c.checked_passes { "yes" } else { "no" }),
             ]);
         }
     }
@@ -76,6 +75,39 @@ pub fn table(e: &Explanation) -> Option<Table> {
         rows,
         class: Some("compact"),
     })
+}
+
+/// Per parameter proposed anywhere: for how many of the failed checks, and the range of its
+/// factors ("k_b: 4 of 9 failed checks, x1.25 to x1.40"), most checks first.
+pub fn summary(e: &Explanation) -> Vec<Cell> {
+    let mut per: Vec<(String, String, usize, f64, f64)> = Vec::new();
+    for h in &e.hints {
+        for c in &h.candidates {
+            match per.iter_mut().find(|p| p.0 == c.key) {
+                Some(p) => {
+                    p.2 += 1;
+                    p.3 = p.3.min(c.factor);
+                    p.4 = p.4.max(c.factor);
+                }
+                None => per.push((c.key.clone(), c.symbol.clone(), 1, c.factor, c.factor)),
+            }
+        }
+    }
+    per.sort_by(|a, b| b.2.cmp(&a.2));
+    let n = e.hints.len();
+    per.into_iter()
+        .map(|(key, symbol, k, lo, hi)| {
+            let range = if (hi / lo - 1.0).abs() < 5e-4 {
+                format!("x{}", fix(lo, 3))
+            } else {
+                format!("x{} to x{}", fix(lo, 3), fix(hi, 3))
+            };
+            Cell::Inline(vec![
+                Cell::Code(key),
+                Cell::Lit(format!(" ({symbol}): {k} of {n} failed checks, {range}")),
+            ])
+        })
+        .collect()
 }
 
 /// The failed checks no single parameter can explain, one item each.

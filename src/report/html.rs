@@ -116,9 +116,14 @@ fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::f
     writeln!(
         s,
         "<nav><a href=\"#groups\">Groups</a><a href=\"#overview\">RMS against speed</a>\
-         <a href=\"#verdict\">Verdict</a><a href=\"#run\">Run</a><a href=\"#inputs\">Input files</a>\
+         <a href=\"#verdict\">Verdict</a>{}<a href=\"#run\">Run</a><a href=\"#inputs\">Input files</a>\
          <a href=\"#rejected\">Rejected windows</a><a href=\"#warnings\">Warnings</a>\
-         <a href=\"#sequences\">Sequences</a><a href=\"#config\">Config</a></nav>"
+         <a href=\"#sequences\">Sequences</a><a href=\"#config\">Config</a></nav>",
+        if r.explanation.is_some() {
+            "<a href=\"#explain\">What would explain it</a>"
+        } else {
+            ""
+        }
     )?;
     groups_section(s, r, figures)?;
     overview_section(s, figures)?;
@@ -452,6 +457,11 @@ fn explain_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> 
         esc(super::explain::TITLE),
         esc(&super::explain::intro(e))
     )?;
+    let summary = super::explain::summary(e);
+    if !summary.is_empty() {
+        write!(s, "<p>Parameters proposed:</p>")?;
+        list(s, &summary)?;
+    }
     match super::explain::table(e) {
         Some(t) => table(s, &t)?,
         None => writeln!(

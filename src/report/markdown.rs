@@ -283,6 +283,12 @@ fn explain_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     };
     writeln!(s, "## {}\n", super::explain::TITLE)?;
     writeln!(s, "{}\n", super::explain::intro(e))?;
+    let summary = super::explain::summary(e);
+    if !summary.is_empty() {
+        writeln!(s, "Parameters proposed:\n")?;
+        list(s, &summary)?;
+        writeln!(s)?;
+    }
     match super::explain::table(e) {
         Some(t) => table(s, &t)?,
         None => writeln!(
