@@ -13,10 +13,13 @@
 //! # Identifiability
 //! Before fitting, each parameter's column of the whitened Jacobian at the start says how far
 //! the residuals move, in standard errors, per unit of ln p. A parameter that would move them
-//! by less than one standard error (in norm) across its whole range ([`MIN_RANGE_EFFECT`])
-//! does not move the outputs in the band beyond the measurement's noise: it is reported as not
-//! identifiable and held at its start, not fitted to noise. After the fit, pairs whose
-//! estimates correlate beyond [`MAX_CORRELATION`] are named: the data cannot separate them.
+//! by fewer than [`MIN_RANGE_EFFECT`] standard errors (in norm) across its whole range, about
+//! the width of its 95 % interval were it fitted alone, does not move the outputs in the band
+//! beyond the measurement's noise: it is reported as not identifiable and held at its start,
+//! not fitted to noise. The same is asked of the parameters together (the linearised joint
+//! interval against the range, dropping the worst and asking again), which catches a parameter
+//! whose effect another one mimics. After the fit, pairs whose estimates correlate beyond
+//! [`MAX_CORRELATION`] are named: the data cannot separate them.
 //!
 //! # Uncertainty
 //! At the fitted point, with the whitened Jacobian `J` (in ln p), the covariance of ln p is
