@@ -93,7 +93,7 @@ pub fn summary(e: &Explanation) -> Vec<Cell> {
             }
         }
     }
-    per.sort_by(|a, b| b.2.cmp(&a.2));
+    per.sort_by_key(|p| std::cmp::Reverse(p.2));
     let n = e.hints.len();
     per.into_iter()
         .map(|(key, symbol, k, lo, hi)| {
