@@ -1,10 +1,12 @@
 //! Command-line definitions. Each subcommand lives in its own file with its `Args` and `run`;
 //! they turn arguments into the library's config structs and print what the library returns.
 
+mod calibrate;
 mod config_cmd;
 mod fixture;
 mod inspect;
 mod progress;
+mod sensitivity;
 mod sequences;
 mod simulate;
 mod sweep;
@@ -60,6 +62,10 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Synthesise one track irregularity profile (the paper's Fig. 5).
     Track(track::Args),
+    // These two take their help from their Args' doc comments (about: the first line, long
+    // help: all of it), so `--help` shows the whole text.
+    Sensitivity(sensitivity::Args),
+    Calibrate(calibrate::Args),
 }
 
 /// Run the chosen subcommand.
@@ -74,6 +80,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(a) => simulate::run(a, config),
         Command::Sweep(a) => sweep::run(a, config),
         Command::Track(a) => track::run(a, config),
+        Command::Sensitivity(a) => sensitivity::run(a, config),
+        Command::Calibrate(a) => calibrate::run(a, config),
     }
 }
 

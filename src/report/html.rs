@@ -116,13 +116,19 @@ fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::f
     writeln!(
         s,
         "<nav><a href=\"#groups\">Groups</a><a href=\"#overview\">RMS against speed</a>\
-         <a href=\"#verdict\">Verdict</a><a href=\"#run\">Run</a><a href=\"#inputs\">Input files</a>\
+         <a href=\"#verdict\">Verdict</a>{}<a href=\"#run\">Run</a><a href=\"#inputs\">Input files</a>\
          <a href=\"#rejected\">Rejected windows</a><a href=\"#warnings\">Warnings</a>\
-         <a href=\"#sequences\">Sequences</a><a href=\"#config\">Config</a></nav>"
+         <a href=\"#sequences\">Sequences</a><a href=\"#config\">Config</a></nav>",
+        if r.explanation.is_some() {
+            "<a href=\"#explain\">What would explain it</a>"
+        } else {
+            ""
+        }
     )?;
     groups_section(s, r, figures)?;
     overview_section(s, figures)?;
     verdict_section(s, r)?;
+    explain_section(s, r, figures)?;
     run_section(s, r)?;
     inputs_section(s, r, figures)?;
     rejected_section(s, r)?;
@@ -439,6 +445,39 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         "<p class=\"note\">Best-fitting level rule: {}.</p>",
         esc(&r.comparison.best_fit_rule)
     )
+}
+
+fn explain_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::fmt::Result {
+    let Some(e) = &r.explanation else {
+        return Ok(());
+    };
+    writeln!(
+        s,
+        "<h2 id=\"explain\">{}</h2>\n<p class=\"note\">{}</p>",
+        esc(super::explain::TITLE),
+        esc(&super::explain::intro(e))
+    )?;
+    let summary = super::explain::summary(e);
+    if !summary.is_empty() {
+        write!(s, "<p>Parameters proposed:</p>")?;
+        list(s, &summary)?;
+    }
+    match super::explain::table(e) {
+        Some(t) => table(s, &t)?,
+        None => writeln!(
+            s,
+            "<p>No single parameter within 0.2x-5x explains a failed check.</p>"
+        )?,
+    }
+    let rest = super::explain::unexplained(e);
+    if !rest.is_empty() {
+        write!(s, "<p>Not explained by one parameter:</p>")?;
+        list(s, &rest)?;
+    }
+    for f in figures.iter().filter(|f| f.place == FigurePlace::Explain) {
+        figure(s, f)?;
+    }
+    Ok(())
 }
 
 fn run_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
