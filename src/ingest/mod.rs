@@ -22,6 +22,7 @@ pub mod json;
 pub mod mcap;
 pub mod nmea;
 pub mod source;
+pub mod tdms;
 
 pub use error::IngestError;
 pub use grid::MAX_GAP_S;
