@@ -20,6 +20,7 @@ pub mod gps;
 pub(crate) mod grid;
 pub mod json;
 pub mod mcap;
+pub mod mdf4;
 pub mod nmea;
 pub mod source;
 pub mod tdms;
