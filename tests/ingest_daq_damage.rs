@@ -31,8 +31,11 @@ fn bytes(name: &str) -> &'static [u8] {
     &files.iter().find(|f| f.0 == name).unwrap().1
 }
 
-/// Open and read every signal: the signals' series and how the read ended, or the error.
-fn read_all(name: &str, b: &[u8]) -> Result<(Vec<String>, Keep, ReadEnd), IngestError> {
+/// The signal names, what was delivered, and how the read ended.
+type Read = (Vec<String>, Keep, ReadEnd);
+
+/// Open and read every signal, or the error.
+fn read_all(name: &str, b: &[u8]) -> Result<Read, IngestError> {
     let file: Box<dyn SignalFile + '_> = if name.ends_with(".tdms") {
         Box::new(TdmsFile::open(b, name)?)
     } else {
@@ -45,8 +48,8 @@ fn read_all(name: &str, b: &[u8]) -> Result<(Vec<String>, Keep, ReadEnd), Ingest
     Ok((names, keep, end))
 }
 
-fn whole(name: &str) -> &'static (Vec<String>, Keep, ReadEnd) {
-    static WHOLE: OnceLock<Vec<(String, (Vec<String>, Keep, ReadEnd))>> = OnceLock::new();
+fn whole(name: &str) -> &'static Read {
+    static WHOLE: OnceLock<Vec<(String, Read)>> = OnceLock::new();
     let w = WHOLE.get_or_init(|| {
         [
             "hand_incremental.tdms",
