@@ -606,30 +606,4 @@ fn flush(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn uniform_ramps_and_irregular_times() {
-        let t: Vec<f64> = (0..100).map(|i| 3.0 + i as f64 / 2048.0).collect();
-        assert!((uniform_rate(&t).unwrap() - 2048.0).abs() < 1e-9);
-        let mut j = t.clone();
-        j[50] += 0.3 / 2048.0;
-        assert_eq!(uniform_rate(&j), None);
-        assert_eq!(uniform_rate(&t[..1]), None);
-    }
-
-    #[test]
-    fn mdf3_and_other_bytes_are_refused() {
-        let mut v3 = b"MDF     3.30    TEST".to_vec();
-        v3.resize(128, 0);
-        let e = Mdf4File::open(&v3, "old.mdf").unwrap_err().to_string();
-        assert!(
-            e.contains("MDF version 3.30") && e.contains("MDF 4 only"),
-            "{e}"
-        );
-        assert!(!is_mdf4(&v3));
-        let e = Mdf4File::open(b"TDSm", "x.mf4").unwrap_err().to_string();
-        assert!(e.contains("not an MDF file"), "{e}");
-    }
-}
+mod tests;

@@ -39,6 +39,7 @@ import datetime as dt
 import json
 import os
 import struct
+import sys
 
 import numpy as np
 from mcap.reader import make_reader
@@ -53,11 +54,11 @@ START_NS = int(START.timestamp()) * 1_000_000_000
 TOPIC_OF = {"AB1_Z": "/accel/axle1", "AB2_Z": "/accel/axle2", "FR1_Z": "/accel/frame1", "FR2_Z": "/accel/frame2"}
 
 
-def read_source():
+def read_source(source=SOURCE):
     """The source's four acceleration channels (f64 arrays) and the GPS (t_s, speed_kmh)."""
     acc = {t: [] for t in TOPIC_OF.values()}
     gps_t, gps_v = [], []
-    with open(SOURCE, "rb") as f:
+    with open(source, "rb") as f:
         for _schema, channel, msg in make_reader(f).iter_messages(log_time_order=True):
             data = json.loads(msg.data)
             if channel.topic in acc:
@@ -80,10 +81,10 @@ def read_source():
 # ---------------------------------------------------------------- TDMS through npTDMS's writer
 
 
-def write_npt_segments(acc, gps_t, gps_v, manifest):
+def write_npt_segments(acc, gps_t, gps_v, manifest, out_dir=HERE, check=True):
     from nptdms import ChannelObject, GroupObject, RootObject, TdmsWriter
 
-    path = os.path.join(HERE, "npt_segments.tdms")
+    path = os.path.join(out_dir, "npt_segments.tdms")
     start64 = np.datetime64(START_NS, "ns")
     gps_rate = 1.0 / (gps_t[1] - gps_t[0])
     assert np.allclose(np.diff(gps_t), 1.0 / gps_rate)
@@ -124,7 +125,8 @@ def write_npt_segments(acc, gps_t, gps_v, manifest):
         + [sig("GPS/Speed", "/gps/speed", 1.0, "f64", "km/h", gps_rate, len(gps_v),
                START_NS + int(round(gps_t[0] * 1e9)))],
     }
-    check_with_nptdms(path, manifest["npt_segments.tdms"], acc, gps_v)
+    if check:
+        check_with_nptdms(path, manifest["npt_segments.tdms"], acc, gps_v)
 
 
 def kind_of(dtype):
@@ -430,7 +432,7 @@ def mdf_entry(n, gps_t, gps_v):
             START_NS + int(round(gps_t[0] * 1e9)))]}
 
 
-def write_mdf(acc, gps_t, gps_v, manifest):
+def write_mdf(acc, gps_t, gps_v, manifest, out_dir=HERE, check=True):
     from asammdf import MDF
 
     n = len(acc["/accel/axle1"])
@@ -442,11 +444,12 @@ def write_mdf(acc, gps_t, gps_v, manifest):
         accel, gnss = mdf_signals(acc, gps_t, gps_v, n)
         mdf.append(accel, acq_name="Accelerations", comment="vertical accelerations")
         mdf.append(gnss, acq_name="GNSS", comment="GNSS receiver")
-        out = os.path.join(HERE, fname)
+        out = os.path.join(out_dir, fname)
         mdf.save(out, overwrite=True, compression=compression)
         mdf.close()
         manifest[fname] = mdf_entry(n, gps_t, gps_v)
-        check_with_asammdf(out, manifest[fname], acc, gps_v)
+        if check:
+            check_with_asammdf(out, manifest[fname], acc, gps_v)
 
 
 def write_mdf_extra(acc, manifest):
@@ -495,6 +498,17 @@ def check_with_asammdf(path, entry, acc, gps_v):
 
 
 def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "--long":
+        # Bench files (not committed): the same writers over a long recording, e.g.
+        #   bogieval fixture --out /tmp/daq1h/source.mcap --seed 7 --profile 0-3600:117
+        #   python3 tests/data/formats/generate_daq.py --long /tmp/daq1h/source.mcap /tmp/daq1h
+        acc, gps_t, gps_v = read_source(sys.argv[2])
+        manifest = {}
+        write_npt_segments(acc, gps_t, gps_v, manifest, sys.argv[3], check=False)
+        write_mdf(acc, gps_t, gps_v, manifest, sys.argv[3], check=False)
+        for name in sorted(manifest):
+            print(f"{name:24s} {os.path.getsize(os.path.join(sys.argv[3], name)):11d} bytes")
+        return
     acc, gps_t, gps_v = read_source()
     manifest = {"source": "source.mcap", "g": G, "rate_hz": RATE}
     write_npt_segments(acc, gps_t, gps_v, manifest)
