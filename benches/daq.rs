@@ -13,7 +13,7 @@ use bogieval::ingest::IngestError;
 use bogieval::ingest::mdf4::Mdf4File;
 use bogieval::ingest::source::{Piece, PieceSink, SignalFile};
 use bogieval::ingest::tdms::TdmsFile;
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 

@@ -20,7 +20,7 @@ impl Builder {
     }
 
     fn add(&mut self, id: &str, links: &[u64], data: &[u8]) -> u64 {
-        while self.file.len() % 8 != 0 {
+        while !self.file.len().is_multiple_of(8) {
             self.file.push(0);
         }
         let at = self.file.len() as u64;
@@ -139,8 +139,11 @@ fn unsorted() -> Vec<u8> {
     b.finish(dg, 1_000_000_000_000)
 }
 
+/// A delivered piece: signal, times (one for a block), values, rate (a block's).
+type Got = (usize, Vec<i128>, Vec<f64>, Option<f64>);
+
 #[derive(Default)]
-struct Collect(Vec<(usize, Vec<i128>, Vec<f64>, Option<f64>)>);
+struct Collect(Vec<Got>);
 
 impl PieceSink for Collect {
     fn piece(&mut self, signal: usize, piece: Piece<'_>) -> Result<(), IngestError> {
