@@ -15,6 +15,7 @@ use bogieval::ingest::source::{Piece, PieceSink, SignalFile};
 use bogieval::ingest::tdms::TdmsFile;
 use criterion::{Criterion, Throughput, criterion_group};
 use std::hint::black_box;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 #[derive(Default)]
@@ -34,13 +35,14 @@ impl PieceSink for Count {
     }
 }
 
-/// Open `bytes` by the file's extension and stream every signal.
-fn stream(path: &Path, bytes: &[u8]) -> Count {
+/// Open `bytes` by the file's extension and stream every signal; `release` is given the
+/// byte ranges the reader is done with.
+fn stream(path: &Path, bytes: &[u8], release: &dyn Fn(Range<usize>)) -> Count {
     let name = path.display().to_string();
     let file: Box<dyn SignalFile + '_> = if name.ends_with(".tdms") {
-        Box::new(TdmsFile::open(bytes, &name).unwrap())
+        Box::new(TdmsFile::open(bytes, &name).unwrap().with_release(release))
     } else {
-        Box::new(Mdf4File::open(bytes, &name).unwrap())
+        Box::new(Mdf4File::open(bytes, &name).unwrap().with_release(release))
     };
     let all: Vec<usize> = (0..file.signals().len()).collect();
     let mut count = Count::default();
@@ -79,7 +81,7 @@ fn bench(c: &mut Criterion) {
         g.throughput(Throughput::Bytes(bytes.len() as u64));
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         g.bench_function(name, |b| {
-            b.iter(|| black_box(stream(&path, &bytes).samples))
+            b.iter(|| black_box(stream(&path, &bytes, &|_| {}).samples))
         });
     }
     g.finish();
@@ -100,7 +102,23 @@ fn main() {
                 "ingest::mcap::read",
             )
         } else {
-            (stream(&path, &bytes).samples, "SignalFile::read")
+            // Give each finished range's pages back, as a streaming reader of a mapped file
+            // must for its memory to stay flat (the MCAP stream does the same).
+            let release = |r: Range<usize>| {
+                let start = r.start.div_ceil(4096) * 4096;
+                let end = r.end / 4096 * 4096;
+                if end > start {
+                    // SAFETY: a read-only map of a file; dropped pages are read back if touched.
+                    let _ = unsafe {
+                        bytes.unchecked_advise_range(
+                            memmap2::UncheckedAdvice::DontNeed,
+                            start,
+                            end - start,
+                        )
+                    };
+                }
+            };
+            (stream(&path, &bytes, &release).samples, "SignalFile::read")
         };
         println!(
             "{}: {what}, {samples} samples, {:.1} MB, {:.3} s",

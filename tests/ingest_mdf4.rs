@@ -118,3 +118,18 @@ fn invalid_samples_stamped_masters_and_repeated_names() {
         assert_eq!(t, want, "{name}");
     }
 }
+
+#[test]
+fn release_is_told_every_data_block() {
+    let bytes = std::fs::read(dir().join("mdf_dz.mf4")).unwrap();
+    let done = std::cell::RefCell::new(Vec::new());
+    let release = |r: std::ops::Range<usize>| done.borrow_mut().push(r);
+    let f = open(&bytes, "mdf_dz.mf4").with_release(&release);
+    f.read(&[0, 4], &mut Keep::default()).unwrap();
+    let done = done.into_inner();
+    // 11 DZ blocks of accelerations behind HL/DL, 1 of GNSS; each a block in the file
+    assert_eq!(done.len(), 12, "{done:?}");
+    for r in &done {
+        assert!(r.end <= bytes.len() && &bytes[r.start..r.start + 4] == b"##DZ");
+    }
+}

@@ -125,3 +125,17 @@ fn every_integer_type_big_endian() {
         assert_eq!(got, want, "{kind}");
     }
 }
+
+#[test]
+fn release_is_told_every_segment_in_order() {
+    let bytes = std::fs::read(dir().join("npt_segments.tdms")).unwrap();
+    let done = std::cell::RefCell::new(Vec::new());
+    let release = |r: std::ops::Range<usize>| done.borrow_mut().push(r);
+    let f = open(&bytes, "npt_segments.tdms").with_release(&release);
+    f.read(&[0, 4], &mut Keep::default()).unwrap();
+    let done = done.into_inner();
+    assert_eq!(done.len(), 25);
+    assert_eq!(done[0].start, 0);
+    assert!(done.windows(2).all(|w| w[0].end == w[1].start));
+    assert_eq!(done[24].end, bytes.len());
+}

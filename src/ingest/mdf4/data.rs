@@ -6,7 +6,7 @@
 //! compressed bytes can hold (deflate expands at most about 1032:1) and by [`MAX_BLOCK`], so a
 //! damaged length cannot make the reader allocate more than that.
 
-use super::blocks::{BadBlock, Block, bad, block};
+use super::blocks::{BadBlock, Block, HEADER, bad, block};
 use std::io::Read;
 
 /// The largest inflated data block accepted (writers use a few MB; asammdf 4 MB).
@@ -33,6 +33,8 @@ pub(super) struct Blocks<'a> {
     inflated: Vec<u8>,
     /// Scratch space for undoing a transposition.
     scratch: Vec<u8>,
+    /// Bytes of the file the last block given occupies.
+    last: Option<std::ops::Range<usize>>,
 }
 
 impl<'a> Blocks<'a> {
@@ -77,7 +79,13 @@ impl<'a> Blocks<'a> {
             visited: 0,
             inflated: Vec::new(),
             scratch: Vec::new(),
+            last: None,
         })
+    }
+
+    /// The bytes of the file the last block given occupies (for releasing its pages).
+    pub fn last_range(&self) -> Option<std::ops::Range<usize>> {
+        self.last.clone()
     }
 
     /// The next data block's record bytes, `Ok(None)` after the last.
@@ -113,6 +121,8 @@ impl<'a> Blocks<'a> {
     /// A DT block's bytes, or `None` when it was a DZ block, now inflated into `self.inflated`.
     fn data_block(&mut self, at: u64) -> Result<Option<&'a [u8]>, BadBlock> {
         let b = block(self.bytes, at, &[b"DT", b"DZ", b"RD"])?;
+        let start = at as usize;
+        self.last = Some(start..start + HEADER + b.links.len() + b.data.len());
         if &b.id != b"DZ" {
             return Ok(Some(b.data));
         }

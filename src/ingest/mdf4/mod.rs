@@ -87,7 +87,6 @@ struct DataGroup {
 }
 
 /// An MDF 4 file opened over its bytes (a memory map or a buffer).
-#[derive(Debug)]
 pub struct Mdf4File<'a> {
     bytes: &'a [u8],
     source: String,
@@ -99,6 +98,17 @@ pub struct Mdf4File<'a> {
     fields: Vec<(usize, Field)>,
     groups: Vec<Group>,
     dgs: Vec<DataGroup>,
+    release: Option<&'a dyn Fn(std::ops::Range<usize>)>,
+}
+
+impl std::fmt::Debug for Mdf4File<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mdf4File")
+            .field("source", &self.source)
+            .field("version", &self.version)
+            .field("signals", &self.signals)
+            .finish_non_exhaustive()
+    }
 }
 
 fn refuse(source: &str, e: BadBlock) -> IngestError {
@@ -192,12 +202,22 @@ impl<'a> Mdf4File<'a> {
             fields: Vec::new(),
             groups: Vec::new(),
             dgs: Vec::new(),
+            release: None,
         };
         file.read_groups(hd.link(0))
             .map_err(|e| refuse(source, e))?;
         file.name_signals();
         file.probe_rates();
         Ok(file)
+    }
+
+    /// Have [`SignalFile::read`] tell `release` the byte range of each data block it is done
+    /// with, so the caller can give a memory map's pages back (`madvise`); memory then stays
+    /// flat in the file's length. A range may be touched again by a later read (pages of a
+    /// mapped file are read back in).
+    pub fn with_release(mut self, release: &'a dyn Fn(std::ops::Range<usize>)) -> Self {
+        self.release = Some(release);
+        self
     }
 
     fn read_groups(&mut self, dg_first: u64) -> Result<(), BadBlock> {
@@ -371,6 +391,7 @@ impl<'a> Mdf4File<'a> {
                 dg.data_link,
                 dg.rec_id_size,
                 &dg.kinds,
+                None,
                 &mut |k, rec| {
                     let t = master_time(&groups[dg.groups[k]].master, rec, index[k]);
                     index[k] += 1;
@@ -510,6 +531,7 @@ impl SignalFile for Mdf4File<'_> {
                 dg.data_link,
                 dg.rec_id_size,
                 &dg.kinds,
+                self.release,
                 &mut |k, rec| {
                     let g = dg.groups[k];
                     let Some(r) = reads[g].as_mut() else {

@@ -139,13 +139,15 @@ pub(super) struct RecordKind {
 }
 
 /// Walk the records of one data group. `f(group, record)` is called with the index into
-/// `kinds` and the record's bytes after its id; it returns `false` to stop. The result is the
-/// damage that stopped the walk, if any.
+/// `kinds` and the record's bytes after its id; it returns `false` to stop. `release` is told
+/// the bytes of each data block when its records are done. The result is the damage that
+/// stopped the walk, if any.
 pub(super) fn walk(
     bytes: &[u8],
     data_link: u64,
     rec_id_size: u8,
     kinds: &[RecordKind],
+    release: Option<&dyn Fn(std::ops::Range<usize>)>,
     f: &mut dyn FnMut(usize, &[u8]) -> bool,
 ) -> Option<BadBlock> {
     let mut blocks = match Blocks::new(bytes, data_link) {
@@ -228,6 +230,9 @@ pub(super) fn walk(
             }
         }
         offset += data.len() as u64;
+        if let (Some(r), Some(range)) = (release, blocks.last_range()) {
+            r(range);
+        }
     }
     if !carry.is_empty() {
         return Some(bad(

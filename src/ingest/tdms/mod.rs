@@ -51,7 +51,6 @@ pub fn is_tdms(head: &[u8]) -> bool {
 }
 
 /// A TDMS file opened over its bytes (a memory map or a buffer).
-#[derive(Debug)]
 pub struct TdmsFile<'a> {
     bytes: &'a [u8],
     source: String,
@@ -60,6 +59,16 @@ pub struct TdmsFile<'a> {
     signal_obj: Vec<usize>,
     properties: Vec<(String, String)>,
     start_ns: Option<i128>,
+    release: Option<&'a dyn Fn(std::ops::Range<usize>)>,
+}
+
+impl std::fmt::Debug for TdmsFile<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TdmsFile")
+            .field("source", &self.source)
+            .field("signals", &self.signals)
+            .finish_non_exhaustive()
+    }
 }
 
 /// A channel's time base as its properties give it.
@@ -161,6 +170,7 @@ impl<'a> TdmsFile<'a> {
             signal_obj: Vec::new(),
             properties: Vec::new(),
             start_ns: None,
+            release: None,
         };
         let mut skipped = Vec::new();
         for (id, obj) in w.objects.iter().enumerate() {
@@ -222,6 +232,17 @@ impl<'a> TdmsFile<'a> {
             file.properties.push(("skipped channel".into(), s));
         }
         Ok(file)
+    }
+}
+
+impl<'a> TdmsFile<'a> {
+    /// Have [`SignalFile::read`] tell `release` the byte range of each segment it is done
+    /// with, so the caller can give a memory map's pages back (`madvise`); memory then stays
+    /// flat in the file's length. A range may be touched again by a later read (pages of a
+    /// mapped file are read back in).
+    pub fn with_release(mut self, release: &'a dyn Fn(std::ops::Range<usize>)) -> Self {
+        self.release = Some(release);
+        self
     }
 }
 
@@ -296,6 +317,9 @@ impl SignalFile for TdmsFile<'_> {
                 }
             }
             let partial = deliver(&seg, self.bytes, &mut chans, sink)?;
+            if let Some(r) = self.release {
+                r(seg.start..seg.raw_end);
+            }
             if let Some(cut) = seg.cut {
                 end.damage = Some(cut);
                 break;
