@@ -15,7 +15,6 @@ use bogieval::ingest::source::{Piece, PieceSink, SignalFile};
 use bogieval::ingest::tdms::TdmsFile;
 use criterion::{Criterion, Throughput, criterion_group};
 use std::hint::black_box;
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 #[derive(Default)]
@@ -37,12 +36,12 @@ impl PieceSink for Count {
 
 /// Open `bytes` by the file's extension and stream every signal; `release` is given the
 /// byte ranges the reader is done with.
-fn stream(path: &Path, bytes: &[u8], release: &dyn Fn(Range<usize>)) -> Count {
+fn stream<'a>(path: &Path, bytes: &'a [u8], release: &'a dyn Fn(usize)) -> Count {
     let name = path.display().to_string();
     let file: Box<dyn SignalFile + '_> = if name.ends_with(".tdms") {
-        Box::new(TdmsFile::open(bytes, &name).unwrap().with_release(release))
+        Box::new(TdmsFile::open_with_release(bytes, &name, Some(release)).unwrap())
     } else {
-        Box::new(Mdf4File::open(bytes, &name).unwrap().with_release(release))
+        Box::new(Mdf4File::open_with_release(bytes, &name, Some(release)).unwrap())
     };
     let all: Vec<usize> = (0..file.signals().len()).collect();
     let mut count = Count::default();
@@ -104,17 +103,12 @@ fn main() {
         } else {
             // Give each finished range's pages back, as a streaming reader of a mapped file
             // must for its memory to stay flat (the MCAP stream does the same).
-            let release = |r: Range<usize>| {
-                let start = r.start.div_ceil(4096) * 4096;
-                let end = r.end / 4096 * 4096;
-                if end > start {
+            let release = |upto: usize| {
+                let len = upto / 4096 * 4096;
+                if len > 0 {
                     // SAFETY: a read-only map of a file; dropped pages are read back if touched.
                     let _ = unsafe {
-                        bytes.unchecked_advise_range(
-                            memmap2::UncheckedAdvice::DontNeed,
-                            start,
-                            end - start,
-                        )
+                        bytes.unchecked_advise_range(memmap2::UncheckedAdvice::DontNeed, 0, len)
                     };
                 }
             };

@@ -120,16 +120,20 @@ fn invalid_samples_stamped_masters_and_repeated_names() {
 }
 
 #[test]
-fn release_is_told_every_data_block() {
+fn release_is_told_the_end_of_every_data_block() {
     let bytes = std::fs::read(dir().join("mdf_dz.mf4")).unwrap();
     let done = std::cell::RefCell::new(Vec::new());
-    let release = |r: std::ops::Range<usize>| done.borrow_mut().push(r);
-    let f = open(&bytes, "mdf_dz.mf4").with_release(&release);
+    let release = |upto: usize| done.borrow_mut().push(upto);
+    let f = Mdf4File::open_with_release(&bytes, "mdf_dz.mf4", Some(&release)).unwrap();
+    // at open, the first block of each data group (for the rates)
+    assert_eq!(done.take().len(), 2);
     f.read(&[0, 4], &mut Keep::default()).unwrap();
-    let done = done.into_inner();
-    // 11 DZ blocks of accelerations behind HL/DL, 1 of GNSS; each a block in the file
-    assert_eq!(done.len(), 12, "{done:?}");
-    for r in &done {
-        assert!(r.end <= bytes.len() && &bytes[r.start..r.start + 4] == b"##DZ");
+    // 11 DZ blocks of accelerations behind HL/DL, 1 of GNSS; after each end (and the padding
+    // to 8 bytes) the next block starts
+    let ends = done.take();
+    assert_eq!(ends.len(), 12, "{ends:?}");
+    for e in ends {
+        let next = e.next_multiple_of(8);
+        assert_eq!(&bytes[next..next + 2], b"##", "{e}");
     }
 }

@@ -127,15 +127,18 @@ fn every_integer_type_big_endian() {
 }
 
 #[test]
-fn release_is_told_every_segment_in_order() {
+fn release_is_told_the_end_of_every_segment() {
     let bytes = std::fs::read(dir().join("npt_segments.tdms")).unwrap();
     let done = std::cell::RefCell::new(Vec::new());
-    let release = |r: std::ops::Range<usize>| done.borrow_mut().push(r);
-    let f = open(&bytes, "npt_segments.tdms").with_release(&release);
-    f.read(&[0, 4], &mut Keep::default()).unwrap();
-    let done = done.into_inner();
-    assert_eq!(done.len(), 25);
-    assert_eq!(done[0].start, 0);
-    assert!(done.windows(2).all(|w| w[0].end == w[1].start));
-    assert_eq!(done[24].end, bytes.len());
+    let release = |upto: usize| done.borrow_mut().push(upto);
+    let f = TdmsFile::open_with_release(&bytes, "npt_segments.tdms", Some(&release)).unwrap();
+    // at open (its metadata is read; the raw data is not, but given back too), then reading
+    for _ in 0..2 {
+        let ends = done.take();
+        assert_eq!(ends.len(), 25);
+        assert!(ends.windows(2).all(|w| w[0] < w[1]));
+        assert!(ends[..24].iter().all(|&e| &bytes[e..e + 4] == b"TDSm"));
+        assert_eq!(ends[24], bytes.len());
+        f.read(&[0, 4], &mut Keep::default()).unwrap();
+    }
 }

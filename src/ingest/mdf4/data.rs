@@ -8,6 +8,7 @@
 
 use super::blocks::{BadBlock, Block, HEADER, bad, block};
 use std::io::Read;
+use std::ops::Range;
 
 /// The largest inflated data block accepted (writers use a few MB; asammdf 4 MB).
 pub(super) const MAX_BLOCK: u64 = 256 << 20;
@@ -33,8 +34,6 @@ pub(super) struct Blocks<'a> {
     inflated: Vec<u8>,
     /// Scratch space for undoing a transposition.
     scratch: Vec<u8>,
-    /// Bytes of the file the last block given occupies.
-    last: Option<std::ops::Range<usize>>,
 }
 
 impl<'a> Blocks<'a> {
@@ -79,17 +78,12 @@ impl<'a> Blocks<'a> {
             visited: 0,
             inflated: Vec::new(),
             scratch: Vec::new(),
-            last: None,
         })
     }
 
-    /// The bytes of the file the last block given occupies (for releasing its pages).
-    pub fn last_range(&self) -> Option<std::ops::Range<usize>> {
-        self.last.clone()
-    }
-
-    /// The next data block's record bytes, `Ok(None)` after the last.
-    pub fn next_block(&mut self) -> Result<Option<&[u8]>, BadBlock> {
+    /// The next data block: the bytes of the file it occupies (for releasing their pages)
+    /// and its record bytes; `Ok(None)` after the last.
+    pub fn next_block(&mut self) -> Result<Option<(Range<usize>, &[u8])>, BadBlock> {
         loop {
             self.visited += 1;
             if self.visited > self.bytes.len() as u64 / 24 + 1 {
@@ -99,7 +93,8 @@ impl<'a> Blocks<'a> {
                 State::Done => return Ok(None),
                 State::Single(at) => {
                     self.state = State::Done;
-                    return Ok(Some(self.data_block(at)?.unwrap_or(&self.inflated)));
+                    let range = self.data_block(at)?;
+                    return Ok(Some((range.0, range.1.unwrap_or(&self.inflated))));
                 }
                 State::List { dl, next } => {
                     let b = block(self.bytes, dl, &[b"DL"])?;
@@ -110,7 +105,8 @@ impl<'a> Blocks<'a> {
                         if at == 0 {
                             continue;
                         }
-                        return Ok(Some(self.data_block(at)?.unwrap_or(&self.inflated)));
+                        let range = self.data_block(at)?;
+                        return Ok(Some((range.0, range.1.unwrap_or(&self.inflated))));
                     }
                     self.state = list_or_done(b.link(0));
                 }
@@ -118,16 +114,17 @@ impl<'a> Blocks<'a> {
         }
     }
 
-    /// A DT block's bytes, or `None` when it was a DZ block, now inflated into `self.inflated`.
-    fn data_block(&mut self, at: u64) -> Result<Option<&'a [u8]>, BadBlock> {
+    /// The block's place in the file, and a DT block's bytes or `None` when it was a DZ
+    /// block, now inflated into `self.inflated`.
+    fn data_block(&mut self, at: u64) -> Result<(Range<usize>, Option<&'a [u8]>), BadBlock> {
         let b = block(self.bytes, at, &[b"DT", b"DZ", b"RD"])?;
         let start = at as usize;
-        self.last = Some(start..start + HEADER + b.links.len() + b.data.len());
+        let range = start..start + HEADER + b.links.len() + b.data.len();
         if &b.id != b"DZ" {
-            return Ok(Some(b.data));
+            return Ok((range, Some(b.data)));
         }
         self.inflate(&b)?;
-        Ok(None)
+        Ok((range, None))
     }
 
     fn inflate(&mut self, b: &Block<'_>) -> Result<(), BadBlock> {

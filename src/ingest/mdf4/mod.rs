@@ -98,7 +98,7 @@ pub struct Mdf4File<'a> {
     fields: Vec<(usize, Field)>,
     groups: Vec<Group>,
     dgs: Vec<DataGroup>,
-    release: Option<&'a dyn Fn(std::ops::Range<usize>)>,
+    release: Option<&'a dyn Fn(usize)>,
 }
 
 impl std::fmt::Debug for Mdf4File<'_> {
@@ -138,6 +138,21 @@ impl<'a> Mdf4File<'a> {
     /// channel group (for the rate). Refused: a file that is not MDF 4 (MDF 3 named as such),
     /// metadata that is damaged.
     pub fn open(bytes: &'a [u8], source: &str) -> Result<Mdf4File<'a>, IngestError> {
+        Self::open_with_release(bytes, source, None)
+    }
+
+    /// [`Self::open`], and call `release(upto)` after each data block (at open and in
+    /// [`SignalFile::read`]) with the block's end, so the caller can give a memory map's pages
+    /// before it back (`madvise`), as [`crate::ingest::mcap::stream`]'s `release` does: a
+    /// mapped file's pages otherwise stay resident once touched, so memory would grow with the
+    /// file. Writers put a data group's blocks in file order; where the file interleaves data
+    /// groups or puts metadata first, released pages are touched again later and read back
+    /// in (correct, a little slower).
+    pub fn open_with_release(
+        bytes: &'a [u8],
+        source: &str,
+        release: Option<&'a dyn Fn(usize)>,
+    ) -> Result<Mdf4File<'a>, IngestError> {
         if !bytes.starts_with(b"MDF     ") && !bytes.starts_with(b"UnFinMF ") {
             return Err(IngestError::format(
                 source,
@@ -202,22 +217,13 @@ impl<'a> Mdf4File<'a> {
             fields: Vec::new(),
             groups: Vec::new(),
             dgs: Vec::new(),
-            release: None,
+            release,
         };
         file.read_groups(hd.link(0))
             .map_err(|e| refuse(source, e))?;
         file.name_signals();
         file.probe_rates();
         Ok(file)
-    }
-
-    /// Have [`SignalFile::read`] tell `release` the byte range of each data block it is done
-    /// with, so the caller can give a memory map's pages back (`madvise`); memory then stays
-    /// flat in the file's length. A range may be touched again by a later read (pages of a
-    /// mapped file are read back in).
-    pub fn with_release(mut self, release: &'a dyn Fn(std::ops::Range<usize>)) -> Self {
-        self.release = Some(release);
-        self
     }
 
     fn read_groups(&mut self, dg_first: u64) -> Result<(), BadBlock> {
@@ -391,7 +397,7 @@ impl<'a> Mdf4File<'a> {
                 dg.data_link,
                 dg.rec_id_size,
                 &dg.kinds,
-                None,
+                self.release,
                 &mut |k, rec| {
                     let t = master_time(&groups[dg.groups[k]].master, rec, index[k]);
                     index[k] += 1;

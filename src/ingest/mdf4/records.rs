@@ -140,14 +140,14 @@ pub(super) struct RecordKind {
 
 /// Walk the records of one data group. `f(group, record)` is called with the index into
 /// `kinds` and the record's bytes after its id; it returns `false` to stop. `release` is told
-/// the bytes of each data block when its records are done. The result is the damage that
+/// the end of each data block when its records are done. The result is the damage that
 /// stopped the walk, if any.
 pub(super) fn walk(
     bytes: &[u8],
     data_link: u64,
     rec_id_size: u8,
     kinds: &[RecordKind],
-    release: Option<&dyn Fn(std::ops::Range<usize>)>,
+    release: Option<&dyn Fn(usize)>,
     f: &mut dyn FnMut(usize, &[u8]) -> bool,
 ) -> Option<BadBlock> {
     let mut blocks = match Blocks::new(bytes, data_link) {
@@ -179,7 +179,12 @@ pub(super) fn walk(
             Ok(None) => break,
             Err(e) => return Some(e),
         };
-        let data = block;
+        let (range, data) = block;
+        let done = || {
+            if let Some(r) = release {
+                r(range.end);
+            }
+        };
         let mut pos = 0;
         if !carry.is_empty() {
             // Complete the record carried over from the previous block: first its header
@@ -208,6 +213,7 @@ pub(super) fn walk(
             }
             let (g, body) = split(&carry, id_size, kinds);
             if !f(g, body) {
+                done();
                 return None;
             }
             carry.clear();
@@ -218,6 +224,7 @@ pub(super) fn walk(
                 Ok(Some(n)) if n <= rest.len() => {
                     let (g, body) = split(&rest[..n], id_size, kinds);
                     if !f(g, body) {
+                        done();
                         return None;
                     }
                     pos += n;
@@ -230,9 +237,7 @@ pub(super) fn walk(
             }
         }
         offset += data.len() as u64;
-        if let (Some(r), Some(range)) = (release, blocks.last_range()) {
-            r(range);
-        }
+        done();
     }
     if !carry.is_empty() {
         return Some(bad(

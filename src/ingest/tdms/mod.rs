@@ -59,7 +59,7 @@ pub struct TdmsFile<'a> {
     signal_obj: Vec<usize>,
     properties: Vec<(String, String)>,
     start_ns: Option<i128>,
-    release: Option<&'a dyn Fn(std::ops::Range<usize>)>,
+    release: Option<&'a dyn Fn(usize)>,
 }
 
 impl std::fmt::Debug for TdmsFile<'_> {
@@ -107,6 +107,20 @@ impl<'a> TdmsFile<'a> {
     /// segment is unreadable. Damage after the first segment is found again (and reported)
     /// by [`SignalFile::read`].
     pub fn open(bytes: &'a [u8], source: &str) -> Result<TdmsFile<'a>, IngestError> {
+        Self::open_with_release(bytes, source, None)
+    }
+
+    /// [`Self::open`], and call `release(upto)` as the reader is done with the bytes before
+    /// `upto` (after each segment, at open and in [`SignalFile::read`]), so the caller can give
+    /// a memory map's pages back (`madvise`), as [`crate::ingest::mcap::stream`]'s `release`
+    /// does: a mapped file's pages otherwise stay resident once touched (and the kernel maps
+    /// cached pages around each one touched), so memory would grow with the file. Released
+    /// bytes may be touched again by a later read; their pages are then read back in.
+    pub fn open_with_release(
+        bytes: &'a [u8],
+        source: &str,
+        release: Option<&'a dyn Fn(usize)>,
+    ) -> Result<TdmsFile<'a>, IngestError> {
         if bytes.starts_with(b"TDSh") {
             return Err(IngestError::format(
                 source,
@@ -129,6 +143,11 @@ impl<'a> TdmsFile<'a> {
         loop {
             match w.next_segment() {
                 Ok(Some(seg)) => {
+                    // Only the metadata was read, but the kernel maps cached pages around
+                    // it: all up to the segment's end is given back.
+                    if let Some(r) = release {
+                        r(seg.raw_end);
+                    }
                     let ext = extent(&seg);
                     for (e, &(id, ix, _)) in seg.entries.iter().enumerate() {
                         if samples.len() <= id {
@@ -170,7 +189,7 @@ impl<'a> TdmsFile<'a> {
             signal_obj: Vec::new(),
             properties: Vec::new(),
             start_ns: None,
-            release: None,
+            release,
         };
         let mut skipped = Vec::new();
         for (id, obj) in w.objects.iter().enumerate() {
@@ -235,16 +254,7 @@ impl<'a> TdmsFile<'a> {
     }
 }
 
-impl<'a> TdmsFile<'a> {
-    /// Have [`SignalFile::read`] tell `release` the byte range of each segment it is done
-    /// with, so the caller can give a memory map's pages back (`madvise`); memory then stays
-    /// flat in the file's length. A range may be touched again by a later read (pages of a
-    /// mapped file are read back in).
-    pub fn with_release(mut self, release: &'a dyn Fn(std::ops::Range<usize>)) -> Self {
-        self.release = Some(release);
-        self
-    }
-}
+impl<'a> TdmsFile<'a> {}
 
 impl SignalFile for TdmsFile<'_> {
     fn format_name(&self) -> String {
@@ -318,7 +328,7 @@ impl SignalFile for TdmsFile<'_> {
             }
             let partial = deliver(&seg, self.bytes, &mut chans, sink)?;
             if let Some(r) = self.release {
-                r(seg.start..seg.raw_end);
+                r(seg.raw_end);
             }
             if let Some(cut) = seg.cut {
                 end.damage = Some(cut);
