@@ -8,7 +8,6 @@
 
 use super::blocks::{BadBlock, Block, HEADER, bad, block};
 use std::io::Read;
-use std::ops::Range;
 
 /// The largest inflated data block accepted (writers use a few MB; asammdf 4 MB).
 pub(super) const MAX_BLOCK: u64 = 256 << 20;
@@ -81,9 +80,9 @@ impl<'a> Blocks<'a> {
         })
     }
 
-    /// The next data block: the bytes of the file it occupies (for releasing their pages)
-    /// and its record bytes; `Ok(None)` after the last.
-    pub fn next_block(&mut self) -> Result<Option<(Range<usize>, &[u8])>, BadBlock> {
+    /// The next data block: the byte where it ends in the file (for releasing the pages
+    /// before it) and its record bytes; `Ok(None)` after the last.
+    pub fn next_block(&mut self) -> Result<Option<(usize, &[u8])>, BadBlock> {
         loop {
             self.visited += 1;
             if self.visited > self.bytes.len() as u64 / 24 + 1 {
@@ -93,8 +92,8 @@ impl<'a> Blocks<'a> {
                 State::Done => return Ok(None),
                 State::Single(at) => {
                     self.state = State::Done;
-                    let range = self.data_block(at)?;
-                    return Ok(Some((range.0, range.1.unwrap_or(&self.inflated))));
+                    let block = self.data_block(at)?;
+                    return Ok(Some((block.0, block.1.unwrap_or(&self.inflated))));
                 }
                 State::List { dl, next } => {
                     let b = block(self.bytes, dl, &[b"DL"])?;
@@ -105,8 +104,8 @@ impl<'a> Blocks<'a> {
                         if at == 0 {
                             continue;
                         }
-                        let range = self.data_block(at)?;
-                        return Ok(Some((range.0, range.1.unwrap_or(&self.inflated))));
+                        let block = self.data_block(at)?;
+                        return Ok(Some((block.0, block.1.unwrap_or(&self.inflated))));
                     }
                     self.state = list_or_done(b.link(0));
                 }
@@ -114,17 +113,16 @@ impl<'a> Blocks<'a> {
         }
     }
 
-    /// The block's place in the file, and a DT block's bytes or `None` when it was a DZ
+    /// Where the block ends in the file, and a DT block's bytes or `None` when it was a DZ
     /// block, now inflated into `self.inflated`.
-    fn data_block(&mut self, at: u64) -> Result<(Range<usize>, Option<&'a [u8]>), BadBlock> {
+    fn data_block(&mut self, at: u64) -> Result<(usize, Option<&'a [u8]>), BadBlock> {
         let b = block(self.bytes, at, &[b"DT", b"DZ", b"RD"])?;
-        let start = at as usize;
-        let range = start..start + HEADER + b.links.len() + b.data.len();
+        let end = at as usize + HEADER + b.links.len() + b.data.len();
         if &b.id != b"DZ" {
-            return Ok((range, Some(b.data)));
+            return Ok((end, Some(b.data)));
         }
         self.inflate(&b)?;
-        Ok((range, None))
+        Ok((end, None))
     }
 
     fn inflate(&mut self, b: &Block<'_>) -> Result<(), BadBlock> {

@@ -179,10 +179,10 @@ pub(super) fn walk(
             Ok(None) => break,
             Err(e) => return Some(e),
         };
-        let (range, data) = block;
+        let (end, data) = block;
         let done = || {
             if let Some(r) = release {
-                r(range.end);
+                r(end);
             }
         };
         let mut pos = 0;
