@@ -48,9 +48,16 @@ pub const WINDOW: usize = 16_384;
 /// Records read at open to tell whether a master is a uniform ramp, and its rate.
 const PROBE: usize = 1024;
 
-/// Whether `head` starts an MDF 4 file (the `MDF     ` id and a version 4.x).
+/// Whether `head` (at least the first 10 bytes) starts an MDF 4 file: the `MDF     ` id (or
+/// `UnFinMF ` of a file its writer did not finalize) and a version 4.x.
 pub fn is_mdf4(head: &[u8]) -> bool {
-    head.starts_with(b"MDF     ") && head.get(8..10) == Some(b"4.")
+    is_mdf(head) && head.get(8..10) == Some(b"4.")
+}
+
+/// Whether `head` (8 bytes are enough) starts an MDF file of any version: a format registry
+/// sends these to [`Mdf4File::open`], which refuses MDF 3 with an error that says so.
+pub fn is_mdf(head: &[u8]) -> bool {
+    head.starts_with(b"MDF     ") || head.starts_with(b"UnFinMF ")
 }
 
 /// A channel group's time base.
@@ -153,7 +160,7 @@ impl<'a> Mdf4File<'a> {
         source: &str,
         release: Option<&'a dyn Fn(usize)>,
     ) -> Result<Mdf4File<'a>, IngestError> {
-        if !bytes.starts_with(b"MDF     ") && !bytes.starts_with(b"UnFinMF ") {
+        if !is_mdf(bytes) {
             return Err(IngestError::format(
                 source,
                 format!(

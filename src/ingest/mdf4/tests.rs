@@ -265,7 +265,8 @@ fn mdf3_and_other_bytes_are_refused() {
         e.contains("MDF version 3.30") && e.contains("MDF 4 only"),
         "{e}"
     );
-    assert!(!is_mdf4(&v3));
+    assert!(!is_mdf4(&v3) && is_mdf(&v3[..8]));
+    assert!(is_mdf4(b"MDF     4.10    ") && is_mdf4(b"UnFinMF 4.20"));
     let e = Mdf4File::open(b"TDSm", "x.mf4").unwrap_err().to_string();
     assert!(e.contains("not an MDF file"), "{e}");
 }

@@ -44,10 +44,15 @@ use meta::{ObjKind, Object, Stop, Walker};
 use raw::{Chan, deliver, extent};
 use value::Value;
 
-/// Whether `head` (the first bytes of a file) starts a TDMS file (`TDSm`; the `TDSh` of a
-/// `.tdms_index` file is not one).
+/// Whether `head` (the first 4 bytes of a file are enough) starts a TDMS file (`TDSm`).
 pub fn is_tdms(head: &[u8]) -> bool {
     head.starts_with(b"TDSm")
+}
+
+/// Whether `head` starts a `.tdms_index` file (`TDSh`): a format registry sends these to
+/// [`TdmsFile::open`] too, which refuses them with a pointer to the `.tdms` file.
+pub fn is_tdms_index(head: &[u8]) -> bool {
+    head.starts_with(b"TDSh")
 }
 
 /// A TDMS file opened over its bytes (a memory map or a buffer).
@@ -121,7 +126,7 @@ impl<'a> TdmsFile<'a> {
         source: &str,
         release: Option<&'a dyn Fn(usize)>,
     ) -> Result<TdmsFile<'a>, IngestError> {
-        if bytes.starts_with(b"TDSh") {
+        if is_tdms_index(bytes) {
             return Err(IngestError::format(
                 source,
                 "this is a TDMS index file (`.tdms_index`); give the `.tdms` file beside it (the index is not needed)",

@@ -120,7 +120,7 @@ fn index_files_and_other_bytes_are_refused() {
     assert!(e.to_string().contains("index file"), "{e}");
     let e = TdmsFile::open(b"PK\x03\x04", "x.tdms").unwrap_err();
     assert!(e.to_string().contains("not a TDMS file"), "{e}");
-    assert!(!is_tdms(b"TDSh") && is_tdms(b"TDSm\x0e\0\0\0"));
+    assert!(!is_tdms(b"TDSh") && is_tdms_index(b"TDSh") && is_tdms(b"TDSm\x0e\0\0\0"));
 }
 
 #[test]
