@@ -16,7 +16,12 @@ fn open<'a>(bytes: &'a [u8], name: &str) -> Mdf4File<'a> {
 #[test]
 fn every_mdf4_file_gives_the_source_samples() {
     let m = manifest();
-    for name in ["mdf_plain.mf4", "mdf_dz.mf4", "mdf_extra.mf4"] {
+    for name in [
+        "mdf_plain.mf4",
+        "mdf_dz.mf4",
+        "mdf_dz_small.mf4",
+        "mdf_extra.mf4",
+    ] {
         let bytes = std::fs::read(dir().join(name)).unwrap();
         assert!(is_mdf4(&bytes), "{name}");
         let f = open(&bytes, name);

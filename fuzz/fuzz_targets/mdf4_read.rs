@@ -12,7 +12,7 @@ use libfuzzer_sys::fuzz_target;
 
 const SEEDS: [&[u8]; 2] = [
     include_bytes!("../../tests/data/formats/mdf_extra.mf4"),
-    include_bytes!("../../tests/data/formats/mdf_dz.mf4"),
+    include_bytes!("../../tests/data/formats/mdf_dz_small.mf4"),
 ];
 
 fuzz_target!(|data: &[u8]| {

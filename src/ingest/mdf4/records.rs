@@ -161,6 +161,12 @@ pub(super) fn walk(
             format!("record id size {id_size}, expected 0, 1, 2, 4 or 8"),
         ));
     }
+    if id_size == 0 && kinds.iter().any(|k| k.len == Some(0)) {
+        return Some(bad(
+            data_link,
+            "records of 0 bytes (a channel group with no data bytes)",
+        ));
+    }
     if id_size == 0 && kinds.len() != 1 {
         return Some(bad(
             data_link,

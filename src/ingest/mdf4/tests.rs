@@ -270,3 +270,27 @@ fn mdf3_and_other_bytes_are_refused() {
     let e = Mdf4File::open(b"TDSm", "x.mf4").unwrap_err().to_string();
     assert!(e.contains("not an MDF file"), "{e}");
 }
+
+#[test]
+fn records_of_no_bytes_are_damage_not_a_hang() {
+    let mut b = Builder::new();
+    let t = b.cn(0, "t", 0, 3, 1, 0, 0, 0);
+    let cg = b.cg(0, t, "empty", 0, 5, 0);
+    let dt = b.add("DT", &[], &[0; 16]);
+    let dg = b.add("DG", &[0, cg, dt, 0], &[0; 8]);
+    let bytes = b.finish(dg, 0);
+    let f = Mdf4File::open(&bytes, "z.mf4").unwrap();
+    assert!(f.signals().is_empty());
+    let d = walk(
+        &bytes,
+        dt,
+        0,
+        &[RecordKind {
+            record_id: 0,
+            len: Some(0),
+        }],
+        None,
+        &mut |_, _| true,
+    );
+    assert!(d.unwrap().message.contains("records of 0 bytes"));
+}

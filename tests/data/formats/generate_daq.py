@@ -29,6 +29,7 @@ and `{"speed_kmh"}` at 1 Hz on `/gps/speed`). The files:
   0.01 km/h per count).
 - `mdf_dz.mf4`: the same content saved with `compression=2` (transposed deflate DZ blocks,
   behind HL/DL lists).
+- `mdf_dz_small.mf4`: 2 s of the same in 8 KB transposed-deflate DZ blocks (the fuzz seed).
 - `mdf_extra.mf4`: 2 s of AB1_Z with invalidation bits on some samples, a group whose time
   master is irregular (stamped), and `Temp` in two groups (a repeated name).
 
@@ -452,6 +453,25 @@ def write_mdf(acc, gps_t, gps_v, manifest, out_dir=HERE, check=True):
             check_with_asammdf(out, manifest[fname], acc, gps_v)
 
 
+def write_mdf_small_dz(acc, gps_t, gps_v, manifest):
+    """2 s in transposed-deflate DZ blocks of 8 KB behind HL/DL: the fuzz target's seed."""
+    from asammdf import MDF
+
+    n = 2 * RATE
+    mdf = MDF(version="4.10")
+    mdf.configure(write_fragment_size=8 * 1024)
+    mdf.header.start_time = START
+    accel, gnss = mdf_signals(acc, gps_t[:2], gps_v[:2], n)
+    mdf.append(accel, acq_name="Accelerations")
+    mdf.append(gnss, acq_name="GNSS")
+    out = os.path.join(HERE, "mdf_dz_small.mf4")
+    mdf.save(out, overwrite=True, compression=2)
+    mdf.close()
+    entry = mdf_entry(n, gps_t[:2], gps_v[:2])
+    manifest["mdf_dz_small.mf4"] = entry
+    check_with_asammdf(out, entry, acc, gps_v)
+
+
 def write_mdf_extra(acc, manifest):
     """Invalidation bits, an irregular master, and one channel name in two groups."""
     from asammdf import MDF, Signal
@@ -515,6 +535,7 @@ def main():
     write_hand_incremental(acc, manifest)
     write_hand_bigendian(acc, manifest)
     write_mdf(acc, gps_t, gps_v, manifest)
+    write_mdf_small_dz(acc, gps_t, gps_v, manifest)
     write_mdf_extra(acc, manifest)
     with open(os.path.join(HERE, "manifest.json"), "w") as f:
         json.dump(manifest, f, indent=1)
