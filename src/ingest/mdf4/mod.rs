@@ -29,7 +29,7 @@
 //! time base, not signals. Units: the channel's unit (TX or MD block), else its conversion's.
 //!
 //! Streaming: metadata is read at open (a few hundred bytes per channel); [`SignalFile::read`]
-//! then walks each data group's blocks once, one block at a time (see [`data`]), and delivers
+//! then walks each data group's blocks once, one block at a time (a DZ block inflated into a reused buffer), and delivers
 //! windows of at most [`WINDOW`] records. The wanted channels of one data group progress
 //! together; data groups are read one after another, the smaller first.
 
