@@ -29,9 +29,10 @@
 //! time base, not signals. Units: the channel's unit (TX or MD block), else its conversion's.
 //!
 //! Streaming: metadata is read at open (a few hundred bytes per channel); [`SignalFile::read`]
-//! then walks each data group's blocks once, one block at a time (a DZ block inflated into a reused buffer), and delivers
-//! windows of at most [`WINDOW`] records. The wanted channels of one data group progress
-//! together; data groups are read one after another, the smaller first.
+//! then walks each data group's blocks once, one block at a time (a DZ block is inflated into
+//! a reused buffer), and delivers windows of at most [`WINDOW`] records. The wanted channels
+//! of one data group progress together; data groups are read one after another, the smaller
+//! first. [`Mdf4File::open_with_release`] lets the caller give back a map's pages as it goes.
 
 mod blocks;
 mod data;

@@ -30,9 +30,10 @@
 //!
 //! Streaming: [`TdmsFile::open`] walks the segments' metadata once (jumping over the raw
 //! data); [`SignalFile::read`] walks them again and decodes the wanted channels' raw data
-//! straight from the bytes in windows of at most 16384 values, segment by segment,
-//! so memory stays flat whatever the file's length. Lengths in a damaged file are checked
-//! against the bytes there are before anything is read or allocated.
+//! straight from the bytes in windows of at most 16384 values, segment by segment, so memory
+//! stays flat whatever the file's length ([`TdmsFile::open_with_release`] lets the caller give
+//! back a map's pages as it goes). Lengths in a damaged file are checked against the bytes
+//! there are before anything is read or allocated.
 
 mod meta;
 mod raw;
