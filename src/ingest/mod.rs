@@ -30,9 +30,11 @@ pub(crate) mod grid;
 pub mod inspect;
 pub mod json;
 pub mod mcap;
+pub mod mdf4;
 pub mod nmea;
 pub mod registry;
 pub mod source;
+pub mod tdms;
 
 pub use error::IngestError;
 pub use grid::MAX_GAP_S;

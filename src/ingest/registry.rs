@@ -44,7 +44,22 @@ pub fn boxed<'a, F: SignalFile + 'a>(
 }
 
 /// The formats of named signals this build reads. Adding a format is adding its line here.
-pub static SIGNAL_FORMATS: &[SignalFormat] = &[];
+pub static SIGNAL_FORMATS: &[SignalFormat] = &[
+    SignalFormat {
+        name: "TDMS",
+        extensions: &["tdms", "tdms_index"],
+        // An index file is routed to the reader, which refuses it with the reason.
+        magic: |h| super::tdms::is_tdms(h) || super::tdms::is_tdms_index(h),
+        open: |b, s| boxed(super::tdms::TdmsFile::open(b, s)),
+    },
+    SignalFormat {
+        name: "MDF4",
+        extensions: &["mf4", "mdf"],
+        // Any MDF version: the reader refuses MDF 3 with a conversion hint.
+        magic: super::mdf4::is_mdf,
+        open: |b, s| boxed(super::mdf4::Mdf4File::open(b, s)),
+    },
+];
 
 /// The generic MCAP reader (ROS 2 CDR, protobuf, JSON messages, any field path) for MCAP files
 /// that are not in bogieval's JSON-block layout; `None` in a build without it, where every
