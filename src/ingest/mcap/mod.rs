@@ -9,6 +9,7 @@
 //! (log_time clock, ns); every time in the recording is in s from it.
 
 mod read;
+mod records;
 mod stream;
 mod write;
 

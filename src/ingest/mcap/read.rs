@@ -15,6 +15,7 @@
 //! the f32 channels plus a few batches; the streaming read ([`super::stream`]) hands the
 //! samples on and holds only the batches.
 
+use super::records::{Records, SummaryChannels};
 use super::{ACCEL_SCHEMA, MESSAGE_ENCODING, SCHEMA_ENCODING, SPEED_SCHEMA};
 use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::config::ChannelsConfig;
@@ -25,7 +26,6 @@ use crate::ingest::grid::{
 use crate::ingest::json::parse_accel;
 use crate::recording::{Damage, Recording, SpeedSample};
 use mcap::records::Record;
-use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use rayon::prelude::*;
 use std::collections::{BTreeSet, HashMap};
 
@@ -34,10 +34,6 @@ pub const BATCH_BYTES: usize = 4 << 20;
 
 /// Batches the filling thread may have ready before the parsing catches up.
 const BATCHES_AHEAD: usize = 1;
-
-/// Largest record (or decompressed chunk) accepted, bytes: guards against absurd lengths in a
-/// damaged file. The limit for a file is 64 times its size, at least 64 MiB, at most this.
-const RECORD_LIMIT: usize = 512 << 20;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Role {
@@ -101,24 +97,14 @@ pub(super) struct Stream<'a> {
     bytes: &'a [u8],
     pub(super) source: &'a str,
     cfg: &'a ChannelsConfig,
-    reader: LinearReader,
-    pub(super) fed: usize,
-    pub(super) done: bool,
+    pub(super) records: Records<'a>,
     past_data_end: bool,
     catalog: Catalog,
     pub(super) seen: [bool; 4],
     pub(super) speed: Vec<(u64, f64)>,
     first_accel_ns: Option<u64>,
-    pub(super) damage: Option<(u64, String)>,
     pub(super) error: Option<IngestError>,
     pub(super) warnings: Vec<String>,
-    /// Whether a damaged chunk may be skipped (not in strict reading).
-    skip_damaged_chunks: bool,
-    /// Where reading last resumed after a skipped chunk (a record boundary; 8 at the start).
-    resumed_at: usize,
-    /// Damaged chunks skipped: (byte offset of the chunk record, its first and last message
-    /// log time as its header gives them, ns, what was wrong).
-    skipped: Vec<(usize, u64, u64, String)>,
 }
 
 /// The schemas and channels the file has defined so far.
@@ -127,8 +113,8 @@ struct Catalog {
     schemas: HashMap<u16, (String, String)>,
     channels: HashMap<u16, ChanInfo>,
     topics: BTreeSet<String>,
-    /// The summary section's channels, once read (see [`Catalog::channel_from_summary`]).
-    summary: Option<HashMap<u16, std::sync::Arc<mcap::Channel<'static>>>>,
+    /// The summary section's channels (see [`Catalog::channel_from_summary`]).
+    summary: SummaryChannels,
 }
 
 impl Catalog {
@@ -145,15 +131,7 @@ impl Catalog {
         id: u16,
         warnings: &mut Vec<String>,
     ) -> Option<Role> {
-        if self.summary.is_none() {
-            let channels = mcap::Summary::read(bytes)
-                .ok()
-                .flatten()
-                .map(|s| s.channels)
-                .unwrap_or_default();
-            self.summary = Some(channels);
-        }
-        let ch = self.summary.as_ref()?.get(&id)?.clone();
+        let ch = self.summary.get(bytes, id)?;
         if let Some(schema) = &ch.schema {
             self.schemas
                 .entry(schema.id)
@@ -227,15 +205,6 @@ impl Catalog {
     }
 }
 
-/// Reader options for a file of `file_len` bytes: chunk CRCs checked before a chunk's
-/// messages are used, and no record may claim more than 64 times the file (at least 64 MiB, at
-/// most [`RECORD_LIMIT`]), so a corrupt length cannot make the reader allocate gigabytes.
-fn reader_options(file_len: usize) -> LinearReaderOptions {
-    LinearReaderOptions::default()
-        .with_prevalidate_chunk_crcs(true)
-        .with_record_length_limit(file_len.saturating_mul(64).clamp(64 << 20, RECORD_LIMIT))
-}
-
 /// What the record loop does besides placing samples: nothing for a whole-file read; a
 /// streaming read hands the placed samples on.
 pub(super) trait Hooks {
@@ -266,20 +235,14 @@ impl<'a> Stream<'a> {
             bytes,
             source,
             cfg,
-            reader: LinearReader::new_with_options(reader_options(bytes.len())),
-            fed: 0,
-            done: false,
+            records: Records::new(bytes, strict),
             past_data_end: false,
             catalog: Catalog::default(),
             seen: [false; 4],
             speed: Vec::new(),
             first_accel_ns: None,
-            damage: None,
             error: None,
             warnings: Vec::new(),
-            skip_damaged_chunks: !strict,
-            resumed_at: 8,
-            skipped: Vec::new(),
         }
     }
 
@@ -307,7 +270,7 @@ impl<'a> Stream<'a> {
                 while let Ok(mut b) = empty_rx.recv() {
                     b.clear();
                     self.fill(&mut b);
-                    b.fed = self.fed;
+                    b.fed = self.records.fed();
                     b.first_accel_ns = self.first_accel_ns;
                     let last = b.items.is_empty();
                     if full_tx.send(b).is_err() || last {
@@ -357,8 +320,9 @@ impl<'a> Stream<'a> {
 
     /// Turn the skipped damaged chunks into warnings.
     pub(super) fn note_skipped(&mut self) {
-        for (off, t_a, t_b, m) in std::mem::take(&mut self.skipped) {
-            let (a, b) = (self.rel_s(t_a), self.rel_s(t_b));
+        for sk in self.records.take_skipped() {
+            let (off, m) = (sk.offset, sk.message);
+            let (a, b) = (self.rel_s(sk.start_ns), self.rel_s(sk.end_ns));
             let source = self.source;
             self.warnings.push(format!(
                 "{source}: the chunk at byte {off} (messages from t = {a:.3} to {b:.3} s) is damaged ({m}) and was skipped: its data is missing (flagged as a block gap), the rest of the file was read"
@@ -372,168 +336,102 @@ impl<'a> Stream<'a> {
 
     /// Read records until the batch holds [`BATCH_BYTES`] or the file ends.
     fn fill(&mut self, batch: &mut Batch) {
-        while !self.done && batch.data.len() < BATCH_BYTES {
-            let ev = match self.reader.next_event() {
-                None => {
-                    self.done = true;
-                    break;
-                }
-                Some(ev) => ev,
-            };
-            match ev {
-                Err(e) => {
-                    let message = e.to_string();
-                    if !self.skip_damaged_chunk(&message) {
-                        self.damage = Some((self.fed as u64, message));
-                        self.done = true;
+        while !self.records.done() && batch.data.len() < BATCH_BYTES {
+            let (catalog, cfg, source, bytes) =
+                (&mut self.catalog, self.cfg, self.source, self.bytes);
+            let (warnings, error, speed) = (&mut self.warnings, &mut self.error, &mut self.speed);
+            let (seen, first_accel_ns, past_data_end) = (
+                &mut self.seen,
+                &mut self.first_accel_ns,
+                &mut self.past_data_end,
+            );
+            let flow = self.records.next_with(|rec| {
+                match rec {
+                    Record::Schema { header, .. } => {
+                        catalog
+                            .schemas
+                            .insert(header.id, (header.name, header.encoding));
                     }
-                }
-                Ok(LinearReadEvent::ReadRequest(n)) => {
-                    let m = n.min(self.bytes.len() - self.fed);
-                    let buf = self.reader.insert(m);
-                    buf.copy_from_slice(&self.bytes[self.fed..self.fed + m]);
-                    self.reader.notify_read(m);
-                    self.fed += m;
-                }
-                Ok(LinearReadEvent::Record { opcode, data }) => {
-                    let rec = match mcap::parse_record(opcode, data) {
-                        Ok(r) => r,
-                        Err(e) => {
-                            self.damage = Some((self.fed as u64, e.to_string()));
-                            self.done = true;
-                            break;
+                    Record::Channel(ch) => {
+                        let role = role_of(cfg, &ch.topic);
+                        catalog.topics.insert(ch.topic.clone());
+                        if let Err(e) = catalog.check_channel(source, warnings, role, &ch) {
+                            *error = Some(e);
+                            return Flow::Stop;
                         }
-                    };
-                    match rec {
-                        Record::Schema { header, .. } => {
-                            self.catalog
-                                .schemas
-                                .insert(header.id, (header.name, header.encoding));
-                        }
-                        Record::Channel(ch) => {
-                            let role = role_of(self.cfg, &ch.topic);
-                            self.catalog.topics.insert(ch.topic.clone());
-                            if let Err(e) = self.catalog.check_channel(
-                                self.source,
-                                &mut self.warnings,
-                                role,
-                                &ch,
-                            ) {
-                                self.error = Some(e);
-                                self.done = true;
-                                break;
-                            }
-                            self.catalog.channels.insert(ch.id, ChanInfo { role });
-                        }
-                        Record::Message { header, data } if !self.past_data_end => {
-                            let known = match self.catalog.channels.get(&header.channel_id) {
-                                Some(ci) => Some(ci.role),
-                                None => self.catalog.channel_from_summary(
-                                    self.bytes,
-                                    self.cfg,
-                                    self.source,
-                                    header.channel_id,
-                                    &mut self.warnings,
-                                ),
-                            };
-                            let role = match known {
-                                Some(role) => role,
-                                None => {
-                                    self.damage = Some((
-                                        self.fed as u64,
-                                        format!(
-                                            "message {} refers to channel id {} that no channel record defined",
-                                            header.sequence, header.channel_id
-                                        ),
-                                    ));
-                                    self.done = true;
-                                    break;
-                                }
-                            };
-                            match role {
-                                Role::Accel(c) => {
-                                    self.seen[c.index()] = true;
-                                    self.first_accel_ns.get_or_insert(header.log_time);
-                                    let start = batch.data.len();
-                                    batch.data.extend_from_slice(&data);
-                                    batch.items.push((
-                                        c.index() as u8,
-                                        header.log_time,
-                                        start,
-                                        batch.data.len(),
-                                    ));
-                                }
-                                Role::Speed => match parse_speed(&data) {
-                                    Ok(v) => {
-                                        self.speed.push((header.log_time, v));
-                                        batch.speed.push((header.log_time, v));
-                                    }
-                                    Err((found, expected)) => {
-                                        self.error = Some(IngestError::Message {
-                                            file: self.source.to_string(),
-                                            topic: self.cfg.speed_topic.clone(),
-                                            t_s: self.rel_s(header.log_time),
-                                            found,
-                                            expected,
-                                        });
-                                        self.done = true;
-                                        break;
-                                    }
-                                },
-                                Role::Other => {}
-                            }
-                        }
-                        Record::DataEnd(_) => self.past_data_end = true,
-                        _ => {}
+                        catalog.channels.insert(ch.id, ChanInfo { role });
                     }
+                    Record::Message { header, data } if !*past_data_end => {
+                        let known = match catalog.channels.get(&header.channel_id) {
+                            Some(ci) => Some(ci.role),
+                            None => catalog.channel_from_summary(
+                                bytes,
+                                cfg,
+                                source,
+                                header.channel_id,
+                                warnings,
+                            ),
+                        };
+                        let Some(role) = known else {
+                            return Flow::Damage(format!(
+                                "message {} refers to channel id {} that no channel record defined",
+                                header.sequence, header.channel_id
+                            ));
+                        };
+                        match role {
+                            Role::Accel(c) => {
+                                seen[c.index()] = true;
+                                first_accel_ns.get_or_insert(header.log_time);
+                                let start = batch.data.len();
+                                batch.data.extend_from_slice(&data);
+                                batch.items.push((
+                                    c.index() as u8,
+                                    header.log_time,
+                                    start,
+                                    batch.data.len(),
+                                ));
+                            }
+                            Role::Speed => match parse_speed(&data) {
+                                Ok(v) => {
+                                    speed.push((header.log_time, v));
+                                    batch.speed.push((header.log_time, v));
+                                }
+                                Err((found, expected)) => {
+                                    let base = first_accel_ns.unwrap_or(header.log_time);
+                                    *error = Some(IngestError::Message {
+                                        file: source.to_string(),
+                                        topic: cfg.speed_topic.clone(),
+                                        t_s: (header.log_time as f64 - base as f64) / 1e9,
+                                        found,
+                                        expected,
+                                    });
+                                    return Flow::Stop;
+                                }
+                            },
+                            Role::Other => {}
+                        }
+                    }
+                    Record::DataEnd(_) => *past_data_end = true,
+                    _ => {}
                 }
+                Flow::Continue
+            });
+            match flow {
+                None | Some(Flow::Continue) => {}
+                Some(Flow::Stop) => self.records.finish(),
+                Some(Flow::Damage(m)) => self.records.stop(m),
             }
         }
     }
+}
 
-    /// If the reader failed inside a chunk record whose framing is intact, start a fresh
-    /// reader on the record after it and note the chunk as skipped. False when that is not
-    /// possible (not in a chunk, framing broken, strict reading), so reading stops there.
-    fn skip_damaged_chunk(&mut self, message: &str) -> bool {
-        const OP_CHUNK: u8 = 0x06;
-        if !self.skip_damaged_chunks {
-            return false;
-        }
-        let b = self.bytes;
-        let mut at = self.resumed_at;
-        while at + 9 <= b.len() {
-            let op = b[at];
-            let len = u64::from_le_bytes(b[at + 1..at + 9].try_into().expect("8 bytes"));
-            let Some(end) = (at as u64 + 9)
-                .checked_add(len)
-                .filter(|&e| e <= b.len() as u64)
-            else {
-                return false;
-            };
-            let end = end as usize;
-            if self.fed <= end {
-                // The record the reader was in when it failed: only a whole chunk that lies
-                // after the last resume point is skipped, so every skip moves forward.
-                if op != OP_CHUNK || at >= self.fed {
-                    return false;
-                }
-                self.reader = LinearReader::new_with_options(
-                    reader_options(self.bytes.len()).with_skip_start_magic(true),
-                );
-                self.fed = end;
-                self.resumed_at = end;
-                let time = |k: usize| {
-                    b.get(at + 9 + k..at + 17 + k)
-                        .map_or(0, |t| u64::from_le_bytes(t.try_into().expect("8 bytes")))
-                };
-                self.skipped
-                    .push((at, time(0), time(8), message.to_string()));
-                return true;
-            }
-            at = end;
-        }
-        false
-    }
+/// What the record loop does after a record.
+enum Flow {
+    Continue,
+    /// An error of ours was set: stop reading.
+    Stop,
+    /// The file is damaged here, for this reason: stop reading.
+    Damage(String),
 }
 
 fn topic(cfg: &ChannelsConfig, c: Channel) -> &str {
@@ -643,11 +541,11 @@ pub fn read(
         return Err(e);
     }
     let damage_note = st
-        .damage
-        .as_ref()
+        .records
+        .damage()
         .map(|(off, m)| format!(" (the file is damaged at byte {off}: {m})"))
         .unwrap_or_default();
-    if let Some((off, m)) = &st.damage
+    if let Some((off, m)) = st.records.damage()
         && *off <= 8
         && !st.seen.iter().any(|&s| s)
     {
@@ -749,7 +647,7 @@ pub fn read(
         warnings,
         damage: None,
     };
-    if let Some((off, message)) = st.damage {
+    if let Some((off, message)) = st.records.take_damage() {
         let last_good_t_s = len as f64 / rate;
         if strict {
             return Err(IngestError::Damaged {

@@ -231,7 +231,7 @@ pub fn stream(
     if st.error.is_some() {
         return Err(NotStreamed("a read error"));
     }
-    if st.damage.is_some() && strict {
+    if st.records.damage().is_some() && strict {
         return Err(NotStreamed("damage in a strict read"));
     }
     for c in CHANNELS {
@@ -270,7 +270,7 @@ pub fn stream(
             warnings.push(format!("{source}: {w}"));
         }
     }
-    let damage = st.damage.take().map(|(off, message)| {
+    let damage = st.records.take_damage().map(|(off, message)| {
         let last_good_t_s = len as f64 / rate;
         warnings.push(damage_warning(source, off, &message, last_good_t_s));
         Damage {
