@@ -8,12 +8,20 @@
 //! Time base: `Recording::t0_abs_ns` is the earliest first-sample time over the four channels
 //! (log_time clock, ns); every time in the recording is in s from it.
 
+mod cdr;
+mod json_fields;
+mod layout;
+mod protobuf;
+mod rate;
 mod read;
 mod records;
+mod ros2msg;
+mod signals;
 mod stream;
 mod write;
 
 pub use read::read;
+pub use signals::{McapSignals, PEEK_BYTES, STAMPED_BATCH, open_signals};
 pub use stream::{NotStreamed, stream};
 pub use write::{McapCompression, McapWriteOptions, SpeedUnit, write};
 
