@@ -9,6 +9,15 @@
 //! - `block_parser_1thread`: bogieval's own block parser (`ingest::json::parse_accel`) over
 //!   every acceleration payload, already decompressed, one thread;
 //! - `read`: `ingest::mcap::read`, the full reader (dedicated parser, rayon batches, grid).
+//!
+//! Group `signals_<m>min`: the same four channels in the layouts of `tests/data/formats/`
+//! (`tests/support/mcap_layouts.rs`), zstd chunks, read as signal files
+//! (`ingest::mcap::open_signals` and `read` of the four acceleration fields into a sink that
+//! counts): ROS 2 CDR `float32[]` blocks, protobuf blocks, JSON blocks, and sensor_msgs/Imu one
+//! message per sample (that one for at most 2 min: an hour of it is 29.5 M messages, about
+//! 10 GB of CDR). Each with its `_floor` (mcap's `MessageStream` touching every payload), and
+//! for protobuf `dynamicmessage_1thread`: prost-reflect's `DynamicMessage::decode` of every
+//! payload, already decompressed (the way the reader does not take).
 
 use bogieval::ingest::json::parse_accel;
 use bogieval::ingest::mcap::{self as imcap, McapWriteOptions};
@@ -16,6 +25,9 @@ use bogieval::{Config, PerChannel, Recording};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::io::Cursor;
+
+#[path = "../tests/support/mcap_layouts.rs"]
+mod layouts;
 
 fn synth(minutes: f64) -> Recording {
     let rate = 2048.0;
@@ -153,5 +165,100 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// Counts the samples handed over.
+struct Count(u64);
+
+impl bogieval::ingest::source::PieceSink for Count {
+    fn piece(
+        &mut self,
+        _: usize,
+        p: bogieval::ingest::source::Piece<'_>,
+    ) -> Result<(), bogieval::ingest::IngestError> {
+        use bogieval::ingest::source::Piece;
+        self.0 += match p {
+            Piece::Block { values, .. } | Piece::Stamped { values, .. } => values.len() as u64,
+        };
+        Ok(())
+    }
+}
+
+fn bench_signals(c: &mut Criterion) {
+    use bogieval::ingest::source::SignalFile;
+    use layouts::Kind;
+    let minutes: f64 = std::env::var("BOGIEVAL_BENCH_MINUTES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10.0);
+    let mut g = c.benchmark_group(format!("signals_{minutes}min"));
+    g.sample_size(10);
+    for (kind, name) in [
+        (Kind::Ros2Blocks, "ros2_blocks"),
+        (Kind::ProtobufBlocks, "protobuf_blocks"),
+        (Kind::JsonBlocks, "json_blocks"),
+        (Kind::Ros2Imu, "ros2_imu"),
+    ] {
+        let m = if kind == Kind::Ros2Imu {
+            minutes.min(2.0)
+        } else {
+            minutes
+        };
+        let bytes = layouts::write(kind, m * 60.0, true);
+        let messages = mcap::MessageStream::new(&bytes).unwrap().count();
+        eprintln!(
+            "{name}: {m} min, file {:.1} MB (zstd), {messages} messages",
+            bytes.len() as f64 / 1e6
+        );
+        g.throughput(Throughput::Elements(messages as u64));
+        g.bench_function(format!("{name}_{m}min_floor"), |b| {
+            b.iter(|| {
+                let mut sum = 0usize;
+                for msg in mcap::MessageStream::new(&bytes).unwrap() {
+                    sum += msg.unwrap().data.len();
+                }
+                black_box(sum)
+            })
+        });
+        g.bench_function(format!("{name}_{m}min_read"), |b| {
+            b.iter(|| {
+                let f = imcap::open_signals(&bytes, "bench.mcap").unwrap();
+                let wanted: Vec<usize> = layouts::TOPICS
+                    .iter()
+                    .map(|t| {
+                        f.signals()
+                            .iter()
+                            .position(|s| &s.name == t && s.field.as_deref() == Some(kind.field()))
+                            .unwrap()
+                    })
+                    .collect();
+                let mut sink = Count(0);
+                f.read(&wanted, &mut sink).unwrap();
+                black_box(sink.0)
+            })
+        });
+        if kind == Kind::ProtobufBlocks {
+            let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+            let schema = summary.schemas.values().next().unwrap().clone();
+            let pool = prost_reflect::DescriptorPool::decode(&schema.data[..]).unwrap();
+            let desc = pool.get_message_by_name(&schema.name).unwrap();
+            let payloads: Vec<Vec<u8>> = mcap::MessageStream::new(&bytes)
+                .unwrap()
+                .map(|m| m.unwrap().data.into_owned())
+                .collect();
+            g.bench_function(format!("{name}_{m}min_dynamicmessage_1thread"), |b| {
+                b.iter(|| {
+                    let mut n = 0usize;
+                    for p in &payloads {
+                        let d =
+                            prost_reflect::DynamicMessage::decode(desc.clone(), &p[..]).unwrap();
+                        n += d.fields().count();
+                    }
+                    black_box(n)
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_signals);
 criterion_main!(benches);

@@ -21,7 +21,9 @@ mod stream;
 mod write;
 
 pub use read::read;
-pub use signals::{McapSignals, PEEK_BYTES, STAMPED_BATCH, open_signals};
+pub use signals::{
+    DecodedMessage, McapSignals, PEEK_BYTES, STAMPED_BATCH, decode_message, open_signals,
+};
 pub use stream::{NotStreamed, stream};
 pub use write::{McapCompression, McapWriteOptions, SpeedUnit, write};
 

@@ -100,7 +100,7 @@ impl Num {
     }
 
     /// The value of a varint as this kind, exactly as an integer.
-    fn from_varint(self, v: u64) -> i128 {
+    fn of_varint(self, v: u64) -> i128 {
         match self {
             Num::Int32 => v as i32 as i128,
             Num::Uint32 => v as u32 as i128,
@@ -429,7 +429,7 @@ fn skip(b: &mut &[u8], wire: u8, number: u32) -> Result<(), String> {
 fn element(b: &mut &[u8], num: Num) -> Result<(i128, f64), String> {
     Ok(match num.wire() {
         0 => {
-            let i = num.from_varint(varint(b)?);
+            let i = num.of_varint(varint(b)?);
             (i, i as f64)
         }
         1 => {
@@ -651,9 +651,9 @@ pub(crate) mod tests {
     fn varints_zigzag_and_skips() {
         let mut b: &[u8] = &[0xac, 0x02];
         assert_eq!(varint(&mut b).unwrap(), 300);
-        assert_eq!(Num::Sint32.from_varint(3), -2);
-        assert_eq!(Num::Sint64.from_varint(4), 2);
-        assert_eq!(Num::Int32.from_varint(u64::MAX), -1);
+        assert_eq!(Num::Sint32.of_varint(3), -2);
+        assert_eq!(Num::Sint64.of_varint(4), 2);
+        assert_eq!(Num::Int32.of_varint(u64::MAX), -1);
         let mut b: &[u8] = &[0xff; 11];
         assert!(varint(&mut b).is_err());
         // A group with a nested group and a varint inside, then a varint.

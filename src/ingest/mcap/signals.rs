@@ -122,6 +122,47 @@ fn build_layout(
     }
 }
 
+/// One message decoded by [`decode_message`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecodedMessage {
+    /// The message's own time, ns, when its layout has one (see `layout.rs`) and it is set.
+    pub stamp_ns: Option<i128>,
+    /// Every signal of the layout, in schema order: (field path, values), with the array's
+    /// rate field value, Hz, where it has one.
+    pub fields: Vec<(String, Vec<f64>, Option<f64>)>,
+}
+
+/// Decode one message payload the way [`open_signals`] reads its topic: the schema record's
+/// name, encoding and data, the channel's message encoding. For a look at one message and
+/// for fuzzing; an `Err` says why the schema or the payload cannot be read.
+pub fn decode_message(
+    schema_name: &str,
+    schema_encoding: &str,
+    schema_data: &[u8],
+    message_encoding: &str,
+    payload: &[u8],
+) -> Result<DecodedMessage, String> {
+    let schema = (!schema_encoding.is_empty()).then(|| SchemaRec {
+        name: schema_name.to_string(),
+        encoding: schema_encoding.to_string(),
+        data: schema_data.to_vec(),
+    });
+    let layout = build_layout(schema.as_ref(), message_encoding, Some(payload))?;
+    let all: Vec<usize> = (0..layout.signals().len()).collect();
+    let mut out = Decoded::default();
+    out.reset(all.len());
+    layout.decoder(&all).decode(payload, &mut out)?;
+    Ok(DecodedMessage {
+        stamp_ns: out.stamp_ns,
+        fields: layout
+            .signals()
+            .iter()
+            .zip(out.fields)
+            .map(|(s, f)| (s.path.clone(), f.values, f.rate_hz))
+            .collect(),
+    })
+}
+
 /// The unit of field `path` on a channel: metadata `unit.<path>`, else `unit`.
 fn metadata_unit(meta: &BTreeMap<String, String>, path: &str) -> Option<String> {
     meta.get(&format!("unit.{path}"))
