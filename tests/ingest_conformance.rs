@@ -5,18 +5,10 @@
 
 use bogieval::Config;
 use bogieval::ingest::{IngestError, ReadOptions, read_recording};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            walk(&p, out);
-        } else if p.extension().is_some_and(|x| x == "mcap") {
-            out.push(p);
-        }
-    }
-}
+#[path = "support/files.rs"]
+mod files;
 
 #[test]
 fn every_conformance_file_gets_a_clean_answer() {
@@ -28,9 +20,7 @@ fn every_conformance_file_gets_a_clean_answer() {
         );
         return;
     }
-    let mut files = Vec::new();
-    walk(&root, &mut files);
-    files.sort();
+    let files = files::mcap_files(&root);
     assert!(files.len() >= 400, "found only {} files", files.len());
     let cfg = Config::default();
     let (mut no_channels, mut format) = (0, 0);

@@ -13,6 +13,9 @@ use serde_json::Value;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+#[path = "support/files.rs"]
+mod files;
+
 fn data_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats")
 }
@@ -404,9 +407,7 @@ fn the_default_layout_reads_generically_too() {
 #[test]
 fn the_python_fixtures_of_the_default_layout_read_without_error() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mcap");
-    let mut paths = Vec::new();
-    walk(&dir, &mut paths);
-    paths.sort();
+    let paths = files::mcap_files(&dir);
     for p in paths {
         let bytes = std::fs::read(&p).unwrap();
         let f = open_signals(&bytes, "x.mcap").unwrap();
@@ -421,16 +422,6 @@ fn the_python_fixtures_of_the_default_layout_read_without_error() {
     }
 }
 
-fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            walk(&p, out);
-        } else if p.extension().is_some_and(|x| x == "mcap") {
-            out.push(p);
-        }
-    }
-}
 
 #[test]
 fn every_conformance_file_opens_or_is_refused_cleanly() {
@@ -442,9 +433,7 @@ fn every_conformance_file_opens_or_is_refused_cleanly() {
         );
         return;
     }
-    let mut paths = Vec::new();
-    walk(&root, &mut paths);
-    paths.sort();
+    let paths = files::mcap_files(&root);
     assert!(paths.len() >= 400, "found only {} files", paths.len());
     let (mut opened, mut refused, mut with_signals) = (0, 0, 0);
     for p in &paths {

@@ -9,6 +9,9 @@ use bogieval::config::ChannelsConfig;
 use bogieval::ingest::mcap::{McapCompression, McapWriteOptions, write};
 use bogieval::recording::{Recording, SpeedSample};
 use libfuzzer_sys::fuzz_target;
+
+#[path = "common/edits.rs"]
+mod edits;
 use std::sync::OnceLock;
 
 fn base_files() -> &'static [Vec<u8>] {
@@ -66,18 +69,7 @@ fuzz_target!(|data: &[u8]| {
     };
     let files = base_files();
     let mut bytes = files[pick as usize % files.len()].clone();
-    // Each 5-byte edit: u32 offset (mod the length), xor mask. A zero mask means "cut here".
-    for e in edits.chunks_exact(5) {
-        if bytes.is_empty() {
-            break;
-        }
-        let off = u32::from_le_bytes([e[0], e[1], e[2], e[3]]) as usize % bytes.len();
-        if e[4] == 0 {
-            bytes.truncate(off);
-        } else {
-            bytes[off] ^= e[4];
-        }
-    }
+    edits::apply(&mut bytes, edits);
     let cfg = ChannelsConfig::default();
     let _ = bogieval::ingest::mcap::read(&bytes, "fuzz.mcap", &cfg, false);
     let _ = bogieval::ingest::mcap::read(&bytes, "fuzz.mcap", &cfg, true);

@@ -17,7 +17,7 @@
 
 use super::layout::{
     Decoded, FieldSignal, Layout, MAX_ELEMENT_ARRAY, MessageDecoder, NS_FIELDS, StampRule, Target,
-    assign_rate_fields, stamp_ns, targets, under,
+    join, settle, stamp_ns, stamp_targets, targets,
 };
 use super::ros2msg::{self, Array, FieldDef, FieldType, MsgDefs, Prim};
 use std::collections::HashMap;
@@ -57,11 +57,7 @@ impl CdrLayout {
         let stamp = stamp_rule(&defs);
         let mut signals = Vec::new();
         collect(&defs, &defs.root, "", &mut signals, &mut 0)?;
-        if let Some(p) = stamp.path() {
-            signals.retain(|s| !under(&s.path, p));
-        }
-        let rate_fields = assign_rate_fields(&mut signals);
-        signals.retain(|s| !rate_fields.contains(&s.path));
+        settle(&mut signals, &stamp);
         Ok(CdrLayout {
             defs,
             signals,
@@ -99,14 +95,6 @@ fn stamp_rule(defs: &MsgDefs) -> StampRule {
         }
     }
     StampRule::LogTime
-}
-
-fn join(prefix: &str, name: &str) -> String {
-    if prefix.is_empty() {
-        name.to_string()
-    } else {
-        format!("{prefix}.{name}")
-    }
 }
 
 /// The signals of message `name` under `prefix` (see [`super::layout`] for what counts).
@@ -162,14 +150,7 @@ impl Layout for CdrLayout {
     }
 
     fn decoder(&self, wanted: &[usize]) -> Box<dyn MessageDecoder> {
-        let parts = match &self.stamp {
-            StampRule::Time(p) => vec![
-                (format!("{p}.sec"), Target::StampSec),
-                (format!("{p}.nanosec"), Target::StampNsec),
-            ],
-            StampRule::Nanos(p) => vec![(p.clone(), Target::StampNs)],
-            StampRule::LogTime => vec![],
-        };
+        let parts = stamp_targets(&self.stamp, &["sec"], &["nanosec"]);
         let t = targets(&self.signals, wanted, &parts);
         match Plan::compile(&self.defs, &t) {
             Ok(plan) => Box::new(plan),

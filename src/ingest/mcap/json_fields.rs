@@ -14,7 +14,7 @@
 
 use super::layout::{
     Decoded, FieldSignal, JSON_NSEC, JSON_SEC, Layout, MessageDecoder, NS_FIELDS, Shape, StampRule,
-    Target, assign_rate_fields, stamp_ns, targets, under,
+    Target, join, settle, stamp_ns, stamp_targets, targets,
 };
 use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
 use serde_json::Value;
@@ -29,14 +29,6 @@ pub(crate) struct JsonLayout {
     encoding: &'static str,
     signals: Vec<FieldSignal>,
     stamp: StampRule,
-}
-
-fn join(prefix: &str, name: &str) -> String {
-    if prefix.is_empty() {
-        name.to_string()
-    } else {
-        format!("{prefix}.{name}")
-    }
 }
 
 fn has_time_members<'a>(mut keys: impl Iterator<Item = &'a str> + Clone) -> bool {
@@ -133,26 +125,18 @@ impl JsonLayout {
         };
         if l.stamp == StampRule::LogTime {
             l.stamp = m.stamp.clone();
-            if let Some(p) = l.stamp.path() {
-                l.signals.retain(|s| !under(&s.path, p));
-            }
         }
         for s in m.signals {
             if !l.signals.iter().any(|x| x.path == s.path) {
                 l.signals.push(s);
             }
         }
-        let rate_fields = assign_rate_fields(&mut l.signals);
-        l.signals.retain(|s| !rate_fields.contains(&s.path));
+        settle(&mut l.signals, &l.stamp);
         Ok(l)
     }
 
     fn finish(encoding: &'static str, mut signals: Vec<FieldSignal>, stamp: StampRule) -> Self {
-        if let Some(p) = stamp.path() {
-            signals.retain(|s| !under(&s.path, p));
-        }
-        let rate_fields = assign_rate_fields(&mut signals);
-        signals.retain(|s| !rate_fields.contains(&s.path));
+        settle(&mut signals, &stamp);
         JsonLayout {
             encoding,
             signals,
@@ -271,19 +255,7 @@ impl Layout for JsonLayout {
     }
 
     fn decoder(&self, wanted: &[usize]) -> Box<dyn MessageDecoder> {
-        let parts: Vec<(String, Target)> = match &self.stamp {
-            StampRule::Time(p) => JSON_SEC
-                .iter()
-                .map(|k| (format!("{p}.{k}"), Target::StampSec))
-                .chain(
-                    JSON_NSEC
-                        .iter()
-                        .map(|k| (format!("{p}.{k}"), Target::StampNsec)),
-                )
-                .collect(),
-            StampRule::Nanos(p) => vec![(p.clone(), Target::StampNs)],
-            StampRule::LogTime => vec![],
-        };
+        let parts = stamp_targets(&self.stamp, &JSON_SEC, &JSON_NSEC);
         let mut trie = Trie {
             nodes: vec![Node::default()],
         };

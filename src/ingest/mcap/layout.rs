@@ -136,9 +136,46 @@ pub(crate) fn under(path: &str, prefix: &str) -> bool {
             && path.as_bytes()[prefix.len()] == b'.')
 }
 
+/// The dotted path of member `name` under `prefix`.
+pub(crate) fn join(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() {
+        name.to_string()
+    } else {
+        format!("{prefix}.{name}")
+    }
+}
+
+/// Finish a layout's signal list: drop the fields the stamp rule uses, pick each array's rate
+/// field and drop those too.
+pub(crate) fn settle(signals: &mut Vec<FieldSignal>, stamp: &StampRule) {
+    if let Some(p) = stamp.path() {
+        signals.retain(|s| !under(&s.path, p));
+    }
+    let rate_fields = assign_rate_fields(signals);
+    signals.retain(|s| !rate_fields.contains(&s.path));
+}
+
+/// The decoder targets of a stamp rule whose time values have seconds members named `sec`
+/// and nanoseconds members named `nsec`.
+pub(crate) fn stamp_targets(
+    stamp: &StampRule,
+    sec: &[&str],
+    nsec: &[&str],
+) -> Vec<(String, Target)> {
+    match stamp {
+        StampRule::Time(p) => sec
+            .iter()
+            .map(|k| (format!("{p}.{k}"), Target::StampSec))
+            .chain(nsec.iter().map(|k| (format!("{p}.{k}"), Target::StampNsec)))
+            .collect(),
+        StampRule::Nanos(p) => vec![(p.clone(), Target::StampNs)],
+        StampRule::LogTime => vec![],
+    }
+}
+
 /// Pick each array's rate field: a scalar in the same parent message named one of
 /// [`RATE_FIELDS`], else one at the top level. Returns the paths used as rate fields.
-pub(crate) fn assign_rate_fields(signals: &mut [FieldSignal]) -> Vec<String> {
+fn assign_rate_fields(signals: &mut [FieldSignal]) -> Vec<String> {
     let scalars: Vec<String> = signals
         .iter()
         .filter(|s| s.shape == Shape::Scalar)

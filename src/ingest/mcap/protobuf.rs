@@ -15,8 +15,8 @@
 //! set falls back to `log_time`.
 
 use super::layout::{
-    Decoded, FieldSignal, Layout, MessageDecoder, NS_FIELDS, StampRule, Target, assign_rate_fields,
-    stamp_ns, targets, under,
+    Decoded, FieldSignal, Layout, MessageDecoder, NS_FIELDS, StampRule, Target, join, settle,
+    stamp_ns, stamp_targets, targets, under,
 };
 use prost_reflect::{DescriptorPool, FieldDescriptor, Kind, MessageDescriptor};
 use std::collections::HashMap;
@@ -126,11 +126,7 @@ impl ProtoLayout {
         let stamp = stamp_rule(&desc);
         let mut signals = Vec::new();
         collect(&desc, "", 0, &mut signals, &mut 0)?;
-        if let Some(p) = stamp.path() {
-            signals.retain(|s| !under(&s.path, p));
-        }
-        let rate_fields = assign_rate_fields(&mut signals);
-        signals.retain(|s| !rate_fields.contains(&s.path));
+        settle(&mut signals, &stamp);
         Ok(ProtoLayout {
             desc,
             signals,
@@ -176,14 +172,6 @@ fn stamp_rule(desc: &MessageDescriptor) -> StampRule {
         }
     }
     StampRule::LogTime
-}
-
-fn join(prefix: &str, name: &str) -> String {
-    if prefix.is_empty() {
-        name.to_string()
-    } else {
-        format!("{prefix}.{name}")
-    }
 }
 
 fn collect(
@@ -238,14 +226,7 @@ impl Layout for ProtoLayout {
     }
 
     fn decoder(&self, wanted: &[usize]) -> Box<dyn MessageDecoder> {
-        let parts = match &self.stamp {
-            StampRule::Time(p) => vec![
-                (format!("{p}.seconds"), Target::StampSec),
-                (format!("{p}.nanos"), Target::StampNsec),
-            ],
-            StampRule::Nanos(p) => vec![(p.clone(), Target::StampNs)],
-            StampRule::LogTime => vec![],
-        };
+        let parts = stamp_targets(&self.stamp, &["seconds"], &["nanos"]);
         let t = targets(&self.signals, wanted, &parts);
         let mut map: HashMap<&str, Vec<Target>> = HashMap::new();
         for (p, x) in &t {
