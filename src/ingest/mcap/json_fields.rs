@@ -9,15 +9,20 @@
 //!
 //! Decoding walks the payload with serde_json's streaming deserializer and a trie of the
 //! wanted paths: members on no wanted path are skipped without being built, so a message
-//! costs one pass over its bytes and no allocation beyond the values kept. A message that
-//! lacks a wanted field gives no value for it.
+//! costs one pass over its bytes and no allocation beyond the values kept. A wanted array is
+//! taken as raw text and its numbers parsed by bogieval's own number parser
+//! (`ingest::json::parse_number`, correctly rounded, several times faster than serde's), with
+//! the general walk as the fallback for anything but plain numbers. A message that lacks a
+//! wanted field gives no value for it.
 
 use super::layout::{
     Decoded, FieldSignal, JSON_NSEC, JSON_SEC, Layout, MessageDecoder, NS_FIELDS, Shape, StampRule,
     Target, join, settle, stamp_ns, stamp_targets, targets,
 };
+use crate::ingest::json::parse_number;
 use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
 use serde_json::Value;
+use serde_json::value::RawValue;
 use std::fmt;
 
 /// Deepest nesting walked for signals, and most signals listed.
@@ -343,6 +348,70 @@ impl Ctx<'_> {
     }
 }
 
+impl Ctx<'_> {
+    /// The wanted array whose values are all node `c` holds (no other target, nothing
+    /// below), if that is what it is: its values take the fast path.
+    fn plain_array(&self, c: usize) -> Option<u16> {
+        let n = &self.trie.nodes[c];
+        match n.targets.as_slice() {
+            [Target::Value(k)] if n.children.is_empty() && self.arrays[*k as usize] => Some(*k),
+            _ => None,
+        }
+    }
+}
+
+/// Append the numbers of the JSON array `b` to `out` with bogieval's correctly rounded number
+/// parser (the hot loop of block messages); false, with `out` as it was, when `b` is anything
+/// but an array of plain numbers.
+fn numbers(b: &[u8], out: &mut Vec<f64>) -> bool {
+    let start = out.len();
+    let ws = |i: &mut usize| {
+        while *i < b.len() && matches!(b[*i], b' ' | b'\n' | b'\r' | b'\t') {
+            *i += 1;
+        }
+    };
+    let mut i = 0;
+    ws(&mut i);
+    if b.get(i) != Some(&b'[') {
+        return false;
+    }
+    i += 1;
+    ws(&mut i);
+    if b.get(i) == Some(&b']') {
+        i += 1;
+    } else {
+        loop {
+            let Some((v, n)) = parse_number(&b[i..]) else {
+                out.truncate(start);
+                return false;
+            };
+            out.push(v);
+            i += n;
+            ws(&mut i);
+            match b.get(i) {
+                Some(b',') => {
+                    i += 1;
+                    ws(&mut i);
+                }
+                Some(b']') => {
+                    i += 1;
+                    break;
+                }
+                _ => {
+                    out.truncate(start);
+                    return false;
+                }
+            }
+        }
+    }
+    ws(&mut i);
+    if i != b.len() {
+        out.truncate(start);
+        return false;
+    }
+    true
+}
+
 impl<'de> DeserializeSeed<'de> for NodeSeed<'_, '_> {
     type Value = ();
     fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
@@ -416,6 +485,22 @@ impl<'de> Visitor<'de> for NodeSeed<'_, '_> {
             children: &ctx.trie.nodes[node].children,
         })? {
             match child {
+                Some(c) if ctx.plain_array(c).is_some() => {
+                    let k = ctx.plain_array(c).expect("checked");
+                    let raw: &RawValue = map.next_value()?;
+                    let v = &mut ctx.out.fields[k as usize].values;
+                    v.clear();
+                    if !numbers(raw.get().as_bytes(), v) {
+                        // Not a plain array of numbers: the general walk, for its value or
+                        // its error.
+                        NodeSeed {
+                            node: c,
+                            ctx: &mut *ctx,
+                        }
+                        .deserialize(&mut serde_json::Deserializer::from_str(raw.get()))
+                        .map_err(serde::de::Error::custom)?;
+                    }
+                }
                 Some(c) => map.next_value_seed(NodeSeed {
                     node: c,
                     ctx: &mut *ctx,

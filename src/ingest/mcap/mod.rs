@@ -7,6 +7,12 @@
 //!
 //! Time base: `Recording::t0_abs_ns` is the earliest first-sample time over the four channels
 //! (log_time clock, ns); every time in the recording is in s from it.
+//!
+//! Any other MCAP layout is read as a [`crate::ingest::source::SignalFile`] by
+//! [`open_signals`]: ROS 2 messages (`ros2msg` schemas, CDR), protobuf (an embedded
+//! `FileDescriptorSet`) and JSON (`jsonschema` or schemaless), every numeric field a signal
+//! named by topic and field path (`signals.rs`, with the rules in `layout.rs`). Both readers
+//! share the record loop of `records.rs`.
 
 mod cdr;
 mod json_fields;

@@ -469,6 +469,47 @@ fn put(t: Target, (i, f): (i128, f64), repeated: bool, out: &mut Decoded, st: &m
     }
 }
 
+/// The hot loop of block messages: packed `float` or `double` into value targets at once.
+/// False (nothing done) for other kinds or targets.
+fn packed_floats(
+    p: &[u8],
+    num: Num,
+    targets: &[Target],
+    out: &mut Decoded,
+) -> Result<bool, String> {
+    let size = match num {
+        Num::Float => 4,
+        Num::Double => 8,
+        _ => return Ok(false),
+    };
+    if !targets.iter().all(|t| matches!(t, Target::Value(_))) {
+        return Ok(false);
+    }
+    if !p.len().is_multiple_of(size) {
+        return Err(format!(
+            "packed {} field of {} bytes, not a whole number of elements",
+            num.name(),
+            p.len()
+        ));
+    }
+    for t in targets {
+        let Target::Value(k) = t else { continue };
+        let v = &mut out.fields[*k as usize].values;
+        if size == 4 {
+            v.extend(
+                p.chunks_exact(4)
+                    .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")) as f64),
+            );
+        } else {
+            v.extend(
+                p.chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))),
+            );
+        }
+    }
+    Ok(true)
+}
+
 fn walk(mut b: &[u8], plan: &MsgPlan, out: &mut Decoded, st: &mut Stamp) -> Result<(), String> {
     if plan.is_stamp {
         st.seen = true;
@@ -504,6 +545,9 @@ fn walk(mut b: &[u8], plan: &MsgPlan, out: &mut Decoded, st: &mut Stamp) -> Resu
                     // Packed repeated numbers.
                     let n = varint(&mut b)?;
                     let mut p = take(&mut b, n)?;
+                    if *repeated && packed_floats(p, *num, targets, out)? {
+                        continue;
+                    }
                     while !p.is_empty() {
                         let e = element(&mut p, *num)?;
                         for &t in targets {

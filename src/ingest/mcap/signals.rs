@@ -83,6 +83,8 @@ struct ChanScan {
     /// Per layout signal: the first message's rate field value.
     first_rate: Vec<Option<f64>>,
     peeked_messages: usize,
+    /// Messages met by the open scan.
+    seen: u64,
 }
 
 struct SchemaRec {
@@ -238,9 +240,11 @@ pub fn open_signals<'a>(bytes: &'a [u8], source: &str) -> Result<McapSignals<'a>
         }
         let all_peeked = !full_scan
             && !chans.is_empty()
-            && chans
-                .values()
-                .all(|c| c.peeked_messages >= RATE_BLOCKS || matches!(c.layout, Some(Err(_))));
+            && chans.values().all(|c| {
+                c.peeked_messages >= RATE_BLOCKS
+                    || matches!(c.layout, Some(Err(_)))
+                    || (counted && c.seen >= c.count)
+            });
         if all_peeked {
             break;
         }
@@ -270,6 +274,7 @@ pub fn open_signals<'a>(bytes: &'a [u8], source: &str) -> Result<McapSignals<'a>
             Record::Message { header, data } => {
                 first_log_ns.get_or_insert(header.log_time);
                 if let Some(c) = chans.get_mut(&header.channel_id) {
+                    c.seen += 1;
                     if !counted {
                         c.count += 1;
                     }
@@ -580,6 +585,7 @@ impl SignalFile for McapSignals<'_> {
             }
         }
         let mut st = ReadState {
+            unrated: vec![0; flows.len()],
             flows,
             warnings: Vec::new(),
             wanted,
@@ -691,6 +697,8 @@ impl SignalFile for McapSignals<'_> {
 /// The wanted signals' state during a read.
 struct ReadState<'s> {
     flows: Vec<Flow>,
+    /// Per wanted signal: array blocks skipped for want of a rate.
+    unrated: Vec<u64>,
     warnings: Vec<String>,
     wanted: &'s [usize],
     signals: &'s [SignalInfo],
@@ -746,12 +754,7 @@ impl ReadState<'_> {
                             },
                         )?;
                     }
-                    None => {
-                        let what = self.describe(pos);
-                        self.warnings.push(format!(
-                            "{what}: a block without a valid rate before any with one was skipped"
-                        ));
-                    }
+                    None => self.unrated[pos] += 1,
                 }
             }
             Flow::Holding { held } => {
@@ -773,11 +776,7 @@ impl ReadState<'_> {
         let stamps: Vec<(i128, usize)> = held.iter().map(|(t, v)| (*t, v.len())).collect();
         let what = self.describe(pos);
         let Some(f) = fit(&stamps) else {
-            self.warnings.push(format!(
-                "{what}: {} message(s) whose stamps do not tell the sample rate (fewer than two, or not advancing); skipped",
-                held.len()
-            ));
-            self.flows[pos] = Flow::Holding { held: Vec::new() };
+            self.unrated[pos] += held.len() as u64;
             return Ok(());
         };
         if !f.is_uniform() {
@@ -815,6 +814,14 @@ impl ReadState<'_> {
             }
             Flow::Holding { held } if !held.is_empty() => self.release(pos, sink),
             _ => Ok(()),
+        }?;
+        if self.unrated[pos] > 0 {
+            let what = self.describe(pos);
+            self.warnings.push(format!(
+                "{what}: {} block(s) skipped: no valid rate field value before them, or stamps that do not tell the rate (fewer than two messages, or not advancing)",
+                self.unrated[pos]
+            ));
         }
+        Ok(())
     }
 }
