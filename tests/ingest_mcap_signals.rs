@@ -422,7 +422,6 @@ fn the_python_fixtures_of_the_default_layout_read_without_error() {
     }
 }
 
-
 #[test]
 fn every_conformance_file_opens_or_is_refused_cleanly() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/mcap-conformance");
@@ -477,4 +476,42 @@ fn every_conformance_file_opens_or_is_refused_cleanly() {
         paths.len()
     );
     assert_eq!(opened + refused, paths.len());
+}
+
+#[test]
+fn blocks_whose_rate_cannot_be_told_are_skipped_with_one_warning_each() {
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut w = mcap::WriteOptions::new().create(&mut out).unwrap();
+    let meta = std::collections::BTreeMap::new();
+    let same = w.add_channel(0, "/same_time", "json", &meta).unwrap();
+    let zero = w.add_channel(0, "/zero_rate", "json", &meta).unwrap();
+    for k in 0..40u32 {
+        let at = |channel_id, log_time| mcap::records::MessageHeader {
+            channel_id,
+            sequence: k,
+            log_time,
+            publish_time: log_time,
+        };
+        w.write_to_known_channel(&at(same, 5), br#"{"values": [1.0, 2.0]}"#)
+            .unwrap();
+        let t = 5 + k as u64 * 1000;
+        w.write_to_known_channel(&at(zero, t), br#"{"rate_hz": 0, "values": [1.0]}"#)
+            .unwrap();
+    }
+    w.finish().unwrap();
+    drop(w);
+    let bytes = out.into_inner();
+    let f = open_signals(&bytes, "x.mcap").unwrap();
+    let wanted = [
+        find(&f, "/same_time", "values"),
+        find(&f, "/zero_rate", "values"),
+    ];
+    let mut sink = Collect::default();
+    let end = f.read(&wanted, &mut sink).unwrap();
+    assert!(sink.0.iter().all(|g| g.values.is_empty()));
+    for topic in ["/same_time", "/zero_rate"] {
+        let w: Vec<&String> = end.warnings.iter().filter(|m| m.contains(topic)).collect();
+        assert_eq!(w.len(), 1, "{:?}", end.warnings);
+        assert!(w[0].contains("40 block(s) skipped"), "{}", w[0]);
+    }
 }
