@@ -181,7 +181,8 @@ pub fn stream_recording(
                     }
                 }
                 McapRoute::Signals(open) => {
-                    let f = open(&map, &source).map_err(|_| NotStreamed("cannot open"))?;
+                    let f = open(&map, &source, Some(&release))
+                        .map_err(|_| NotStreamed("cannot open"))?;
                     assemble::stream(&*f, &source, cfg, opts.strict, sink, &release_all)
                 }
             }
@@ -192,7 +193,8 @@ pub fn stream_recording(
             assemble::stream(&f, &source, cfg, opts.strict, sink, &release_all)
         }
         Format::Signals(fmt) => {
-            let f = (fmt.open)(&map, &source).map_err(|_| NotStreamed("cannot open"))?;
+            let f = (fmt.open)(&map, &source, Some(&release))
+                .map_err(|_| NotStreamed("cannot open"))?;
             assemble::stream(&*f, &source, cfg, opts.strict, sink, &release_all)
         }
     }
@@ -235,7 +237,8 @@ pub fn read_recording(
                 }
                 McapRoute::Signals(open) => {
                     signals_read = true;
-                    let f = open(&map, &source)?;
+                    let release = |upto: usize| release_pages(&map, upto);
+                    let f = open(&map, &source, Some(&release))?;
                     assemble::read(&*f, &source, cfg, opts.strict)?
                 }
             }
@@ -250,7 +253,8 @@ pub fn read_recording(
         Format::Signals(fmt) => {
             signals_read = true;
             let map = opened.map(&source)?;
-            let f = (fmt.open)(&map, &source)?;
+            let release = |upto: usize| release_pages(&map, upto);
+            let f = (fmt.open)(&map, &source, Some(&release))?;
             assemble::read(&*f, &source, cfg, opts.strict)?
         }
     };

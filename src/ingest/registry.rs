@@ -21,8 +21,17 @@ use super::source::SignalFile;
 use crate::config::{ChannelsConfig, Quantity};
 use std::path::Path;
 
-/// Opens a file's bytes (named `source` in messages) as a [`SignalFile`].
-pub type OpenFn = for<'a> fn(&'a [u8], &str) -> Result<Box<dyn SignalFile + 'a>, IngestError>;
+/// Called by a reader with a byte offset once it is done with the bytes before it (at open and
+/// while reading), so the caller can give a memory map's pages back: a mapped file's pages
+/// otherwise stay resident once touched, and the kernel's read-ahead maps the pages around
+/// each one touched, so an open that walks a file's segment headers would make the whole file
+/// resident. Released bytes may be touched again; their pages are then read back in.
+pub type Release<'a> = Option<&'a dyn Fn(usize)>;
+
+/// Opens a file's bytes (named `source` in messages) as a [`SignalFile`], telling `release`
+/// what it is done with.
+pub type OpenFn =
+    for<'a> fn(&'a [u8], &str, Release<'a>) -> Result<Box<dyn SignalFile + 'a>, IngestError>;
 
 /// A format of named signals: how to recognise it and how to open it.
 #[derive(Debug)]
@@ -50,21 +59,21 @@ pub static SIGNAL_FORMATS: &[SignalFormat] = &[
         extensions: &["tdms", "tdms_index"],
         // An index file is routed to the reader, which refuses it with the reason.
         magic: |h| super::tdms::is_tdms(h) || super::tdms::is_tdms_index(h),
-        open: |b, s| boxed(super::tdms::TdmsFile::open(b, s)),
+        open: |b, s, r| boxed(super::tdms::TdmsFile::open_with_release(b, s, r)),
     },
     SignalFormat {
         name: "MDF4",
         extensions: &["mf4", "mdf"],
         // Any MDF version: the reader refuses MDF 3 with a conversion hint.
         magic: super::mdf4::is_mdf,
-        open: |b, s| boxed(super::mdf4::Mdf4File::open(b, s)),
+        open: |b, s, r| boxed(super::mdf4::Mdf4File::open_with_release(b, s, r)),
     },
 ];
 
 /// The generic MCAP reader (ROS 2 CDR, protobuf, JSON messages, any field path) for MCAP files
 /// that are not in bogieval's JSON-block layout; `None` in a build without it, where every
 /// MCAP file goes to the JSON-block reader.
-pub static MCAP_SIGNALS: Option<OpenFn> = None;
+pub static MCAP_SIGNALS: Option<OpenFn> = Some(|b, s, _| boxed(super::mcap::open_signals(b, s)));
 
 /// Bytes of a file's start that the magic tests look at.
 pub const HEAD_BYTES: usize = 16;
@@ -269,7 +278,7 @@ mod tests {
         name: "TEST",
         extensions: &["tst"],
         magic: |h| h.starts_with(b"TEST"),
-        open: |b, s| boxed(open_probe(b, s)),
+        open: |b, s, _| boxed(open_probe(b, s)),
     }];
 
     #[test]
@@ -299,14 +308,17 @@ mod tests {
         assert_eq!(detect_in(TABLE, p("x.bin"), b"garbage!"), None);
         assert_eq!(detect_in(TABLE, p("noext"), b"TES"), None);
         // The entry's `open` works through the box.
-        let f = (TABLE[0].open)(b"TEST", "t.tst").unwrap();
+        let f = (TABLE[0].open)(b"TEST", "t.tst", None).unwrap();
         assert_eq!(f.format_name(), "TEST");
-        let e = (TABLE[0].open)(b"nope", "t.tst").err().unwrap().to_string();
+        let e = (TABLE[0].open)(b"nope", "t.tst", None)
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains("t.tst") && e.contains("not a test file"), "{e}");
     }
 
     fn routes(bytes: &[u8], cfg: &ChannelsConfig) -> &'static str {
-        let open: OpenFn = |b, s| boxed(open_probe(b, s));
+        let open: OpenFn = |b, s, _| boxed(open_probe(b, s));
         match route_with(bytes, cfg, Some(open)) {
             McapRoute::Blocks => "blocks",
             McapRoute::Signals(_) => "signals",

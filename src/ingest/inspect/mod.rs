@@ -287,11 +287,13 @@ pub fn inspect_path(path: &Path, cfg: &Config) -> Result<Inspection, IngestError
     let opened = super::open(path, &source)?;
     let map = opened.map(&source)?;
     let release = || super::release_pages(&map, map.len());
+    let release_upto = |upto: usize| super::release_pages(&map, upto);
     match opened.format {
         Format::Mcap => match registry::mcap_route(&map, &cfg.channels) {
             McapRoute::Blocks => Ok(blocks::inspect(&map, &source, cfg, &release)),
             McapRoute::Signals(open) => {
-                inspect_signals_releasing(&*open(&map, &source)?, &source, cfg, &release)
+                let f = open(&map, &source, Some(&release_upto))?;
+                inspect_signals_releasing(&*f, &source, cfg, &release)
             }
         },
         Format::Csv => {
@@ -299,7 +301,8 @@ pub fn inspect_path(path: &Path, cfg: &Config) -> Result<Inspection, IngestError
             inspect_signals_releasing(&f, &source, cfg, &release)
         }
         Format::Signals(fmt) => {
-            inspect_signals_releasing(&*(fmt.open)(&map, &source)?, &source, cfg, &release)
+            let f = (fmt.open)(&map, &source, Some(&release_upto))?;
+            inspect_signals_releasing(&*f, &source, cfg, &release)
         }
     }
 }

@@ -7,12 +7,29 @@
 //!
 //! Time base: `Recording::t0_abs_ns` is the earliest first-sample time over the four channels
 //! (log_time clock, ns); every time in the recording is in s from it.
+//!
+//! Any other MCAP layout is read as a [`crate::ingest::source::SignalFile`] by
+//! [`open_signals`]: ROS 2 messages (`ros2msg` schemas, CDR), protobuf (an embedded
+//! `FileDescriptorSet`) and JSON (`jsonschema` or schemaless), every numeric field a signal
+//! named by topic and field path (`signals.rs`, with the rules in `layout.rs`). Both readers
+//! share the record loop of `records.rs`.
 
+mod cdr;
+mod json_fields;
+mod layout;
+mod protobuf;
+mod rate;
 mod read;
+mod records;
+mod ros2msg;
+mod signals;
 mod stream;
 mod write;
 
 pub use read::read;
+pub use signals::{
+    DecodedMessage, McapSignals, PEEK_BYTES, STAMPED_BATCH, decode_message, open_signals,
+};
 pub use stream::{NotStreamed, stream};
 pub use write::{McapCompression, McapWriteOptions, SpeedUnit, write};
 
