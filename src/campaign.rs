@@ -10,12 +10,13 @@
 
 use crate::channel::{CHANNELS, PerChannel};
 use crate::compare::{
-    self, Comparison, GroupCase, MeasuredGroup, MeasuredSequence, SimulatedLevel,
+    self, Comparison, GroupCase, MeasuredGroup, MeasuredSequence, Outcome, SimulatedLevel,
 };
 use crate::config::{Config, Method, Quality};
 use crate::ingest::{self, ReadOptions};
 use crate::model::{self, SimRequest, TrackMemo};
 use crate::pipeline::{self, Measurement, SequenceResult};
+use crate::predictive::{self, GroupLayout, Odometer, PredictiveOptions, SequencePlace, TrackPool};
 pub use crate::progress::{NoProgress, Progress};
 use crate::recording::Damage;
 use crate::report::{
@@ -47,6 +48,9 @@ pub enum CampaignError {
     /// The comparison refused its input.
     #[error("comparison: {0}")]
     Compare(String),
+    /// The predictive check could not be run with this config.
+    #[error("predictive check: {0}")]
+    Predictive(String),
 }
 
 /// A file that could not be read or measured.
@@ -84,25 +88,40 @@ pub struct CampaignOutcome {
 /// How a campaign ended, as the exit code reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Status {
-    /// Every check passed and every file was read.
+    /// Every check passed and every file was read (exit code 0).
     Passed,
     /// The comparison failed (exit code 1).
     Failed,
     /// Some input was unusable: a file could not be read, or no sequence was found
     /// (exit code 2; the report is still written for what could be used).
     BadInput,
+    /// The campaign cannot decide (exit code 3).
+    Inconclusive,
+}
+
+impl Status {
+    /// The process exit code: 0 pass, 1 fail, 2 bad input, 3 inconclusive.
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Status::Passed => 0,
+            Status::Failed => 1,
+            Status::BadInput => 2,
+            Status::Inconclusive => 3,
+        }
+    }
 }
 
 impl CampaignOutcome {
-    /// The campaign's status: bad input outranks a failed comparison, since a campaign with a
+    /// The campaign's status: bad input outranks the verdict, since a campaign with a
     /// missing file or no sequences has not been checked as a whole.
     pub fn status(&self) -> Status {
         if !self.failures.is_empty() || self.report.sequences.is_empty() {
-            Status::BadInput
-        } else if self.report.comparison.verdict.passed {
-            Status::Passed
-        } else {
-            Status::Failed
+            return Status::BadInput;
+        }
+        match self.report.comparison.verdict.outcome {
+            Outcome::Pass => Status::Passed,
+            Outcome::Fail => Status::Failed,
+            Outcome::Inconclusive => Status::Inconclusive,
         }
     }
 }
@@ -209,7 +228,7 @@ pub fn run(
     // The model's tracks are synthesised while the files are read (when they do not depend on
     // the speeds found), on whatever the reading leaves idle.
     let memo = TrackMemo::new();
-    let (results, ()) = rayon::join(
+    let (results, pool) = rayon::join(
         || -> Vec<Result<FileMeasurement, FileFailure>> {
             files
                 .par_iter()
@@ -220,8 +239,12 @@ pub fn run(
                 })
                 .collect()
         },
-        || memo.prewarm(cfg),
+        || {
+            memo.prewarm(cfg);
+            predictive_pool(cfg)
+        },
     );
+    let pool = pool?;
     progress.finish();
     let mut measured = Vec::new();
     let mut failures = Vec::new();
@@ -234,8 +257,21 @@ pub fn run(
     if measured.is_empty() {
         return Err(CampaignError::NothingRead { failures });
     }
-    let report = build_report(cfg, opts, &measured, &failures, progress, &memo)?;
+    let report = build_report(cfg, opts, &measured, &failures, progress, &memo, &pool)?;
     Ok(CampaignOutcome { report, failures })
+}
+
+/// The predictive check's track pool for a config ([`TrackPool`]: the reference level,
+/// `comparison.pool_tracks` realisations, seeds derived from `simulation.seed`). It depends
+/// on the config only, so callers running many campaigns with one config build it once.
+pub fn predictive_pool(cfg: &Config) -> Result<TrackPool, CampaignError> {
+    TrackPool::new(
+        cfg,
+        cfg.comparison.reference_quality,
+        cfg.comparison.pool_tracks,
+        cfg.simulation.seed,
+    )
+    .map_err(|e| CampaignError::Predictive(e.to_string()))
 }
 
 /// A pooled sequence: which file, and its result.
@@ -244,10 +280,11 @@ struct Pooled<'a> {
     seq: &'a SequenceResult,
 }
 
-/// One group's simulations: the band, the levels for the comparison, and each level's mean
-/// K_eta^2 (for the model PSD without synthesising the tracks again).
+/// One group's simulations: the band and its filter, the levels for the comparison, and each
+/// level's mean K_eta^2 (for the model PSD without synthesising the tracks again).
 struct SimulatedGroup {
     band: Band,
+    filter: BandPass,
     levels: Vec<SimulatedLevel>,
     k_eta_sq: Vec<(Quality, f64)>,
 }
@@ -264,6 +301,13 @@ fn simulate_group(
         cfg.filter.wavelength_min_m,
         cfg.filter.wavelength_max_m,
     );
+    let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz).map_err(|e| {
+        CampaignError::Simulation {
+            speed_kmh,
+            quality: cfg.comparison.reference_quality,
+            message: e.to_string(),
+        }
+    })?;
     let mut levels = Vec::new();
     let mut k_eta_sq = Vec::new();
     for &quality in &cfg.comparison.qualities {
@@ -272,8 +316,6 @@ fn simulate_group(
             quality,
             message,
         };
-        let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz)
-            .map_err(|e| sim_err(e.to_string()))?;
         let mut req = SimRequest::from_config(cfg, speed_kmh, quality);
         req.filter = Some(&filter);
         req.memo = Some(memo);
@@ -293,18 +335,24 @@ fn simulate_group(
     }
     Ok(SimulatedGroup {
         band,
+        filter,
         levels,
         k_eta_sq,
     })
 }
 
-fn build_report(
+/// Everything after reading: pool and group the sequences of the measured files, simulate,
+/// replay the layout (the predictive check), compare and assemble the report. [`run`] calls
+/// it after reading the files; a caller that measured recordings itself (or runs many
+/// campaigns, sharing `memo` and `pool`) calls it directly.
+pub fn build_report(
     cfg: &Config,
     opts: &CampaignOptions,
     measured: &[FileMeasurement],
     failures: &[FileFailure],
     progress: &dyn Progress,
     memo: &TrackMemo,
+    pool: &TrackPool,
 ) -> Result<ValidationReport, CampaignError> {
     let pooled: Vec<Pooled> = measured
         .iter()
@@ -351,14 +399,49 @@ fn build_report(
         .collect();
     progress.finish();
 
+    // Where every sequence lies along its recording's route, for the predictive check.
+    let file_index: std::collections::HashMap<&str, usize> = measured
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (m.path.as_str(), i))
+        .collect();
+    let odometers: Vec<Option<Odometer>> = measured
+        .iter()
+        .map(|m| Odometer::new(&m.measurement.speed_track.samples))
+        .collect();
+
     let mut cases = Vec::new();
     let mut psds = Vec::new();
+    let mut layouts = Vec::new();
+    let mut filters = Vec::new();
     for ((label, mean, sp, members), sim) in measured_groups.iter().zip(sims) {
         let SimulatedGroup {
             band,
+            filter,
             levels: simulated,
             k_eta_sq,
         } = sim?;
+        layouts.push(GroupLayout {
+            speed_kmh: *mean,
+            places: members
+                .iter()
+                .map(|&i| {
+                    let p = &pooled[i];
+                    let route = file_index[p.file];
+                    let duration = p.seq.t_end_s - p.seq.t_start_s;
+                    SequencePlace {
+                        route,
+                        x_start_m: odometers[route]
+                            .as_ref()
+                            .map_or(p.seq.t_start_s * p.seq.speed_kmh / 3.6, |o| {
+                                o.at(p.seq.t_start_s)
+                            }),
+                        length_m: p.seq.speed_kmh / 3.6 * duration,
+                    }
+                })
+                .collect(),
+        });
+        filters.push(filter);
         let sequences = members
             .iter()
             .map(|&i| {
@@ -386,8 +469,24 @@ fn build_report(
             simulated,
         });
     }
-    let comparison: Comparison = compare::compare(&cases, &cfg.comparison, &cfg.track)
-        .map_err(|e| CampaignError::Compare(e.to_string()))?;
+    progress.stage("predictive check", 1);
+    let filter_refs: Vec<Option<&dyn crate::signal::BandFilter>> = filters
+        .iter()
+        .map(|f| Some(f as &dyn crate::signal::BandFilter))
+        .collect();
+    let prediction = predictive::predict(
+        cfg,
+        &layouts,
+        &filter_refs,
+        pool,
+        &PredictiveOptions::from_config(cfg),
+    )
+    .map_err(|e| CampaignError::Predictive(e.to_string()))?;
+    progress.step();
+    progress.finish();
+    let comparison: Comparison =
+        compare::compare_with(&cases, Some(&prediction), &cfg.comparison, &cfg.track)
+            .map_err(|e| CampaignError::Compare(e.to_string()))?;
 
     let mut warnings: Vec<String> = failures
         .iter()

@@ -19,6 +19,7 @@ pub mod ingest;
 pub mod model;
 pub mod pipeline;
 pub mod plot;
+pub mod predictive;
 pub mod progress;
 pub mod recording;
 pub mod report;

@@ -544,7 +544,8 @@ fn mcap_corpus() {
     }
 
     // validate on a cut file: the report is written for the data before the cut, and the
-    // terminal says where the file stopped.
+    // terminal says where the file stopped. One sequence is left, too few to judge: the
+    // campaign cannot decide (exit 3).
     let cut50 = s(&st.dir.join("cut50.mcap"));
     cases.push(case(
         "mcap: cut50, validate",
@@ -556,7 +557,7 @@ fn mcap_corpus() {
             "rep-cut50",
             &cut50,
         ],
-        1,
+        3,
         &["cut50.mcap", "cut short at byte", "read up to t = 22.000 s"],
     ));
     cases.push(seq_case(
@@ -1133,9 +1134,9 @@ fn output_corpus() {
             .collect()
     };
     // The recording has 2 sequences, fewer than comparison.min_sequences: the report is
-    // written and the verdict is "validation failed" (exit 1).
+    // written and the verdict is "inconclusive" (exit 3).
     let ok = run_in(&st.dir, &validate("rep"));
-    assert_eq!(ok.code, 1, "{}", ok.stderr);
+    assert_eq!(ok.code, 3, "{}", ok.stderr);
     assert!(!ok.stderr.contains("panicked"));
     let first = listing(&st.dir.join("rep"));
     assert!(first.contains(&"report.json".to_string()), "{first:?}");
@@ -1220,7 +1221,7 @@ fn output_corpus() {
     // set-aside folder stays behind.
     st.put("rep/stray.txt", "left from before");
     let again = run_in(&st.dir, &validate("rep"));
-    assert_eq!(again.code, 1, "{}", again.stderr);
+    assert_eq!(again.code, 3, "{}", again.stderr);
     assert!(!again.stderr.contains("panicked"));
     assert_eq!(listing(&st.dir.join("rep")), first);
     let names: Vec<String> = listing(&st.dir)

@@ -31,14 +31,26 @@ fn markdown_states_the_verdict_reasons_and_escapes_file_names() {
     let r = build_report(25, 20, 10);
     let md = render_one(&MarkdownReport, &r);
     assert!(
-        md.contains("**Verdict: FAIL**: 1 of 8 checks against QN2 failed"),
+        md.contains(
+            "**Verdict: FAIL**: 1 of 8 checks against QN2 failed, 2 inconclusive; 2 groups \
+             judged, 1 not judged."
+        ),
         "{md}"
     );
-    // The failed check's reason, with its numbers.
+    // The failed check's reason, with its numbers and interval.
     assert!(md.contains(
-        "- frame1 at 137 km/h: simulated QN2 1.97 m/s² is 20.9% above the measured mean 1.63 \
-         m/s² (limit 20%)"
+        "- frame1 at 137 km/h: simulated QN2 2.20 m/s² is 35.0 % above the measured mean 1.63 \
+         m/s² (95 % interval of the deviation +23.8 to +46.6 %); with campaign-wide 95 % \
+         confidence it is at least 22.5 % above, beyond the 20 % limit"
     ));
+    // An inconclusive check says what would decide it.
+    assert!(md.contains(
+        "- axle1 at 137 km/h: simulated QN2 1.60 m/s² is 8.1 % above the measured mean 1.48 \
+         m/s² (95 % interval of the deviation -0.2 to +16.8 %) cannot decide against the 10 % \
+         limit (a pass must rule out 15 %); about 19 more sequences at 137 km/h"
+    ));
+    // The rule, in words.
+    assert!(md.contains("Rule: interval rule, against QN2"));
     // The unjudged group and why.
     assert!(md.contains("- 98 km/h (98.0 km/h): 2 sequences, fewer than the 3 needed"));
     // The nasty file name never appears raw (it would break the tables).
@@ -62,7 +74,7 @@ fn json_carries_schema_units_and_round_trips_numbers() {
     let r = build_report(25, 20, 10);
     let text = render_json(&r).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["schema_version"], 2);
     assert_eq!(v["generator"], "bogieval");
     assert_eq!(v["units"]["suffixes"]["_mps2"], "m/s^2");
     // The effective config as an object, and the seeds.
@@ -91,6 +103,8 @@ fn json_carries_schema_units_and_round_trips_numbers() {
         assert_eq!(js["file"].as_str().unwrap(), s.file);
     }
     assert_eq!(v["comparison"]["verdict"]["passed"], false);
+    assert_eq!(v["comparison"]["verdict"]["outcome"], "fail");
+    assert_eq!(v["outcome"], "fail");
     assert_eq!(
         v["comparison"]["verdict"]["failed_reasons"]
             .as_array()
@@ -98,6 +112,28 @@ fn json_carries_schema_units_and_round_trips_numbers() {
             .len(),
         1
     );
+    // Every check has its outcome and interval; the failed one its failure as data, the
+    // inconclusive ones what would decide.
+    let checks = v["comparison"]["verdict"]["checks"].as_array().unwrap();
+    for (c, jc) in r.comparison.verdict.checks.iter().zip(checks) {
+        assert_eq!(jc["outcome"], c.outcome.name());
+        let [lo, hi] = c.deviation_ci95_pct.unwrap();
+        assert!(has(lo) && has(hi));
+        assert!((jc["deviation_ci95_pct"][0].as_f64().unwrap() - lo).abs() < 1e-12);
+        assert_eq!(
+            jc["failure"].is_null(),
+            c.outcome != bogieval::compare::Outcome::Fail
+        );
+        assert_eq!(
+            jc["more_data"].is_null(),
+            c.outcome != bogieval::compare::Outcome::Inconclusive
+        );
+    }
+    let failed = checks.iter().find(|c| c["outcome"] == "fail").unwrap();
+    assert_eq!(failed["failure"]["criterion"], "interval_beyond_threshold");
+    assert_eq!(failed["failure"]["direction"], "simulation_high");
+    let e = &v["comparison"]["groups"][0]["equivalent"];
+    assert!(e["eta_eq_mean_ci95_mm"][0].as_f64().unwrap() < e["eta_eq_mean_mm"].as_f64().unwrap());
 
     // Every number outside the config copy sits under a key with a unit suffix, or under one
     // of the unitless keys (counts, indices, seeds).
@@ -111,6 +147,12 @@ fn json_carries_schema_units_and_round_trips_numbers() {
         "filter_order",
         "byte_offset",
         "min_sequences",
+        "sections",
+        "replicates",
+        "pool_tracks",
+        "extra_sequences",
+        "campaign_tail",
+        "rule_out_factor",
     ];
     let mut bad = Vec::new();
     walk(&v, "", &mut |key, path| {
@@ -237,23 +279,41 @@ fn junit_has_one_case_per_group_and_channel() {
     match &failures[0].status {
         quick_junit::TestCaseStatus::NonSuccess { message, .. } => {
             let m = message.as_ref().unwrap().as_str();
-            assert!(m.contains("20.9% above the measured mean 1.63 m/s²"), "{m}");
+            assert!(
+                m.contains("35.0 % above the measured mean 1.63 m/s²"),
+                "{m}"
+            );
         }
         _ => unreachable!(),
     }
-    let skipped = cases
+    // The unjudged group's four channels and the two inconclusive checks are skipped, each
+    // with its reason.
+    let skipped: Vec<_> = cases
         .iter()
-        .filter(|c| matches!(c.status, quick_junit::TestCaseStatus::Skipped { .. }))
-        .count();
-    assert_eq!(skipped, 4);
+        .filter_map(|c| match &c.status {
+            quick_junit::TestCaseStatus::Skipped { message, .. } => {
+                Some((c.name.as_str(), message.as_ref().unwrap().as_str()))
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(skipped.len(), 6);
+    let open: Vec<_> = skipped
+        .iter()
+        .filter(|(_, m)| m.starts_with("inconclusive: "))
+        .collect();
+    assert_eq!(open.len(), 2);
+    assert!(
+        open.iter()
+            .any(|(n, m)| *n == "137 km/h / axle1" && m.contains("more sequences"))
+    );
     assert!(cases.iter().any(|c| c.name.as_str() == "117 km/h / axle1"));
     assert_eq!(rep.tests, 12);
     assert_eq!(rep.failures, 1);
 }
 
-#[test]
-fn junit_fails_when_no_group_is_judged() {
-    // Only the unjudged 98 km/h group: drop the others.
+/// The report with only its unjudged 98 km/h group left, as a verdict of `outcome` says.
+fn nothing_judged(outcome: bogieval::compare::Outcome) -> bogieval::report::ValidationReport {
     let mut r = build_report(25, 20, 4);
     let cases: Vec<_> = r
         .comparison
@@ -263,15 +323,55 @@ fn junit_fails_when_no_group_is_judged() {
         .cloned()
         .collect();
     r.comparison.groups = cases;
-    r.comparison.verdict.checks.clear();
-    r.comparison.verdict.passed = false;
-    r.comparison.verdict.failed_reasons =
-        vec!["no group could be judged: every group has fewer than 3 sequences".into()];
+    let v = &mut r.comparison.verdict;
+    v.checks.clear();
+    v.outcome = outcome;
+    v.passed = false;
+    let why = "no group could be judged: every group has fewer than 3 sequences".to_string();
+    v.failed_reasons.clear();
+    v.inconclusive_reasons.clear();
+    if outcome == bogieval::compare::Outcome::Fail {
+        v.rule = bogieval::config::VerdictRule::Paper;
+        v.failed_reasons.push(why);
+    } else {
+        v.inconclusive_reasons.push(why);
+    }
+    r
+}
+
+#[test]
+fn junit_fails_when_no_group_is_judged_under_the_paper_rule() {
+    let r = nothing_judged(bogieval::compare::Outcome::Fail);
     let xml = String::from_utf8(JunitReport.render(&r).unwrap().remove(0).bytes).unwrap();
     let rep = quick_junit::Report::deserialize_from_str(&xml).unwrap();
     assert_eq!(rep.tests, 5);
     assert_eq!(rep.failures, 1);
     assert!(xml.contains("campaign / judged groups"));
+}
+
+#[test]
+fn junit_skips_the_campaign_case_when_no_group_is_judged_under_the_interval_rule() {
+    let r = nothing_judged(bogieval::compare::Outcome::Inconclusive);
+    let xml = String::from_utf8(JunitReport.render(&r).unwrap().remove(0).bytes).unwrap();
+    let rep = quick_junit::Report::deserialize_from_str(&xml).unwrap();
+    assert_eq!(rep.tests, 5);
+    assert_eq!(rep.failures, 0);
+    let campaign = rep.test_suites[0]
+        .test_cases
+        .iter()
+        .find(|c| c.name.as_str() == "campaign / judged groups")
+        .unwrap();
+    match &campaign.status {
+        quick_junit::TestCaseStatus::Skipped { message, .. } => {
+            assert!(
+                message
+                    .as_ref()
+                    .unwrap()
+                    .contains("inconclusive: no group could be judged")
+            )
+        }
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]

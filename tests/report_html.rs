@@ -46,6 +46,8 @@ fn html_is_self_contained_and_inlines_every_figure() {
     assert!(html.contains("@media print"));
     assert!(html.contains("<div class=\"verdict fail\">"));
     assert!(html.contains("<td class=\"fail\">FAIL</td>"));
+    assert!(html.contains("<td class=\"inconclusive\">inconclusive</td>"));
+    assert!(html.contains("<td class=\"pass\">pass</td>"));
     assert!(html.contains("<td class=\"skip\">not judged</td>"));
     // Tables balanced.
     assert_eq!(
@@ -62,7 +64,23 @@ fn html_escapes_text_from_inputs() {
     assert!(!html.contains("<b>"));
     assert!(html.contains("run_2 &lt;b&gt;&amp;&quot;x&quot;|*&#39;.csv"));
     // The reasons with their numbers are there, escaped text intact.
-    assert!(html.contains("frame1 at 137 km/h: simulated QN2 1.97 m/s² is 20.9% above"));
+    assert!(html.contains("frame1 at 137 km/h: simulated QN2 2.20 m/s² is 35.0 % above"));
+}
+
+#[test]
+fn an_inconclusive_campaign_has_its_own_colour_and_words() {
+    // 4 and 3 sequences cannot rule out 1.5 x the limits: the campaign is inconclusive.
+    let r = build_report(4, 3, 8);
+    assert_eq!(
+        r.comparison.verdict.outcome,
+        bogieval::compare::Outcome::Inconclusive
+    );
+    let html = html_of(&r);
+    assert!(html.contains("<div class=\"verdict inconclusive\">"));
+    assert!(html.contains("<span class=\"word\">INCONCLUSIVE</span>"));
+    assert!(html.contains(".verdict.inconclusive { background: var(--inc-bg)"));
+    assert!(html.contains("Inconclusive, and what would decide:"));
+    assert!(html.contains("<title>bogieval validation report: INCONCLUSIVE</title>"));
 }
 
 #[test]

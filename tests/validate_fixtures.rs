@@ -7,16 +7,16 @@ use std::process::{Command, Output};
 
 const BIN: &str = env!("CARGO_BIN_EXE_bogieval");
 
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures")
-        .join(name)
+fn validate(name: &str, extra: &[&str]) -> (Output, Option<Value>, tempfile::TempDir) {
+    validate_path(&format!("fixtures/{name}"), extra)
 }
 
-fn validate(name: &str, extra: &[&str]) -> (Output, Option<Value>, tempfile::TempDir) {
+/// `validate` on a path relative to the repository root, with 50 realisations: the output,
+/// the report's JSON if one was written, and the folder holding it.
+fn validate_path(name: &str, extra: &[&str]) -> (Output, Option<Value>, tempfile::TempDir) {
     let tmp = tempfile::tempdir().unwrap();
     let out_dir = tmp.path().join("report");
-    let path = fixture(name);
+    let path: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
     let mut args = vec![
         "validate",
         path.to_str().unwrap(),
@@ -48,20 +48,35 @@ fn level<'a>(channel: &'a Value, q: &str) -> &'a Value {
         .unwrap()
 }
 
-/// The clean QN2 campaign passes at QN2, and each deviation lies within the sampling spread
-/// the fixture itself implies: the realisations' sd of the simulated RMS, shrunk by the number
-/// of independent 2000 m track sections the group's sequences cover (two sigma).
+/// The clean QN2 campaign is never failed at QN2 (10 + 9 sequences: the 117 km/h group
+/// passes, the 137 km/h one cannot rule out 1.5 x the axle limit), every 95 % interval of a
+/// QN2 deviation covers 0 (the model made it), and each deviation lies within the sampling
+/// spread the fixture itself implies: the realisations' sd of the simulated RMS, shrunk by
+/// the number of independent 2000 m track sections the group's sequences cover (two sigma).
+/// Under the paper's rule it passes, as it always did.
 #[test]
-fn clean_qn2_passes_within_its_sampling_spread() {
+fn clean_qn2_is_not_failed_and_its_intervals_cover_the_truth() {
     let (out, json, _t) = validate("clean-qn2.mcap", &[]);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(matches!(out.status.code(), Some(0 | 3)), "{stdout}");
     let json = json.unwrap();
+    assert_ne!(json["comparison"]["verdict"]["outcome"], "fail");
     assert_eq!(groups(&json).len(), 2);
     for g in groups(&json) {
         let n = g["n_sequences"].as_f64().unwrap();
         let speed_mps = g["speed_kmh"].as_f64().unwrap() / 3.6;
         let sections = (n * 20.0 * speed_mps / 2000.0).max(1.0);
+        // The predictive check laid the sequences end to end along the route (the fixture
+        // runs each speed without a gap): their length, over one section more at most than
+        // they fill.
+        let cov = &g["coverage"];
+        let d = cov["distance_m"].as_f64().unwrap();
+        assert!((d / (n * 20.0 * speed_mps) - 1.0).abs() < 0.01, "{d}");
+        let used = cov["sections"].as_f64().unwrap();
+        assert!(
+            used >= sections.ceil() && used <= sections.ceil() + 1.0,
+            "{used}"
+        );
         for ch in g["channels"].as_array().unwrap() {
             let l = level(ch, "QN2");
             let sim = &l["simulated"];
@@ -74,9 +89,66 @@ fn clean_qn2_passes_within_its_sampling_spread() {
                 g["label"],
                 ch["channel"]
             );
+            let ci = l["deviation_ci95_pct"].as_array().unwrap();
+            let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+            assert!(
+                lo < 0.0 && 0.0 < hi && lo < dev && dev < hi,
+                "{lo} {dev} {hi}"
+            );
         }
         assert_eq!(g["best_fit"]["quality"], "QN2");
     }
+    let (out, _, _t) = validate("clean-qn2.mcap", &["--rule", "paper"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(stdout.contains("(paper rule): PASS"), "{stdout}");
+}
+
+/// No committed model-made recording of a perfect model is failed by the default rule: each
+/// passes or cannot decide (exit 0 or 3), and `--inconclusive` maps the latter.
+#[test]
+fn committed_perfect_model_recordings_pass_or_are_inconclusive() {
+    let cases: [(&str, &[&str]); 6] = [
+        ("fixtures/clean-qn1.mcap", &["--reference", "QN1"]),
+        ("fixtures/holes-dropouts-gap.mcap", &[]),
+        ("fixtures/truncated-0.6.mcap", &[]),
+        ("fixtures/twin-117.mcap", &[]),
+        ("fixtures/twin-117-semicolon.csv", &[]),
+        ("recordings/demo", &[]),
+    ];
+    let mut mapped = false;
+    for (path, extra) in cases {
+        let (out, json, _t) = validate_path(path, extra);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(matches!(out.status.code(), Some(0 | 3)), "{path}: {stdout}");
+        if out.status.code() != Some(3) {
+            continue;
+        }
+        assert!(stdout.contains("INCONCLUSIVE"), "{path}: {stdout}");
+        assert_eq!(
+            json.unwrap()["comparison"]["verdict"]["outcome"],
+            "inconclusive"
+        );
+        if mapped {
+            continue;
+        }
+        mapped = true;
+        for (map, code) in [("pass", 0), ("fail", 1)] {
+            let mut a = extra.to_vec();
+            a.extend(["--inconclusive", map]);
+            let (o, json, _t) = validate_path(path, &a);
+            assert_eq!(o.status.code(), Some(code), "{path} --inconclusive {map}");
+            // The report still says what the campaign is.
+            assert_eq!(
+                json.unwrap()["comparison"]["verdict"]["outcome"],
+                "inconclusive"
+            );
+        }
+    }
+    assert!(
+        mapped,
+        "no committed recording was inconclusive: test the mapping elsewhere"
+    );
 }
 
 /// A track 1.5 times worse than QN2 fails, and the output names every failing channel.
@@ -114,9 +186,9 @@ fn qn1_fixture_fits_qn1_best() {
             assert!(d.abs() < 10.0, "{} {}: {d}", g["label"], ch["channel"]);
         }
     }
-    // Every deviation is within its threshold; the verdict may still fail on the range rule
-    // (4 correlated sequences per speed), so only the deviations are asserted here.
-    assert!(matches!(out.status.code(), Some(0 | 1)));
+    // Every deviation is within its threshold; 4 correlated sequences per speed cannot rule
+    // out 1.5 x the limits, so the campaign may be inconclusive, but never failed.
+    assert!(matches!(out.status.code(), Some(0 | 3)));
 }
 
 /// A file cut short gives the sequences before the cut and says where it stopped; `--strict`
@@ -125,7 +197,7 @@ fn qn1_fixture_fits_qn1_best() {
 fn truncated_fixture_keeps_what_came_before_the_cut() {
     let (out, json, _t) = validate("truncated-0.6.mcap", &[]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(matches!(out.status.code(), Some(0 | 1)), "{stderr}");
+    assert!(matches!(out.status.code(), Some(0 | 3)), "{stderr}");
     let json = json.unwrap();
     let damage = &json["inputs"][0]["damage"];
     let last_good = damage["last_good_t_s"].as_f64().expect("damage recorded");

@@ -22,7 +22,8 @@ use std::process::ExitCode;
 /// 6-DOF bogie-track model of the reference paper on ORE B176 / UIC 518 track irregularities
 /// at the same speeds and reports how far measurement and simulation are apart.
 ///
-/// Exit codes: 0 pass, 1 validation failed, 2 bad input or usage.
+/// Exit codes: 0 pass, 1 validation failed, 2 bad input or usage, 3 inconclusive (the
+/// campaign cannot decide).
 #[derive(Debug, Parser)]
 #[command(
     name = "bogieval",

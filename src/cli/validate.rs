@@ -3,7 +3,7 @@
 use super::progress::Bar;
 use super::simulate::{MethodArg, ScalingArg};
 use bogieval::campaign::{self, CampaignOptions, Status};
-use bogieval::config::parse_quality_list;
+use bogieval::config::{VerdictRule, parse_quality_list};
 use bogieval::ingest::ReadOptions;
 use bogieval::report;
 use std::path::{Path, PathBuf};
@@ -16,16 +16,25 @@ use std::process::ExitCode;
 /// and reduced to an RMS per channel. Sequences of all files are pooled into groups of about
 /// equal speed (within `segmentation.group_width_kmh`). Every group's mean speed is simulated
 /// for every quality level (UIC 518 QN1, QN2; R track realisations each) and measured through
-/// the same filter. The verdict takes the reference level: a group passes when every channel's
-/// |deviation| = |100 (sim - measured mean) / measured mean| is within its threshold (axle 10%,
-/// frame 20% by default) and the simulation lies inside the measured min..max.
+/// the same filter. Each deviation = 100 (sim - measured mean) / measured mean gets a 95 %
+/// interval from a predictive check: the campaign replayed on model track, every sequence at
+/// its place along its recording (neighbouring sequences share track, so they are not
+/// independent).
+///
+/// The verdict (`comparison.rule = "interval"`, the default) takes the reference level: a check
+/// fails when its campaign-wide 95 % interval lies beyond the channel's limit (axle 10 %, frame
+/// 20 % by default), passes when |deviation| is within the limit and its 95 % interval within
+/// 1.5 x the limit, and is inconclusive otherwise, with about how many more sequences at that
+/// speed would decide. `--rule paper` applies the paper's rule instead (|deviation| within the
+/// limit and the simulation inside the measured min..max; pass or fail).
 ///
 /// Writes report.md, report.html, report.json, sequences.csv, junit.xml and plots/*.svg to the
 /// output folder (replaced as a whole, never half-written).
 ///
 /// Exit codes: 0 pass; 1 validation failed; 2 bad input or usage (a file could not be read,
-/// no sequence was found, a bad config). With exit 2 the report is still written for the
-/// files that could be used.
+/// no sequence was found, a bad config); 3 inconclusive (the campaign cannot decide; map it
+/// with `--inconclusive pass|fail`). With exit 2 the report is still written for the files
+/// that could be used.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Recordings (MCAP or CSV files), or folders holding them.
@@ -64,6 +73,28 @@ pub struct Args {
     /// One |deviation| limit for every channel, % (overrides the axle and frame thresholds).
     #[arg(long, value_name = "PCT")]
     fail_above: Option<f64>,
+    /// Verdict rule: interval (pass / fail / inconclusive from 95 % intervals) or paper (the
+    /// paper's range + threshold rule) [default: comparison.rule, interval].
+    #[arg(long, value_enum)]
+    rule: Option<RuleArg>,
+    /// Report an inconclusive campaign as a pass (exit 0) or a failure (exit 1) instead of
+    /// exit 3, for a CI that knows two states; the report still says inconclusive.
+    #[arg(long, value_enum, value_name = "AS")]
+    inconclusive: Option<InconclusiveArg>,
+}
+
+/// `--rule`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum RuleArg {
+    Interval,
+    Paper,
+}
+
+/// `--inconclusive`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum InconclusiveArg {
+    Pass,
+    Fail,
 }
 
 fn default_out(first: &Path) -> PathBuf {
@@ -110,6 +141,12 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         cfg.comparison.axle_threshold_pct = p;
         cfg.comparison.frame_threshold_pct = p;
     }
+    if let Some(r) = args.rule {
+        cfg.comparison.rule = match r {
+            RuleArg::Interval => VerdictRule::Interval,
+            RuleArg::Paper => VerdictRule::Paper,
+        };
+    }
     // Command-line values go through the same checks as the file's.
     cfg.validate()?;
 
@@ -146,19 +183,24 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     }
     let v = &outcome.report.comparison.verdict;
     println!(
-        "{:<14} {:<7} {:>10} {:>10} {:>9} {:>7}  result",
-        "group", "channel", "measured", "simulated", "dev %", "limit"
+        "{:<14} {:<7} {:>10} {:>10} {:>8} {:>17} {:>6}  result",
+        "group", "channel", "measured", "simulated", "dev %", "95 % interval", "limit"
     );
     for c in &v.checks {
+        let ci = c.deviation_ci95_pct.map_or_else(
+            || "n/a".to_string(),
+            |[lo, hi]| format!("{lo:+.1} to {hi:+.1}"),
+        );
         println!(
-            "{:<14} {:<7} {:>10.3} {:>10.3} {:>+9.1} {:>7.0}  {}",
+            "{:<14} {:<7} {:>10.3} {:>10.3} {:>+8.1} {:>17} {:>6.0}  {}",
             c.group,
             c.channel.name(),
             c.measured_mean_mps2,
             c.simulated_mean_mps2,
             c.deviation_pct,
+            ci,
             c.threshold_pct,
-            if c.passed { "pass" } else { "FAIL" }
+            c.outcome.word()
         );
     }
     for u in &v.unjudged {
@@ -166,21 +208,28 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     }
     let status = outcome.status();
     let verdict = match status {
-        Status::Passed => "PASS".to_string(),
-        Status::Failed => "FAIL".to_string(),
         Status::BadInput => "INCOMPLETE (bad input)".to_string(),
+        _ => v.outcome.word().to_string(),
     };
     println!(
-        "verdict against {}: {verdict}; report: {}",
+        "verdict against {} ({} rule): {verdict}; report: {}",
         v.reference_quality,
+        v.rule.name(),
         written.dir.display()
     );
-    for r in &v.failed_reasons {
+    for r in v.failed_reasons.iter().chain(&v.inconclusive_reasons) {
         println!("  - {r}");
     }
-    Ok(match status {
-        Status::Passed => ExitCode::SUCCESS,
-        Status::Failed => ExitCode::from(1),
-        Status::BadInput => ExitCode::from(2),
-    })
+    let code = match (status, args.inconclusive) {
+        (Status::Inconclusive, Some(InconclusiveArg::Pass)) => {
+            println!("  (inconclusive reported as a pass: --inconclusive pass)");
+            0
+        }
+        (Status::Inconclusive, Some(InconclusiveArg::Fail)) => {
+            println!("  (inconclusive reported as a failure: --inconclusive fail)");
+            1
+        }
+        (s, _) => s.exit_code(),
+    };
+    Ok(ExitCode::from(code))
 }

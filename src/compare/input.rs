@@ -64,3 +64,53 @@ pub struct GroupCase {
     pub measured: MeasuredGroup,
     pub simulated: Vec<SimulatedLevel>,
 }
+
+/// The sampling distribution of the measured group means under the model: replicates of the
+/// campaign's own layout (its sequences at their places along their routes) on model track,
+/// made by [`crate::predictive`]. Replicate `b` of every group comes from the same simulated
+/// campaign, so the groups' replicates are jointly distributed as the groups' means are (two
+/// groups on one route share its sections).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Predictive {
+    /// How the replicates were made and what they assume, in words (printed in reports).
+    pub method: String,
+    /// Number of replicates B (simulated campaigns).
+    pub replicates: usize,
+    /// Number of model track realisations the sections are drawn from.
+    pub pool_tracks: usize,
+    /// Seed of the replicates' draws and of the pool (see [`crate::predictive`]).
+    pub seed: u64,
+    /// Track section length the layout is cut into, m.
+    pub section_length_m: f64,
+    /// One entry per group, in the order of the cases given to [`super::compare_with`].
+    pub groups: Vec<PredictedGroup>,
+}
+
+/// One group's replicates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct PredictedGroup {
+    /// Replicate b's group mean per channel divided by the model's expected steady-state RMS
+    /// at the group's speed (so about 1; slightly below it, since the RMS of a finite window
+    /// is a biased estimate of the long-run RMS). Not written to reports (B x 4 numbers).
+    #[serde(skip)]
+    pub relative_means: Vec<PerChannel<f64>>,
+    /// Track the group's sequences cover, m (the sum of their lengths).
+    pub distance_m: f64,
+    /// Distinct track sections the group's sequences lie on.
+    pub sections: usize,
+    /// Mean length of one of the group's sequences, m (for "how much more" advice).
+    pub sequence_length_m: f64,
+    /// How the spread of the group mean would shrink with more sequences at the group's
+    /// speed on further track; empty when not computed.
+    pub growth: Vec<Growth>,
+}
+
+/// The spread of a group mean with `extra_sequences` more sequences at the group's speed,
+/// laid end to end on fresh model track.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Growth {
+    /// Sequences added to the group's own.
+    pub extra_sequences: usize,
+    /// Standard deviation of ln(relative mean) over the replicates, per channel.
+    pub log_sd: PerChannel<f64>,
+}

@@ -9,9 +9,15 @@
 //!   the simulation is above the measurement. The simulated value is the mean over the
 //!   realisations.
 //! - Inside: `measured min <= simulated mean <= measured max`, both ends included.
-//! - A check passes when `|deviation| <= threshold` (with 1e-9 percentage points of slack for
-//!   the rounding of the division, so a deviation that is the threshold in decimal passes) and,
-//!   when `comparison.require_inside` is set, the simulation is inside.
+//! - Intervals ([`interval`]): with the campaign's predictive replicates
+//!   ([`crate::predictive`]) every deviation gets a 95 % interval that covers both the
+//!   measured mean's sampling spread (neighbouring sequences share track) and the simulated
+//!   mean's (finite realisations); so do the measured means and the equivalent amplitudes.
+//! - The verdict ([`rule`] for the default interval rule): every check `pass`, `fail` or
+//!   `inconclusive`. Under the paper's rule (`comparison.rule = "paper"`) a check passes when
+//!   `|deviation| <= threshold` (with 1e-9 percentage points of slack for the rounding of the
+//!   division, so a deviation that is the threshold in decimal passes) and, when
+//!   `comparison.require_inside` is set, the simulation is inside.
 //! - Best-fitting level: [`BEST_FIT_RULE`].
 //! - Equivalent isolated-defect amplitude: RMS is linear in the track amplitude, so the
 //!   amplitude that would reproduce the measured mean is
@@ -21,16 +27,25 @@
 //!   quantity that fixed the simulated amplitude, under `sigma` scaling the UIC sigma is;
 //!   both are given, and [`EquivalentTrack::scaling`] says which one drove the simulation.
 
+mod evidence;
 mod input;
+pub mod interval;
+pub mod rule;
 mod stats;
 mod verdict;
 
-pub use input::{GroupCase, MeasuredGroup, MeasuredSequence, SimulatedLevel};
+pub use input::{
+    GroupCase, Growth, MeasuredGroup, MeasuredSequence, PredictedGroup, Predictive, SimulatedLevel,
+};
+pub use rule::decide;
 pub use stats::{RmsStats, student_t_cdf, student_t_quantile};
-pub use verdict::{Check, UnjudgedGroup, Verdict, threshold_pct};
+pub use verdict::{
+    Check, Direction, FailCriterion, Failure, MoreData, Outcome, UnjudgedGroup, Verdict,
+    threshold_pct,
+};
 
 use crate::channel::{CHANNELS, Channel, PerChannel};
-use crate::config::{ComparisonConfig, Quality, Scaling, TrackConfig};
+use crate::config::{ComparisonConfig, Quality, Scaling, TrackConfig, VerdictRule};
 use crate::signal::Band;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -98,6 +113,9 @@ pub enum CompareError {
         channel: Channel,
         value: f64,
     },
+    /// The interval rule without a predictive check, or one that does not fit the cases.
+    #[error("predictive check: {message}")]
+    Predictive { message: String },
     /// A simulated mean of zero: no equivalent amplitude can be formed.
     #[error(
         "group `{group}`, level {quality}: simulated mean RMS of {channel} is 0 m/s^2 (no \
@@ -119,6 +137,9 @@ pub struct LevelComparison {
     pub simulated: RmsStats,
     /// 100 (simulated mean - measured mean) / measured mean, %.
     pub deviation_pct: f64,
+    /// 95 % interval of the long-run deviation, `[lo, hi]` %, from the predictive check
+    /// ([`interval`]); `None` without one.
+    pub deviation_ci95_pct: Option<[f64; 2]>,
     /// Whether the simulated mean lies within the measured min..max.
     pub inside: bool,
 }
@@ -127,8 +148,13 @@ pub struct LevelComparison {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelComparison {
     pub channel: Channel,
-    /// Statistics of the per-sequence RMS.
+    /// Statistics of the per-sequence RMS. Their `ci95_mps2` is the Student t interval that
+    /// treats the sequences as independent (they are not: neighbours share track); it is
+    /// not used by the verdict.
     pub measured: RmsStats,
+    /// 95 % interval of the long-run measured mean at the group's speed, `[lo, hi]` m/s^2,
+    /// from the predictive check: `m E[Y] / [q_0.975(Y), q_0.025(Y)]` ([`interval`]).
+    pub mean_ci95_mps2: Option<[f64; 2]>,
     /// One entry per simulated level, in `comparison.qualities` order.
     pub levels: Vec<LevelComparison>,
 }
@@ -211,6 +237,11 @@ pub struct EquivalentTrack {
     pub eta_limit_qn2_mm: f64,
     /// Where `eta_eq_mean_mm` lies against those limits.
     pub eta_placement: UicPlacement,
+    /// 95 % interval of each channel's eta_eq, `[lo, hi]` mm (predictive check).
+    pub eta_eq_ci95_mm: Option<PerChannel<[f64; 2]>>,
+    /// 95 % interval of `eta_eq_mean_mm`, `[lo, hi]` mm: the pivot of the four channels'
+    /// mean ratio, valid when one factor explains all four.
+    pub eta_eq_mean_ci95_mm: Option<[f64; 2]>,
     /// UIC sigma of the reference level used in the simulation, mm.
     pub sigma_ref_mm: f64,
     /// sigma(ref) * measured mean / simulated mean, mean over the channels, mm.
@@ -220,6 +251,8 @@ pub struct EquivalentTrack {
     pub sigma_limit_qn2_mm: f64,
     /// Where `sigma_eq_mean_mm` lies against those limits.
     pub sigma_placement: UicPlacement,
+    /// 95 % interval of `sigma_eq_mean_mm`, `[lo, hi]` mm.
+    pub sigma_eq_mean_ci95_mm: Option<[f64; 2]>,
 }
 
 /// Whether a group was judged.
@@ -258,6 +291,17 @@ pub struct GroupComparison {
     pub simulations: Vec<SimulationInfo>,
     /// The sequences themselves (for per-sequence plots).
     pub sequences: Vec<MeasuredSequence>,
+    /// How much track the predictive check found the sequences on; `None` without one.
+    pub coverage: Option<Coverage>,
+}
+
+/// The track a group's sequences cover, as the predictive check laid them out.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Coverage {
+    /// Sum of the sequences' lengths, m.
+    pub distance_m: f64,
+    /// Distinct track sections they lie on.
+    pub sections: usize,
 }
 
 impl GroupComparison {
@@ -287,12 +331,31 @@ pub struct SimulationInfo {
     pub class_label: String,
 }
 
+/// Where the intervals came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IntervalMethod {
+    /// The predictive check in words (its method and assumptions).
+    pub method: String,
+    /// Replicated campaigns.
+    pub replicates: usize,
+    /// Model track realisations the sections were drawn from.
+    pub pool_tracks: usize,
+    /// Seed of the replicates, the pool and the resampling of the simulated means.
+    pub seed: u64,
+    /// Track section length, m.
+    pub section_length_m: f64,
+    /// How the simulated means' own uncertainty enters, in words.
+    pub simulation_uncertainty: String,
+}
+
 /// The whole comparison of a campaign.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Comparison {
     /// Groups in the order given.
     pub groups: Vec<GroupComparison>,
     pub verdict: Verdict,
+    /// Where the intervals came from; `None` without a predictive check.
+    pub intervals: Option<IntervalMethod>,
     /// [`BEST_FIT_RULE`].
     pub best_fit_rule: String,
     /// The settings the verdict used.
@@ -301,29 +364,72 @@ pub struct Comparison {
     pub warnings: Vec<String>,
 }
 
-/// Compare every group with its simulations and judge the campaign.
-///
-/// `track` gives the UIC 518 speed class of each group (for the limits the equivalent
-/// amplitude is placed against). Errors on input that cannot be compared (see
-/// [`CompareError`]); a group with too few sequences is not an error but is left unjudged.
+/// Compare every group with its simulations and judge the campaign without a predictive
+/// check: only the paper's rule can judge then (the interval rule is refused with
+/// [`CompareError::Predictive`]). See [`compare_with`].
 pub fn compare(
     cases: &[GroupCase],
     cfg: &ComparisonConfig,
     track: &TrackConfig,
 ) -> Result<Comparison, CompareError> {
+    compare_with(cases, None, cfg, track)
+}
+
+/// Compare every group with its simulations and judge the campaign.
+///
+/// `predictive` gives the sampling distribution of the group means under the model (one
+/// entry per case, in order; see [`crate::predictive`]): every deviation, measured mean and
+/// equivalent amplitude then gets its 95 % interval ([`interval`]), and the interval rule can
+/// judge. `track` gives the UIC 518 speed class of each group (for the limits the equivalent
+/// amplitude is placed against). Errors on input that cannot be compared (see
+/// [`CompareError`]); a group with too few sequences is not an error but is left unjudged.
+pub fn compare_with(
+    cases: &[GroupCase],
+    predictive: Option<&Predictive>,
+    cfg: &ComparisonConfig,
+    track: &TrackConfig,
+) -> Result<Comparison, CompareError> {
+    if let Some(p) = predictive {
+        evidence::check_predictive(p, cases.len())?;
+    } else if cfg.rule == VerdictRule::Interval {
+        return Err(CompareError::Predictive {
+            message: "the interval rule (comparison.rule = \"interval\") needs the campaign's \
+                      predictive replicates; none were given"
+                .into(),
+        });
+    }
     let mut warnings = Vec::new();
     let mut groups = Vec::with_capacity(cases.len());
     for case in cases {
         groups.push(compare_group(case, cfg, track, &mut warnings)?);
     }
-    let verdict = verdict::judge(&groups, cfg);
+    let evidence = predictive.map(|p| evidence::attach_intervals(&mut groups, cases, p, cfg));
+    let verdict = verdict::judge(&groups, cfg, evidence.as_deref());
     Ok(Comparison {
         groups,
         verdict,
+        intervals: predictive.map(|p| IntervalMethod {
+            method: p.method.clone(),
+            replicates: p.replicates,
+            pool_tracks: p.pool_tracks,
+            seed: p.seed,
+            section_length_m: p.section_length_m,
+            simulation_uncertainty: evidence::SIMULATION_UNCERTAINTY.to_string(),
+        }),
         best_fit_rule: BEST_FIT_RULE.to_string(),
         settings: cfg.clone(),
         warnings,
     })
+}
+
+/// The paper's verdict (`comparison.rule = "paper"`) on groups already compared, whatever rule
+/// `cfg` names: for reporting both rules side by side (the operating characteristics do).
+pub fn paper_verdict(groups: &[GroupComparison], cfg: &ComparisonConfig) -> Verdict {
+    let paper = ComparisonConfig {
+        rule: VerdictRule::Paper,
+        ..cfg.clone()
+    };
+    verdict::judge(groups, &paper, None)
 }
 
 fn compare_group(
@@ -418,6 +524,7 @@ fn compare_group(
                     quality: lvl.quality,
                     simulated: sim,
                     deviation_pct: deviation_pct(sim.mean_mps2, measured.mean_mps2),
+                    deviation_ci95_pct: None,
                     inside: measured.contains(sim.mean_mps2),
                 }
             })
@@ -425,6 +532,7 @@ fn compare_group(
         channels.push(ChannelComparison {
             channel: c,
             measured,
+            mean_ci95_mps2: None,
             levels: lv,
         });
     }
@@ -494,11 +602,12 @@ fn compare_group(
             })
             .collect(),
         sequences: g.sequences.clone(),
+        coverage: None,
     })
 }
 
 /// The simulated levels of a case in `comparison.qualities` order; each must be present once.
-fn select_levels<'a>(
+pub(super) fn select_levels<'a>(
     case: &'a GroupCase,
     cfg: &ComparisonConfig,
     warnings: &mut Vec<String>,
@@ -597,5 +706,8 @@ fn equivalent_track(
         sigma_limit_qn1_mm: class.sigma_qn1_mm,
         sigma_limit_qn2_mm: class.sigma_qn2_mm,
         sigma_placement: UicPlacement::of(sigma_mean, class.sigma_qn1_mm, class.sigma_qn2_mm),
+        eta_eq_ci95_mm: None,
+        eta_eq_mean_ci95_mm: None,
+        sigma_eq_mean_ci95_mm: None,
     }
 }

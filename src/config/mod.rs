@@ -620,10 +620,34 @@ impl Default for FilterConfig {
     }
 }
 
+/// How the verdict is reached (see [`crate::compare`] for both rules in full).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VerdictRule {
+    /// Each deviation with a 95 % interval from the predictive check; pass, fail or
+    /// inconclusive (the default).
+    Interval,
+    /// The paper's: |deviation| within the threshold and (with `require_inside`) the
+    /// simulation within the measured min..max; pass or fail.
+    Paper,
+}
+
+impl VerdictRule {
+    /// Name as written in files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            VerdictRule::Interval => "interval",
+            VerdictRule::Paper => "paper",
+        }
+    }
+}
+
 /// The comparison and the verdict (DESIGN section 7).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ComparisonConfig {
+    /// The verdict rule: `interval` (default) or `paper`.
+    pub rule: VerdictRule,
     /// Quality levels simulated for the comparison.
     pub qualities: Vec<Quality>,
     /// The level the verdict is taken against.
@@ -632,21 +656,33 @@ pub struct ComparisonConfig {
     pub axle_threshold_pct: f64,
     /// Largest |deviation| of a frame channel for a pass, %.
     pub frame_threshold_pct: f64,
-    /// Whether the simulation must also lie within the measured min..max.
+    /// Under the paper's rule: whether the simulation must also lie within the measured
+    /// min..max.
     pub require_inside: bool,
     /// Fewest sequences a group needs to be judged.
     pub min_sequences: usize,
+    /// Under the interval rule a check passes only when its 95 % interval lies within
+    /// +-`rule_out_factor` x threshold: the campaign must rule out a deviation that large.
+    pub rule_out_factor: f64,
+    /// Replicated campaigns of the predictive check (the intervals' Monte Carlo size).
+    pub replicates: usize,
+    /// Model track realisations the predictive check draws its sections from.
+    pub pool_tracks: usize,
 }
 
 impl Default for ComparisonConfig {
     fn default() -> Self {
         ComparisonConfig {
+            rule: VerdictRule::Interval,
             qualities: vec![Quality::QN1, Quality::QN2],
             reference_quality: Quality::QN2,
             axle_threshold_pct: 10.0,
             frame_threshold_pct: 20.0,
             require_inside: true,
             min_sequences: 3,
+            rule_out_factor: 1.5,
+            replicates: 4000,
+            pool_tracks: 512,
         }
     }
 }

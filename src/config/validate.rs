@@ -357,6 +357,27 @@ impl Config {
         if c.min_sequences == 0 {
             return Err(invalid("comparison.min_sequences", 0, "at least 1"));
         }
+        if !(c.rule_out_factor.is_finite() && (1.0..=10.0).contains(&c.rule_out_factor)) {
+            return Err(invalid(
+                "comparison.rule_out_factor",
+                c.rule_out_factor,
+                "a factor from 1 (pass needs the interval within the threshold) to 10",
+            ));
+        }
+        if !(200..=1_000_000).contains(&c.replicates) {
+            return Err(invalid(
+                "comparison.replicates",
+                c.replicates,
+                "from 200 (fewer leave the 2.5 % tails to a handful of replicates) to 1000000",
+            ));
+        }
+        if !(16..=100_000).contains(&c.pool_tracks) {
+            return Err(invalid(
+                "comparison.pool_tracks",
+                c.pool_tracks,
+                "from 16 to 100000 track realisations",
+            ));
+        }
         Ok(())
     }
 }
@@ -522,6 +543,29 @@ mod tests {
     fn reference_must_be_simulated() {
         let e = err("[comparison]\nqualities = [\"QN1\"]\nreference_quality = \"QN2\"\n");
         assert!(e.contains("comparison.reference_quality"), "{e}");
+    }
+
+    #[test]
+    fn verdict_keys_are_checked() {
+        for (text, key) in [
+            (
+                "[comparison]\nrule_out_factor = 0.9\n",
+                "comparison.rule_out_factor",
+            ),
+            (
+                "[comparison]\nrule_out_factor = nan\n",
+                "comparison.rule_out_factor",
+            ),
+            ("[comparison]\nreplicates = 50\n", "comparison.replicates"),
+            ("[comparison]\npool_tracks = 4\n", "comparison.pool_tracks"),
+        ] {
+            let e = err(text);
+            assert!(e.contains(key) && e.contains("line 2"), "{text}: {e}");
+        }
+        let e = err("[comparison]\nrule = \"strict\"\n");
+        assert!(e.contains("strict") && e.contains("interval"), "{e}");
+        let c = Config::from_toml_str("[comparison]\nrule = \"paper\"\n", "t.toml").unwrap();
+        assert_eq!(c.comparison.rule, crate::config::VerdictRule::Paper);
     }
 
     #[test]

@@ -18,6 +18,7 @@
 //! default 1850 m window it differs from the steady-state RMS by a few percent per
 //! realisation, and the mean over realisations converges to the steady-state value.
 
+use super::grid::PeriodicGrid;
 use super::{BogieSystem, ModelError, Track, TrackSpec};
 use crate::channel::{CHANNELS, PerChannel};
 use crate::signal::BandFilter;
@@ -36,6 +37,14 @@ pub struct FreqResponse {
     pub f_hz: Vec<f64>,
     /// Output phasors per component, channel order, m/s^2 per m.
     pub h: Vec<[Complex64; 4]>,
+}
+
+/// `exp(i omega0 j h)` for `j = 0..n`: the carrier of
+/// [`FreqResponse::steady_square_integral`].
+pub(crate) fn carrier(omega0: f64, h: f64, n: usize) -> Vec<Complex64> {
+    (0..n)
+        .map(|j| Complex64::from_polar(1.0, omega0 * j as f64 * h))
+        .collect()
 }
 
 /// Output phasors (m/s^2 per m of track amplitude at axle 1) at angular frequency `w` rad/s
@@ -118,6 +127,61 @@ impl FreqResponse {
             .map(|_, ms| k_eta * ms.sqrt())
     }
 
+    /// The response coefficients of `track` per channel, m/s^2:
+    /// `b_k = K_eta U_k exp(i phi_k) |F(f_k)| H_c(w_k)`, so that output c at axle-1 position x
+    /// is `Re sum_k b_k exp(i Omega_k x)` in the steady state (through the zero-phase filter
+    /// when one is given).
+    pub fn response_coefficients(
+        &self,
+        track: &Track,
+        filter: Option<&dyn BandFilter>,
+    ) -> PerChannel<Vec<Complex64>> {
+        let g = self.amp_gain(filter);
+        let coef = track.complex_amplitudes();
+        let k_eta = track.k_eta();
+        PerChannel::from_fn(|c| {
+            let i = c.index();
+            (0..coef.len())
+                .map(|k| coef[k] * self.h[k][i] * (k_eta * g[k]))
+                .collect()
+        })
+    }
+
+    /// The running integral of the squared steady-state response of every output to
+    /// `track`, `S_c(x_j) = integral from 0 to x_j of y_c(x)^2 dx` by the trapezoid rule, at
+    /// axle-1 positions `x_j = j h`, `j = 0..carrier.len()`, (m/s^2)^2 m, with `h` the spacing
+    /// of `grid` and `carrier[j] = exp(i omega0 x_j)` ([`carrier`], shared by every track of a
+    /// spec). The response itself comes from one inverse FFT per channel over the
+    /// carrier-free period of the component grid (see [`super::grid`]) times the carrier:
+    /// exact to rounding, at any length. A window's mean square is then a difference of two
+    /// values over its length.
+    pub(crate) fn steady_square_integral(
+        &self,
+        track: &Track,
+        filter: Option<&dyn BandFilter>,
+        grid: &PeriodicGrid,
+        carrier: &[Complex64],
+    ) -> PerChannel<Vec<f64>> {
+        let b = self.response_coefficients(track, filter);
+        let half_h = 0.5 * grid.h;
+        PerChannel::from_fn(|c| {
+            let q = grid.carrier_free(b.get(c));
+            let mut out = Vec::with_capacity(carrier.len());
+            let (mut acc, mut prev) = (0.0, None);
+            // The carrier-free sum repeats with the period of `q`.
+            for (e, qj) in carrier.iter().zip(q.iter().cycle()) {
+                let y = (e * qj).re;
+                let y2 = y * y;
+                if let Some(p) = prev {
+                    acc += half_h * (p + y2);
+                }
+                prev = Some(y2);
+                out.push(acc);
+            }
+            out
+        })
+    }
+
     /// The exact RMS over `x1_m..x2_m` (axle-1 position) of the steady-state response to
     /// `track`, m/s^2, with the cross terms between components.
     pub fn windowed_rms(
@@ -129,7 +193,6 @@ impl FreqResponse {
     ) -> PerChannel<f64> {
         let spec = track.spec();
         let n = spec.len();
-        let g = self.amp_gain(filter);
         let width = x2_m - x1_m;
         let xc = 0.5 * (x1_m + x2_m);
         // I(nu) = (1/W) integral e^{i nu x} dx over the window.
@@ -147,13 +210,11 @@ impl FreqResponse {
         let sum: Vec<Complex64> = (0..2 * n - 1)
             .map(|m| avg(2.0 * spec.omega0 + m as f64 * spec.d_omega))
             .collect();
-        let coef = track.complex_amplitudes();
+        let coefs = self.response_coefficients(track, filter);
         let mut out = [0.0; 4];
         for c in CHANNELS {
             let i = c.index();
-            let b: Vec<Complex64> = (0..n)
-                .map(|k| coef[k] * self.h[k][i] * (track.k_eta() * g[k]))
-                .collect();
+            let b = coefs.get(c);
             let (mut t1, mut t2) = (0.0, Complex64::new(0.0, 0.0));
             for k in 0..n {
                 // Hermitian: sum over l of b_k conj(b_l) I(k - l), taking k >= l twice.

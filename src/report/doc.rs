@@ -13,7 +13,7 @@
 
 use super::ValidationReport;
 use super::text::{filter_words, fix, opt, scaling_words, signed, trim_num, yes_no};
-use crate::compare::{GroupComparison, Judgement, Verdict};
+use crate::compare::{Check, GroupComparison, Judgement, Outcome, Verdict};
 use crate::config::SpeedClassRule;
 
 /// Outcome of one check, coloured in HTML and written out in both formats.
@@ -21,6 +21,7 @@ use crate::config::SpeedClassRule;
 pub enum Status {
     Pass,
     Fail,
+    Inconclusive,
     NotJudged,
     /// No check exists for this cell.
     NotApplicable,
@@ -112,28 +113,57 @@ pub struct Table {
     pub class: Option<&'static str>,
 }
 
-/// "1 of 8 checks against QN2 failed; 2 groups judged, 1 not judged."
+/// The status of a check's outcome.
+pub fn check_status(c: &Check) -> Status {
+    match c.outcome {
+        Outcome::Pass => Status::Pass,
+        Outcome::Fail => Status::Fail,
+        Outcome::Inconclusive => Status::Inconclusive,
+    }
+}
+
+/// "1 of 8 checks against QN2 failed, 3 inconclusive; 2 groups judged, 1 not judged."
 pub fn verdict_sentence(r: &ValidationReport) -> String {
     let v = &r.comparison.verdict;
-    let failed = v.checks.iter().filter(|c| !c.passed).count();
+    let count = |o: Outcome| v.checks.iter().filter(|c| c.outcome == o).count();
     let judged = r.comparison.groups.iter().filter(|g| g.is_judged()).count();
+    let inconclusive = count(Outcome::Inconclusive);
     format!(
-        "{failed} of {} checks against {} failed; {judged} group{} judged, {} not judged.",
+        "{} of {} checks against {} failed{}; {judged} group{} judged, {} not judged.",
+        count(Outcome::Fail),
         v.checks.len(),
         v.reference_quality,
+        if inconclusive > 0 {
+            format!(", {inconclusive} inconclusive")
+        } else {
+            String::new()
+        },
         if judged == 1 { "" } else { "s" },
         v.unjudged.len(),
     )
 }
 
-/// "PASS" or "FAIL".
+/// "PASS", "FAIL" or "INCONCLUSIVE".
 pub fn verdict_word(v: &Verdict) -> &'static str {
-    if v.passed { "PASS" } else { "FAIL" }
+    v.outcome.word()
 }
 
 /// The verdict's failed reasons, one list item each.
 pub fn failed_items(v: &Verdict) -> Vec<Cell> {
     v.failed_reasons.iter().map(Cell::text).collect()
+}
+
+/// The verdict's inconclusive reasons (with what would decide), one list item each.
+pub fn inconclusive_items(v: &Verdict) -> Vec<Cell> {
+    v.inconclusive_reasons.iter().map(Cell::text).collect()
+}
+
+/// `[lo, hi]` % as "-8.1 to +15.3", or "n/a".
+pub fn pct_interval(ci: Option<[f64; 2]>) -> String {
+    ci.map_or_else(
+        || "n/a".to_string(),
+        |[lo, hi]| format!("{} to {}", signed(lo, 1), signed(hi, 1)),
+    )
 }
 
 /// The groups not judged: "group (speed km/h): reason".
@@ -158,20 +188,7 @@ pub fn warning_items(r: &ValidationReport) -> Vec<Cell> {
 /// The run information: (item, value) pairs.
 pub fn run_items(r: &ValidationReport) -> Vec<(&'static str, Cell)> {
     let run = &r.run;
-    let cmp = &r.comparison.settings;
-    let rule = format!(
-        "against {}: axle-box |deviation| <= {} %, frame |deviation| <= {} %{}; groups need >= {} sequences",
-        cmp.reference_quality,
-        trim_num(cmp.axle_threshold_pct),
-        trim_num(cmp.frame_threshold_pct),
-        if cmp.require_inside {
-            ", and the simulation within the measured range"
-        } else {
-            ""
-        },
-        cmp.min_sequences,
-    );
-    vec![
+    let mut items = vec![
         ("tool", Cell::Text(format!("bogieval {}", run.tool_version))),
         ("command", Cell::Code(run.command_line.join(" "))),
         ("time (UTC)", Cell::text(&run.timestamp_utc)),
@@ -210,8 +227,18 @@ pub fn run_items(r: &ValidationReport) -> Vec<(&'static str, Cell)> {
                 &run.band_rule,
             )),
         ),
-        ("verdict rule", Cell::Text(rule)),
-    ]
+        (
+            "verdict rule",
+            Cell::Text(r.comparison.verdict.rule_text.clone()),
+        ),
+    ];
+    if let Some(m) = &r.comparison.intervals {
+        items.push((
+            "intervals",
+            Cell::Text(format!("{}; {}", m.method, m.simulation_uncertainty)),
+        ));
+    }
+    items
 }
 
 /// The input files, or `None` when there are none.
@@ -351,30 +378,50 @@ pub fn checks_table(v: &Verdict) -> Option<Table> {
         return None;
     }
     let q = v.reference_quality;
-    let cols = vec![
+    let interval_rule = v.rule == crate::config::VerdictRule::Interval;
+    let mut cols = vec![
         Col::nowrap("group"),
         Col::left("channel"),
         Col::num("measured mean (m/s²)"),
         Col::num("measured range (m/s²)"),
         Col::num(format!("{q} simulated (m/s²)")),
         Col::num("deviation (%)"),
-        Col::num("limit (%)"),
-        Col::left("inside"),
-        Col::left("result"),
+        Col::num("95 % interval (%)"),
     ];
+    if interval_rule {
+        cols.push(Col::num("campaign-wide 95 % (%)"));
+    }
+    cols.push(Col::num("limit (%)"));
+    if interval_rule {
+        cols.push(Col::num("pass rules out (%)"));
+    } else {
+        cols.push(Col::left("inside"));
+    }
+    cols.push(Col::left("result"));
     let rows = v
         .checks
         .iter()
         .map(|c| {
-            vec![
+            let mut row = vec![
                 Cell::text(&c.group),
                 Cell::Lit(c.channel.to_string()),
                 Cell::Lit(fix(c.measured_mean_mps2, 3)),
                 Cell::range(c.measured_min_mps2, c.measured_max_mps2, 2),
                 Cell::Lit(fix(c.simulated_mean_mps2, 3)),
                 Cell::Lit(signed(c.deviation_pct, 1)),
-                Cell::Lit(trim_num(c.threshold_pct)),
-                Cell::Lit(format!(
+                Cell::Lit(pct_interval(c.deviation_ci95_pct)),
+            ];
+            if interval_rule {
+                row.push(Cell::Lit(pct_interval(c.deviation_campaign_ci95_pct)));
+            }
+            row.push(Cell::Lit(trim_num(c.threshold_pct)));
+            if interval_rule {
+                row.push(Cell::Lit(
+                    c.rule_out_pct
+                        .map_or_else(|| "n/a".into(), |p| format!("±{}", trim_num(p))),
+                ));
+            } else {
+                row.push(Cell::Lit(format!(
                     "{}{}",
                     yes_no(c.inside),
                     if c.require_inside {
@@ -382,9 +429,10 @@ pub fn checks_table(v: &Verdict) -> Option<Table> {
                     } else {
                         " (not required)"
                     }
-                )),
-                Cell::Status(if c.passed { Status::Pass } else { Status::Fail }),
-            ]
+                )));
+            }
+            row.push(Cell::Status(check_status(c)));
+            row
         })
         .collect();
     Some(Table {
@@ -400,6 +448,8 @@ pub struct LevelCells {
     pub simulated: String,
     /// Signed deviation, %.
     pub deviation: String,
+    /// Its 95 % interval, "lo to hi" %, or "n/a".
+    pub deviation_ci: String,
     pub inside: bool,
 }
 
@@ -411,7 +461,7 @@ pub struct ChannelRow {
     pub range: Cell,
     pub mean: String,
     pub sd: String,
-    /// "[lo, hi]" 95 % CI of the mean, m/s^2, or "n/a".
+    /// "[lo, hi]" 95 % interval of the mean (predictive check), m/s^2, or "n/a".
     pub ci95: String,
     pub levels: Vec<LevelCells>,
     pub check: Status,
@@ -437,7 +487,7 @@ pub fn channel_rows(g: &GroupComparison, verdict: &Verdict) -> Vec<ChannelRow> {
                 range: Cell::range(m.min_mps2, m.max_mps2, 2),
                 mean: fix(m.mean_mps2, 3),
                 sd: opt(m.sd_mps2, 3),
-                ci95: m.ci95_mps2.map_or_else(
+                ci95: ch.mean_ci95_mps2.map_or_else(
                     || "n/a".to_string(),
                     |[lo, hi]| format!("[{}, {}]", fix(lo, 3), fix(hi, 3)),
                 ),
@@ -451,16 +501,15 @@ pub fn channel_rows(g: &GroupComparison, verdict: &Verdict) -> Vec<ChannelRow> {
                             opt(l.simulated.sd_mps2, 3)
                         ),
                         deviation: signed(l.deviation_pct, 1),
+                        deviation_ci: pct_interval(l.deviation_ci95_pct),
                         inside: l.inside,
                     })
                     .collect(),
                 check: match &g.judgement {
                     Judgement::NotJudged { .. } => Status::NotJudged,
-                    Judgement::Judged => match verdict.check_for(&g.label, ch.channel) {
-                        Some(c) if c.passed => Status::Pass,
-                        Some(_) => Status::Fail,
-                        None => Status::NotApplicable,
-                    },
+                    Judgement::Judged => verdict
+                        .check_for(&g.label, ch.channel)
+                        .map_or(Status::NotApplicable, check_status),
                 },
             }
         })
@@ -489,14 +538,41 @@ pub struct Notation {
     pub escape: fn(&str) -> String,
 }
 
+/// " (95 % interval lo-hi mm)" or nothing.
+fn mm_interval(ci: Option<[f64; 2]>, decimals: usize) -> String {
+    ci.map_or_else(String::new, |[lo, hi]| {
+        format!(
+            " (95 % interval {}-{} mm)",
+            fix(lo, decimals),
+            fix(hi, decimals)
+        )
+    })
+}
+
+/// The track a group covers, as the predictive check laid it out: "the sequences cover
+/// 2.6 km of track on 2 sections of 2000 m", or nothing without one.
+pub fn coverage_words(g: &GroupComparison, section_m: Option<f64>) -> String {
+    match (g.coverage, section_m) {
+        (Some(c), Some(l)) => format!(
+            "; the sequences cover {} km of track on {} section{} of {} m",
+            fix(c.distance_m / 1000.0, 1),
+            c.sections,
+            if c.sections == 1 { "" } else { "s" },
+            trim_num(l)
+        ),
+        _ => String::new(),
+    }
+}
+
 /// The equivalent track of a group in one sentence, amplitudes in mm: eta_eq per channel and
-/// its mean, sigma_eq, and where they fall against the UIC QN1 and QN2 limits.
+/// its mean, sigma_eq, their 95 % intervals, and where they fall against the UIC QN1 and QN2
+/// limits.
 pub fn equivalent_sentence(g: &GroupComparison, n: &Notation) -> String {
     let e = &g.equivalent;
     format!(
         "Equivalent track against {} (UIC class {}, {} {} mm, {} {} mm, {} scaling): \
-         {} axle1 {} mm, axle2 {} mm, frame1 {} mm, frame2 {} mm; mean {}{} mm{}, {} \
-         (QN1 {} mm, QN2 {} mm). {} {} mm, {} (QN1 {} mm, QN2 {} mm).",
+         {} axle1 {} mm, axle2 {} mm, frame1 {} mm, frame2 {} mm; mean {}{} mm{}{}, {} \
+         (QN1 {} mm, QN2 {} mm). {} {} mm{}, {} (QN1 {} mm, QN2 {} mm).",
         e.reference,
         (n.escape)(&e.class_label),
         n.eta_adm,
@@ -512,11 +588,13 @@ pub fn equivalent_sentence(g: &GroupComparison, n: &Notation) -> String {
         n.strong.0,
         fix(e.eta_eq_mean_mm, 2),
         n.strong.1,
+        mm_interval(e.eta_eq_mean_ci95_mm, 2),
         e.eta_placement.describe(),
         fix(e.eta_limit_qn1_mm, 1),
         fix(e.eta_limit_qn2_mm, 1),
         n.sigma_eq,
         fix(e.sigma_eq_mean_mm, 2),
+        mm_interval(e.sigma_eq_mean_ci95_mm, 2),
         e.sigma_placement.describe(),
         fix(e.sigma_limit_qn1_mm, 2),
         fix(e.sigma_limit_qn2_mm, 2),

@@ -9,7 +9,7 @@
 use super::doc::{self, Align, Cell, Col, Status, Table};
 use super::text::{group_summary, html as esc, judgement_words};
 use super::{Figure, FigurePlace, OutputFile, ReportError, ReportFormat, ValidationReport};
-use crate::compare::{GroupComparison, Judgement, Verdict};
+use crate::compare::{GroupComparison, Judgement, Outcome, Verdict};
 use std::fmt::Write;
 
 /// The HTML report, `report.html`.
@@ -31,7 +31,8 @@ impl ReportFormat for HtmlReport {
 
 const CSS: &str = r#"
 :root { --pass: #116329; --pass-bg: #dafbe1; --fail: #a40e26; --fail-bg: #ffebe9;
-  --skip: #57606a; --skip-bg: #eaeef2; --line: #d0d7de; --head: #f6f8fa; }
+  --inc: #7d4e00; --inc-bg: #fff1c2; --skip: #57606a; --skip-bg: #eaeef2; --line: #d0d7de;
+  --head: #f6f8fa; }
 * { box-sizing: border-box; }
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, "Helvetica Neue", Arial, sans-serif;
   color: #1f2328; margin: 0 auto; padding: 1.5rem 2rem 3rem; max-width: 1180px; line-height: 1.45;
@@ -42,9 +43,11 @@ h3 { font-size: 1.1rem; margin: 1.6rem 0 .4rem; }
 .verdict { border-radius: 8px; padding: 1rem 1.3rem; margin: 1rem 0 1.4rem; border: 2px solid; }
 .verdict.pass { background: var(--pass-bg); border-color: var(--pass); }
 .verdict.fail { background: var(--fail-bg); border-color: var(--fail); }
+.verdict.inconclusive { background: var(--inc-bg); border-color: var(--inc); }
 .verdict .word { font-size: 1.6rem; font-weight: 700; letter-spacing: .05em; }
 .verdict.pass .word { color: var(--pass); }
 .verdict.fail .word { color: var(--fail); }
+.verdict.inconclusive .word { color: var(--inc); }
 .verdict ul { margin: .4rem 0 0; }
 nav { font-size: .92rem; margin-bottom: 1rem; }
 nav a { margin-right: .9rem; color: #0550ae; }
@@ -59,10 +62,12 @@ td.num { white-space: nowrap; }
 tbody tr:nth-child(even) td { background: #fbfcfd; }
 td.pass { color: var(--pass); background: var(--pass-bg) !important; font-weight: 600; }
 td.fail { color: var(--fail); background: var(--fail-bg) !important; font-weight: 700; }
+td.inconclusive { color: var(--inc); background: var(--inc-bg) !important; font-weight: 600; }
 td.skip { color: var(--skip); background: var(--skip-bg) !important; }
 .tag { display: inline-block; border-radius: 4px; padding: 0 .45rem; font-size: .85rem; font-weight: 600; }
 .tag.pass { color: var(--pass); background: var(--pass-bg); }
 .tag.fail { color: var(--fail); background: var(--fail-bg); }
+.tag.inconclusive { color: var(--inc); background: var(--inc-bg); }
 .tag.skip { color: var(--skip); background: var(--skip-bg); }
 .wide { overflow-x: auto; }
 .note { color: #57606a; font-size: .88rem; }
@@ -84,7 +89,7 @@ footer { margin-top: 3rem; font-size: .8rem; color: #57606a; }
   table { font-size: 8.5pt; }
   figure svg { border: none; }
   tbody tr:nth-child(even) td { background: none; }
-  td.pass, td.fail, td.skip, .verdict, .tag { -webkit-print-color-adjust: exact; print-color-adjust: exact; }
+  td.pass, td.fail, td.inconclusive, td.skip, .verdict, .tag { -webkit-print-color-adjust: exact; print-color-adjust: exact; }
 }
 "#;
 
@@ -97,7 +102,7 @@ pub fn render_html(r: &ValidationReport, figures: &[Figure]) -> String {
 
 fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::fmt::Result {
     let v = &r.comparison.verdict;
-    let word = if v.passed { "PASS" } else { "FAIL" };
+    let word = doc::verdict_word(v);
     writeln!(
         s,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
@@ -148,7 +153,7 @@ fn short_digest(d: &str) -> &str {
 
 fn verdict_box(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     let v = &r.comparison.verdict;
-    let class = if v.passed { "pass" } else { "fail" };
+    let class = v.outcome.name();
     writeln!(s, "<div class=\"verdict {class}\">")?;
     writeln!(
         s,
@@ -156,9 +161,10 @@ fn verdict_box(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         doc::verdict_word(v),
         doc::verdict_sentence(r)
     )?;
-    let failed = doc::failed_items(v);
-    if !failed.is_empty() {
-        list(s, &failed)?;
+    let mut items = doc::failed_items(v);
+    items.extend(doc::inconclusive_items(v));
+    if !items.is_empty() {
+        list(s, &items)?;
     }
     writeln!(s, "</div>")
 }
@@ -181,6 +187,7 @@ fn status_word(st: Status) -> &'static str {
     match st {
         Status::Pass => "pass",
         Status::Fail => "FAIL",
+        Status::Inconclusive => "inconclusive",
         Status::NotJudged => "not judged",
         Status::NotApplicable => "n/a",
     }
@@ -191,6 +198,7 @@ fn status_td(st: Status) -> String {
     let class = match st {
         Status::Pass => " class=\"pass\"",
         Status::Fail => " class=\"fail\"",
+        Status::Inconclusive => " class=\"inconclusive\"",
         Status::NotJudged => " class=\"skip\"",
         Status::NotApplicable => "",
     };
@@ -294,12 +302,16 @@ fn groups_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> s
     }
     writeln!(
         s,
-        "<p class=\"note\">Measured: RMS of the band-passed sequences. Simulated: mean ± standard \
-         deviation over the realisations. Deviation: 100 (simulated − measured mean) / measured \
-         mean. Inside: the simulated mean lies within the measured min–max.</p>"
+        "<p class=\"note\">Measured: RMS of the band-passed sequences; the 95 % interval of the \
+         mean comes from the predictive check (the campaign replayed on model track; \
+         neighbouring sequences share track, so they are not independent). Simulated: mean ± \
+         standard deviation over the realisations. Deviation: 100 (simulated − measured mean) / \
+         measured mean, with its 95 % interval (both sides' uncertainty). Inside: the simulated \
+         mean lies within the measured min–max.</p>"
     )?;
+    let section_m = r.comparison.intervals.as_ref().map(|m| m.section_length_m);
     for (i, g) in r.comparison.groups.iter().enumerate() {
-        group_block(s, g, &r.comparison.verdict)?;
+        group_block(s, g, &r.comparison.verdict, section_m)?;
         for f in figures.iter().filter(|f| f.place == FigurePlace::Group(i)) {
             figure(s, f)?;
         }
@@ -307,28 +319,45 @@ fn groups_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> s
     Ok(())
 }
 
-fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::fmt::Result {
+fn group_block(
+    s: &mut String,
+    g: &GroupComparison,
+    verdict: &Verdict,
+    section_m: Option<f64>,
+) -> std::fmt::Result {
     let reference = verdict.reference_quality;
     let tag = match &g.judgement {
         Judgement::NotJudged { .. } => "<span class=\"tag skip\">not judged</span>".to_string(),
         Judgement::Judged => {
-            let failed = verdict
-                .checks
-                .iter()
-                .filter(|c| c.group == g.label && !c.passed)
-                .count();
-            if failed == 0 {
-                "<span class=\"tag pass\">pass</span>".into()
-            } else {
-                format!("<span class=\"tag fail\">{failed} failed</span>")
+            let of = |o: Outcome| {
+                verdict
+                    .checks
+                    .iter()
+                    .filter(|c| c.group == g.label && c.outcome == o)
+                    .count()
+            };
+            let (failed, open) = (of(Outcome::Fail), of(Outcome::Inconclusive));
+            let mut t = String::new();
+            if failed > 0 {
+                t.push_str(&format!("<span class=\"tag fail\">{failed} failed</span>"));
             }
+            if open > 0 {
+                t.push_str(&format!(
+                    " <span class=\"tag inconclusive\">{open} inconclusive</span>"
+                ));
+            }
+            if t.is_empty() {
+                t.push_str("<span class=\"tag pass\">pass</span>");
+            }
+            t
         }
     };
     writeln!(s, "<h3>{} {tag}</h3>", esc(&g.label))?;
     writeln!(
         s,
-        "<p>{}; {}.</p>",
+        "<p>{}{}; {}.</p>",
         esc(&group_summary(g)),
+        esc(&doc::coverage_words(g, section_m)),
         esc(&judgement_words(&g.judgement))
     )?;
     let levels: Vec<_> = g
@@ -341,17 +370,17 @@ fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         "<div class=\"wide\"><table class=\"group\">\n<thead><tr><th rowspan=\"2\">channel</th><th rowspan=\"2\" class=\"num\">n</th><th colspan=\"4\">measured RMS (m/s²)</th>"
     )?;
     for q in &levels {
-        write!(s, "<th colspan=\"2\">{q} simulated</th>")?;
+        write!(s, "<th colspan=\"3\">{q} simulated</th>")?;
     }
     writeln!(s, "<th rowspan=\"2\">check vs {reference}</th></tr>")?;
     write!(
         s,
-        "<tr><th class=\"num\">min–max</th><th class=\"num\">mean</th><th class=\"num\">sd</th><th class=\"num\">95 % CI of mean</th>"
+        "<tr><th class=\"num\">min–max</th><th class=\"num\">mean</th><th class=\"num\">sd</th><th class=\"num\">95 % interval of mean</th>"
     )?;
     for _ in &levels {
         write!(
             s,
-            "<th class=\"num\">mean ± sd (m/s²)</th><th class=\"num\">deviation (%), vs range</th>"
+            "<th class=\"num\">mean ± sd (m/s²)</th><th class=\"num\">deviation (%), vs range</th><th class=\"num\">95 % interval (%)</th>"
         )?;
     }
     writeln!(s, "</tr></thead>\n<tbody>")?;
@@ -369,10 +398,11 @@ fn group_block(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         for l in &ch.levels {
             write!(
                 s,
-                "<td class=\"num\">{}</td><td class=\"num\">{} {}</td>",
+                "<td class=\"num\">{}</td><td class=\"num\">{} {}</td><td class=\"num\">{}</td>",
                 l.simulated,
                 l.deviation,
-                if l.inside { "inside" } else { "outside" }
+                if l.inside { "inside" } else { "outside" },
+                l.deviation_ci,
             )?;
         }
         writeln!(s, "{}</tr>", status_td(ch.check))?;
@@ -417,10 +447,11 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     writeln!(
         s,
         "<p><span class=\"tag {}\">{}</span> against {}.</p>",
-        if v.passed { "pass" } else { "fail" },
+        v.outcome.name(),
         doc::verdict_word(v),
         v.reference_quality
     )?;
+    writeln!(s, "<p>Rule: {}.</p>", esc(&v.rule_text))?;
     if let Some(t) = doc::checks_table(v) {
         table(s, &t)?;
     }
@@ -428,6 +459,11 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     if !failed.is_empty() {
         write!(s, "<p>Failed:</p>")?;
         list(s, &failed)?;
+    }
+    let inconclusive = doc::inconclusive_items(v);
+    if !inconclusive.is_empty() {
+        write!(s, "<p>Inconclusive, and what would decide:</p>")?;
+        list(s, &inconclusive)?;
     }
     let unjudged = doc::unjudged_items(v);
     if !unjudged.is_empty() {

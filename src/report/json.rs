@@ -13,6 +13,9 @@
 //! | `_s` | s |
 //! | `_pct` | % |
 //! | `_mm` | mm |
+//! | `_m` | m |
+//! | `_km` | km |
+//! | `_min` | min |
 //!
 //! Objects keyed by channel (`{"axle1":..,"axle2":..,"frame1":..,"frame2":..}`) take the
 //! unit of the key that holds them (`"rms_mps2": {"axle1": 0.96, ...}`). Numbers are written
@@ -20,21 +23,31 @@
 //! written as `null`.
 //!
 //! Top level: `schema_version`, `generator` (`"bogieval"`: how a report folder is recognised
-//! before it is replaced), `passed` (the verdict), `units`, `run` (with `config`: the effective config as an object,
+//! before it is replaced), `outcome` (`"pass"`, `"fail"` or `"inconclusive"`), `passed` (the
+//! outcome is a pass), `units`, `run` (with `config`: the effective config as an object,
 //! besides `config_toml` and `config_digest`), `inputs`, `sequences`, `rejected`,
-//! `comparison` (groups, verdict, settings), `warnings`, `plots`.
+//! `comparison` (groups, verdict, intervals, settings), `warnings`, `plots`.
+//!
+//! Schema history: 2 added the suffixes `_m`, `_km`, `_min`, and the three-way verdict (`comparison.verdict.outcome`, `rule`,
+//! `rule_text`, `campaign_tail`, `inconclusive_reasons`; per check `outcome`,
+//! `deviation_ci95_pct`, `deviation_campaign_ci95_pct`, `rule_out_pct`, `failure`,
+//! `more_data`), the intervals of every level's deviation (`deviation_ci95_pct`), of the
+//! measured means (`mean_ci95_mps2`) and of the equivalent track (`eta_eq_ci95_mm`,
+//! `eta_eq_mean_ci95_mm`, `sigma_eq_mean_ci95_mm`), each group's `coverage`, and
+//! `comparison.intervals` (how the intervals were made). An interval is `[lo, hi]`, or `null`
+//! where none was computed.
 
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
 use serde::Serialize;
 
 /// Version of the JSON layout; raised on any incompatible change.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// Value of `"generator"`.
 pub const GENERATOR: &str = "bogieval";
 
 /// Key suffixes and their units, as written under `"units"`.
-pub const UNIT_SUFFIXES: [(&str, &str); 7] = [
+pub const UNIT_SUFFIXES: [(&str, &str); 10] = [
     ("_mps2", "m/s^2"),
     ("_mps2sq_per_hz", "(m/s^2)^2/Hz"),
     ("_kmh", "km/h"),
@@ -42,6 +55,9 @@ pub const UNIT_SUFFIXES: [(&str, &str); 7] = [
     ("_s", "s"),
     ("_pct", "%"),
     ("_mm", "mm"),
+    ("_m", "m"),
+    ("_km", "km"),
+    ("_min", "min"),
 ];
 
 /// The JSON report, `report.json`.
@@ -64,7 +80,9 @@ struct RunJson<'a> {
 struct Document<'a> {
     schema_version: u32,
     generator: &'static str,
-    /// The verdict, repeated at the top for scripts (`comparison.verdict.passed`).
+    /// The verdict, repeated at the top for scripts (`comparison.verdict.outcome`).
+    outcome: crate::compare::Outcome,
+    /// `outcome == "pass"`.
     passed: bool,
     units: Units,
     run: RunJson<'a>,
@@ -83,6 +101,7 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
     let doc = Document {
         schema_version: SCHEMA_VERSION,
         generator: GENERATOR,
+        outcome: r.comparison.verdict.outcome,
         passed: r.comparison.verdict.passed,
         units: Units {
             convention: "the unit of a number is the suffix of its key; keys without a suffix \

@@ -2,14 +2,16 @@
 //!
 //! One test suite; one test case per group and channel, named `<group> / <channel>`
 //! (`117 km/h / axle1`), class name `bogieval.<group>`. A judged check that passed is a
-//! success, a failed one a failure whose message is the check's reason (with the deviation
-//! and the numbers); the channels of a group left unjudged are skipped with the reason. When
-//! no group could be judged, one more test case, `campaign / judged groups`, fails with that
-//! reason, so a CI run cannot go green on nothing.
+//! success, a failed one a failure whose message is the check's reason (with the deviation,
+//! its interval and the numbers), an inconclusive one is skipped with its reason (what would
+//! decide it); the channels of a group left unjudged are skipped with the reason. When no
+//! group could be judged, one more test case, `campaign / judged groups`, says so: a failure
+//! under the paper's rule, skipped (inconclusive) under the interval rule, so a CI run cannot
+//! go green on nothing.
 
 use super::text::{fix, signed, trim_num, yes_no};
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
-use crate::compare::Judgement;
+use crate::compare::{FailCriterion, Judgement, Outcome};
 use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
 
 /// The JUnit report, `junit.xml`.
@@ -32,19 +34,30 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
                     s
                 }
                 Judgement::Judged => match v.check_for(&g.label, ch.channel) {
-                    Some(c) if c.passed => TestCaseStatus::success(),
+                    Some(c) if c.outcome == Outcome::Pass => TestCaseStatus::success(),
+                    Some(c) if c.outcome == Outcome::Inconclusive => {
+                        let mut s = TestCaseStatus::skipped();
+                        s.set_message(format!(
+                            "inconclusive: {}",
+                            c.reason.clone().unwrap_or_default()
+                        ));
+                        s
+                    }
                     Some(c) => {
                         let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
                         s.set_message(c.reason.clone().unwrap_or_default());
-                        s.set_type(if c.deviation_pct.abs() > c.threshold_pct + 1e-9 {
-                            "deviation"
-                        } else {
-                            "outside measured range"
+                        s.set_type(match c.failure.map(|f| f.criterion) {
+                            Some(FailCriterion::IntervalBeyondThreshold) => {
+                                "deviation beyond the limit"
+                            }
+                            Some(FailCriterion::OutsideMeasuredRange) => "outside measured range",
+                            _ => "deviation",
                         });
                         s.set_description(format!(
-                            "deviation {} % (limit {} %), simulated {} {} m/s², measured mean {} \
-                             m/s², range {}-{} m/s², inside: {}",
+                            "deviation {} % (95 % interval {} %, limit {} %), simulated {} {} \
+                             m/s², measured mean {} m/s², range {}-{} m/s², inside: {}",
                             signed(c.deviation_pct, 2),
+                            super::doc::pct_interval(c.deviation_ci95_pct),
                             trim_num(c.threshold_pct),
                             c.quality,
                             fix(c.simulated_mean_mps2, 3),
@@ -68,8 +81,18 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
         }
     }
     if v.checks.is_empty() {
-        let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
-        s.set_message(v.failed_reasons.join("; "));
+        let s = if v.outcome == Outcome::Fail {
+            let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+            s.set_message(v.failed_reasons.join("; "));
+            s
+        } else {
+            let mut s = TestCaseStatus::skipped();
+            s.set_message(format!(
+                "inconclusive: {}",
+                v.inconclusive_reasons.join("; ")
+            ));
+            s
+        };
         let mut tc = TestCase::new("campaign / judged groups", s);
         tc.set_classname("bogieval.campaign");
         suite.add_test_case(tc);

@@ -62,6 +62,7 @@ fn status(st: Status) -> &'static str {
     match st {
         Status::Pass => "pass",
         Status::Fail => "**FAIL**",
+        Status::Inconclusive => "*inconclusive*",
         Status::NotJudged => "not judged",
         Status::NotApplicable => "n/a",
     }
@@ -102,9 +103,10 @@ fn verdict_summary(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         doc::verdict_word(v),
         doc::verdict_sentence(r)
     )?;
-    let failed = doc::failed_items(v);
-    list(s, &failed)?;
-    if !failed.is_empty() {
+    let mut items = doc::failed_items(v);
+    items.extend(doc::inconclusive_items(v));
+    list(s, &items)?;
+    if !items.is_empty() {
         writeln!(s)?;
     }
     Ok(())
@@ -145,13 +147,21 @@ fn groups_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     }
     writeln!(
         s,
-        "Measured: RMS of the band-passed sequences. Simulated: mean ± standard deviation over \
-         the realisations. Deviation: 100 (simulated - measured mean) / measured mean. Inside: \
-         the simulated mean lies within the measured min-max.\n"
+        "Measured: RMS of the band-passed sequences; the 95 % interval of the mean comes from \
+         the predictive check (the campaign replayed on model track; neighbouring sequences \
+         share track, so they are not independent). Simulated: mean ± standard deviation over \
+         the realisations. Deviation: 100 (simulated - measured mean) / measured mean, with \
+         its 95 % interval (both sides' uncertainty). Inside: the simulated mean lies within \
+         the measured min-max.\n"
     )?;
     let refs = super::plots::figure_refs(r);
     for (i, g) in r.comparison.groups.iter().enumerate() {
-        group_table(s, g, &r.comparison.verdict)?;
+        group_table(
+            s,
+            g,
+            &r.comparison.verdict,
+            r.comparison.intervals.as_ref().map(|m| m.section_length_m),
+        )?;
         figure_links(s, &refs, FigurePlace::Group(i))?;
     }
     figure_links(s, &refs, FigurePlace::Overview)?;
@@ -181,26 +191,32 @@ fn figure_links(
     writeln!(s, "{what}: {}.\n", links.join(", "))
 }
 
-fn group_table(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::fmt::Result {
+fn group_table(
+    s: &mut String,
+    g: &GroupComparison,
+    verdict: &Verdict,
+    section_m: Option<f64>,
+) -> std::fmt::Result {
     let reference = verdict.reference_quality;
     writeln!(s, "### {}\n", md(&g.label))?;
     writeln!(
         s,
-        "{}; {}.\n",
+        "{}{}; {}.\n",
         md(&group_summary(g)),
+        md(&doc::coverage_words(g, section_m)),
         md(&judgement_words(&g.judgement))
     )?;
     let levels = doc::group_levels(g);
     let mut head = String::from(
-        "| channel | n | measured min-max (m/s²) | measured mean (m/s²) | sd (m/s²) | 95 % CI of mean (m/s²) |",
+        "| channel | n | measured min-max (m/s²) | measured mean (m/s²) | sd (m/s²) | 95 % interval of mean (m/s²) |",
     );
     let mut rule = String::from("|---|---:|---:|---:|---:|---:|");
     for q in &levels {
         write!(
             head,
-            " {q} simulated (m/s²) | {q} deviation (%) | {q} inside |"
+            " {q} simulated (m/s²) | {q} deviation (%) | {q} 95 % interval (%) | {q} inside |"
         )?;
-        rule.push_str("---:|---:|---|");
+        rule.push_str("---:|---:|---:|---|");
     }
     write!(head, " check vs {reference} |")?;
     rule.push_str("---|");
@@ -218,9 +234,10 @@ fn group_table(s: &mut String, g: &GroupComparison, verdict: &Verdict) -> std::f
         for l in &ch.levels {
             write!(
                 row,
-                " {} | {} | {} |",
+                " {} | {} | {} | {} |",
                 l.simulated,
                 l.deviation,
+                l.deviation_ci,
                 yes_no(l.inside)
             )?;
         }
@@ -254,12 +271,20 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         doc::verdict_word(v),
         v.reference_quality
     )?;
+    writeln!(s, "Rule: {}.\n", md(&v.rule_text))?;
     let failed = doc::failed_items(v);
-    if failed.is_empty() {
+    let inconclusive = doc::inconclusive_items(v);
+    if v.passed {
         writeln!(s, "Every check passed.\n")?;
-    } else {
+    }
+    if !failed.is_empty() {
         writeln!(s, "Failed:\n")?;
         list(s, &failed)?;
+        writeln!(s)?;
+    }
+    if !inconclusive.is_empty() {
+        writeln!(s, "Inconclusive, and what would decide:\n")?;
+        list(s, &inconclusive)?;
         writeln!(s)?;
     }
     let unjudged = doc::unjudged_items(v);

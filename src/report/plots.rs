@@ -3,10 +3,11 @@
 //!
 //! - `plots/rms_g<i>_<group>.svg`: per group, the per-sequence RMS as bars with the measured
 //!   mean and the simulated level means as lines, one panel per channel (the paper's
-//!   Figs. 9-10).
+//!   Figs. 9-10); right of the bars, the measured mean with its 95 % interval from the
+//!   predictive check.
 //! - `plots/rms_vs_speed.svg`: simulated RMS against speed per level, with each group's
-//!   measured mean and min-max range, one panel per channel (the paper's Fig. 6 with the
-//!   measurements).
+//!   measured mean and its 95 % interval (at the group's speed + 1 km/h) and min-max range
+//!   (at - 1 km/h), one panel per channel (the paper's Fig. 6 with the measurements).
 //! - `plots/speed_f<i>_<file>.svg`: speed over time per file, detected sequences shaded,
 //!   rejected windows hatched.
 //! - `plots/psd_g<i>_<group>.svg`: measured and simulated PSD per channel of a group, log-log,
@@ -71,6 +72,9 @@ const RMS_LABEL: &str = "RMS acceleration (m/s²)";
 /// Palette indices: measured in black (it must stand out on the sky-blue bars), QN1 blue,
 /// QN2 vermillion, in every figure.
 const MEASURED_COLOR: usize = 6;
+/// The measured min-max range beside the interval: bluish green, apart from the levels'
+/// blue and vermillion and the interval's black.
+const RANGE_COLOR: usize = 2;
 fn level_color(q: Quality) -> usize {
     match q {
         Quality::QN1 => 0,
@@ -212,6 +216,18 @@ fn rms_bars(i: usize, g: &GroupComparison) -> Result<Figure, ReportError> {
                 dashed: false,
                 color: Some(MEASURED_COLOR),
             });
+            if let Some([lo, hi]) = ch.mean_ci95_mps2 {
+                // Room for the interval right of the last bar.
+                let n = g.sequences.len() as f64;
+                chart = chart.with_x_range(0.4, n + 1.6).with_error_bar(ErrorBar {
+                    x: n + 1.0,
+                    lo,
+                    hi,
+                    mid: Some(ch.measured.mean_mps2),
+                    label: format!("95 % interval of the mean {lo:.2}-{hi:.2} m/s²"),
+                    color: Some(MEASURED_COLOR),
+                });
+            }
             for l in &ch.levels {
                 chart = chart.with_hline(HLine {
                     y: l.simulated.mean_mps2,
@@ -231,7 +247,7 @@ fn rms_bars(i: usize, g: &GroupComparison) -> Result<Figure, ReportError> {
     Ok(Figure {
         path: rms_path(i, &g.label),
         caption: format!(
-            "{}: RMS of each of the {} sequences (bars, m/s²), their mean and the simulated level means",
+            "{}: RMS of each of the {} sequences (bars, m/s²), their mean with its 95 % interval (right of the bars; predictive check, neighbouring sequences share track) and the simulated level means",
             g.label, g.n_sequences
         ),
         place: FigurePlace::Group(i),
@@ -331,15 +347,27 @@ fn rms_vs_speed(r: &ValidationReport) -> Result<Option<Figure>, ReportError> {
                 );
             }
             for g in groups {
-                let m = &g.channel(c).measured;
+                let ch = g.channel(c);
+                let m = &ch.measured;
+                let has_ci = ch.mean_ci95_mps2.is_some();
                 chart = chart.with_error_bar(ErrorBar {
-                    x: g.speed_kmh,
+                    x: g.speed_kmh - if has_ci { 1.0 } else { 0.0 },
                     lo: m.min_mps2,
                     hi: m.max_mps2,
                     mid: Some(m.mean_mps2),
-                    label: "measured mean and range".into(),
-                    color: Some(MEASURED_COLOR),
+                    label: "measured mean and min-max range".into(),
+                    color: Some(RANGE_COLOR),
                 });
+                if let Some([lo, hi]) = ch.mean_ci95_mps2 {
+                    chart = chart.with_error_bar(ErrorBar {
+                        x: g.speed_kmh + 1.0,
+                        lo,
+                        hi,
+                        mid: Some(m.mean_mps2),
+                        label: "measured mean and its 95 % interval".into(),
+                        color: Some(MEASURED_COLOR),
+                    });
+                }
             }
             chart
         })
@@ -348,7 +376,7 @@ fn rms_vs_speed(r: &ValidationReport) -> Result<Option<Figure>, ReportError> {
         plot::render_grid(&charts, 2, GRID_W, GRID_H).map_err(plot_err("RMS against speed"))?;
     Ok(Some(Figure {
         path: RMS_VS_SPEED_PATH.into(),
-        caption: "RMS acceleration (m/s²) against speed (km/h): simulated curves per level, measured group means with their min-max range".into(),
+        caption: "RMS acceleration (m/s²) against speed (km/h): simulated curves per level; each measured group's mean with its 95 % interval (black, right) and its min-max range (green, left)".into(),
         place: FigurePlace::Overview,
         svg,
     }))

@@ -1,9 +1,12 @@
 //! Hand-built validation reports for the report tests, made by running the real comparison on
-//! hand-made measured and simulated RMS values (so the report is self-consistent), and a
-//! snapshot helper.
+//! hand-made measured and simulated RMS values and hand-made predictive replicates (so the
+//! report is self-consistent), and a snapshot helper.
 #![allow(dead_code)]
 
-use bogieval::compare::{GroupCase, MeasuredGroup, MeasuredSequence, SimulatedLevel, compare};
+use bogieval::compare::{
+    GroupCase, Growth, MeasuredGroup, MeasuredSequence, PredictedGroup, Predictive, SimulatedLevel,
+    compare_with, student_t_quantile,
+};
 use bogieval::config::{
     ComparisonConfig, FilterKind, Method, Quality, Scaling, SpeedClassRule, TrackConfig,
 };
@@ -52,7 +55,7 @@ fn specs(n117: usize, n137: usize) -> Vec<GroupSpec> {
             n: n117,
             mean: [0.96, 0.96, 1.15, 1.19],
             half: [0.24, 0.22, 0.35, 0.45],
-            qn2: [1.00, 0.99, 1.22, 1.25],
+            qn2: [1.00, 1.06, 1.22, 1.25],
         },
         GroupSpec {
             label: "137 km/h",
@@ -62,7 +65,7 @@ fn specs(n117: usize, n137: usize) -> Vec<GroupSpec> {
             n: n137,
             mean: [1.48, 1.53, 1.63, 1.75],
             half: [0.50, 0.53, 0.68, 0.73],
-            qn2: [1.60, 1.61, 1.97, 2.00],
+            qn2: [1.60, 1.61, 2.20, 2.00],
         },
         GroupSpec {
             label: "98 km/h",
@@ -168,12 +171,66 @@ fn bump(freq: &[f64], f0_hz: f64, peak: f64) -> Spectrum {
     }
 }
 
+/// Hand-made predictive replicates: group g's relative means are `exp(s z - s^2 / 2)` over
+/// a grid of normal quantiles z in a group-specific order (so groups are independent), with
+/// `s = 0.09 / sqrt(sections)` for sections = n x 650 m / 2000 m (at least 1), the frame
+/// channels 10 % wider; the spread halves with 3 x the sequences.
+pub fn predictive_for(cases: &[GroupCase]) -> Predictive {
+    let b = 400;
+    let groups = cases
+        .iter()
+        .enumerate()
+        .map(|(gi, c)| {
+            let n = c.measured.sequences.len();
+            let sections = (n as f64 * 650.0 / 2000.0).max(1.0);
+            let s = 0.09 / sections.sqrt();
+            let width = PerChannel::from_array([s, s, 1.1 * s, 1.1 * s]);
+            let prime = [7usize, 11, 13][gi % 3];
+            let relative_means = (0..b)
+                .map(|i| {
+                    let k = (i * prime + gi) % b;
+                    let z = student_t_quantile((k as f64 + 0.5) / b as f64, 1e9);
+                    width.map(|_, w| (w * z - 0.5 * w * w).exp())
+                })
+                .collect();
+            let growth = [(0usize, 1.0), (n, 0.71), (2 * n, 0.5), (8 * n, 0.25)]
+                .into_iter()
+                .map(|(extra, f)| Growth {
+                    extra_sequences: extra,
+                    log_sd: width.map(|_, w| w * f),
+                })
+                .collect();
+            PredictedGroup {
+                relative_means,
+                distance_m: n as f64 * 650.0,
+                sections: sections.ceil() as usize,
+                sequence_length_m: 650.0,
+                growth,
+            }
+        })
+        .collect();
+    Predictive {
+        method: "hand-made replicates for the report tests".into(),
+        replicates: b,
+        pool_tracks: 64,
+        seed: 0,
+        section_length_m: 2000.0,
+        groups,
+    }
+}
+
 /// The report: `n117` and `n137` sequences in the two main groups (plus an unjudged group of
 /// 2), with plot inputs of `plot_points` points each.
 pub fn build_report(n117: usize, n137: usize, plot_points: usize) -> ValidationReport {
     let (cases, sequences) = cases(n117, n137);
     let cmp_cfg = ComparisonConfig::default();
-    let comparison = compare(&cases, &cmp_cfg, &TrackConfig::default()).expect("valid input");
+    let comparison = compare_with(
+        &cases,
+        Some(&predictive_for(&cases)),
+        &cmp_cfg,
+        &TrackConfig::default(),
+    )
+    .expect("valid input");
 
     let speeds = log_grid(40.0, 160.0, plot_points.max(2));
     let rms_curves = [(Quality::QN1, 0.6), (Quality::QN2, 1.0)]

@@ -1,0 +1,167 @@
+//! From the predictive replicates to the intervals of a comparison: every level's deviation,
+//! every measured mean, the equivalent track, and the evidence the verdict's checks are judged
+//! on ([`super::interval`] has the formulas).
+
+use super::{
+    CHANNELS, CompareError, ComparisonConfig, Coverage, GroupCase, GroupComparison, PerChannel,
+    Predictive, interval, rule, select_levels,
+};
+
+/// How the simulated means' uncertainty enters the intervals, in words.
+pub(super) const SIMULATION_UNCERTAINTY: &str = "each replicate also resamples the R simulated \
+realisations with replacement (the same indices for every group, level and channel, since \
+realisation r has seed + r everywhere), so the intervals cover the finite number of \
+realisations too";
+
+pub(super) fn check_predictive(p: &Predictive, n_cases: usize) -> Result<(), CompareError> {
+    let bad = |message: String| Err(CompareError::Predictive { message });
+    if p.groups.len() != n_cases {
+        return bad(format!(
+            "{} groups of replicates for {n_cases} groups",
+            p.groups.len()
+        ));
+    }
+    if p.replicates < 2 {
+        return bad(format!("{} replicates, at least 2 needed", p.replicates));
+    }
+    for (i, g) in p.groups.iter().enumerate() {
+        if g.relative_means.len() != p.replicates {
+            return bad(format!(
+                "group {i} has {} replicates, expected {}",
+                g.relative_means.len(),
+                p.replicates
+            ));
+        }
+        if let Some(b) = g
+            .relative_means
+            .iter()
+            .position(|r| r.iter().any(|(_, v)| !(v.is_finite() && *v > 0.0)))
+        {
+            return bad(format!(
+                "group {i}, replicate {b}: a relative mean that is not a positive number"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Fill every interval of the groups from the replicates; return the evidence of each
+/// group's reference-level checks for the verdict.
+pub(super) fn attach_intervals(
+    groups: &mut [GroupComparison],
+    cases: &[GroupCase],
+    p: &Predictive,
+    cfg: &ComparisonConfig,
+) -> Vec<Vec<rule::Evidence>> {
+    use interval::{PivotSample, bootstrap_indices, simulation_ratios, sorted};
+    let b = p.replicates;
+    // One set of resampling indices per realisation count, shared by all groups and levels.
+    let mut index_sets: std::collections::BTreeMap<usize, Vec<Vec<usize>>> = Default::default();
+    let mut evidence = Vec::with_capacity(groups.len());
+    for ((g, case), pg) in groups.iter_mut().zip(cases).zip(&p.groups) {
+        let y = &pg.relative_means;
+        g.coverage = Some(Coverage {
+            distance_m: pg.distance_m,
+            sections: pg.sections,
+        });
+        // The measured means' intervals.
+        for ch in &mut g.channels {
+            let c = ch.channel;
+            let ys: Vec<f64> = y.iter().map(|r| *r.get(c)).collect();
+            let mean_y = ys.iter().sum::<f64>() / b as f64;
+            let s = sorted(&ys);
+            let m = ch.measured.mean_mps2;
+            ch.mean_ci95_mps2 = Some([
+                m * mean_y / interval::quantile_sorted(&s, 0.975),
+                m * mean_y / interval::quantile_sorted(&s, 0.025),
+            ]);
+        }
+        let mut group_ev: Vec<rule::Evidence> = Vec::new();
+        let levels = select_levels(case, cfg, &mut Vec::new()).expect("checked by compare_group");
+        for (li, lvl) in levels.iter().enumerate() {
+            let r = lvl.per_realization.len();
+            let idx = index_sets
+                .entry(r)
+                .or_insert_with(|| (0..b).map(|i| bootstrap_indices(p.seed, i, r)).collect());
+            let z = simulation_ratios(&lvl.per_realization, idx);
+            let mut pivots = Vec::with_capacity(4);
+            for ch in &mut g.channels {
+                let c = ch.channel;
+                let v: Vec<f64> = y
+                    .iter()
+                    .zip(&z)
+                    .map(|(yb, zb)| yb.get(c) / zb.get(c))
+                    .collect();
+                let pivot = PivotSample::new(v);
+                let l = &mut ch.levels[li];
+                let ratio = l.simulated.mean_mps2 / ch.measured.mean_mps2;
+                l.deviation_ci95_pct = Some(interval::deviation_interval(
+                    ratio,
+                    pivot.two_sided(rule::CHECK_TAIL),
+                ));
+                pivots.push((pivot, z.iter().map(|zb| zb.get(c).ln()).collect::<Vec<_>>()));
+            }
+            if lvl.quality == cfg.reference_quality {
+                let seq_s = g
+                    .sequences
+                    .iter()
+                    .map(|s| s.t_end_s - s.t_start_s)
+                    .sum::<f64>()
+                    / g.sequences.len() as f64;
+                // The equivalent track's intervals: a = (m / s) / V per channel, and the
+                // four channels' mean ratio against the mean of V.
+                let e = &mut g.equivalent;
+                let ratios: Vec<f64> = g
+                    .channels
+                    .iter()
+                    .map(|ch| ch.measured.mean_mps2 / ch.levels[li].simulated.mean_mps2)
+                    .collect();
+                let per = PerChannel::from_fn(|c| {
+                    let [lo, hi] = pivots[c.index()].0.two_sided(rule::CHECK_TAIL);
+                    [
+                        e.eta_adm_ref_mm * ratios[c.index()] / hi,
+                        e.eta_adm_ref_mm * ratios[c.index()] / lo,
+                    ]
+                });
+                let mean_v: Vec<f64> = (0..b)
+                    .map(|i| pivots.iter().map(|(pv, _)| pv.values[i]).sum::<f64>() / 4.0)
+                    .collect();
+                let [lo, hi] = PivotSample::new(mean_v).two_sided(rule::CHECK_TAIL);
+                let mean_ratio = ratios.iter().sum::<f64>() / 4.0;
+                e.eta_eq_ci95_mm = Some(per);
+                e.eta_eq_mean_ci95_mm = Some([
+                    e.eta_adm_ref_mm * mean_ratio / hi,
+                    e.eta_adm_ref_mm * mean_ratio / lo,
+                ]);
+                e.sigma_eq_mean_ci95_mm = Some([
+                    e.sigma_ref_mm * mean_ratio / hi,
+                    e.sigma_ref_mm * mean_ratio / lo,
+                ]);
+                for (c, (pivot, ln_z)) in CHANNELS.iter().zip(pivots) {
+                    group_ev.push(rule::Evidence {
+                        pivot,
+                        log_sd_sim: sd(&ln_z),
+                        growth: pg
+                            .growth
+                            .iter()
+                            .map(|gr| (gr.extra_sequences, *gr.log_sd.get(*c)))
+                            .collect(),
+                        sequence_length_m: pg.sequence_length_m,
+                        sequence_s: seq_s,
+                    });
+                }
+            }
+        }
+        evidence.push(group_ev);
+    }
+    evidence
+}
+
+/// Sample standard deviation (0 for fewer than two values).
+fn sd(v: &[f64]) -> f64 {
+    if v.len() < 2 {
+        return 0.0;
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+}
