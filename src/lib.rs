@@ -18,6 +18,7 @@ pub mod fixture;
 pub mod ingest;
 pub mod model;
 pub mod pipeline;
+pub mod plan;
 pub mod plot;
 pub mod predictive;
 pub mod progress;

@@ -3,6 +3,7 @@
 
 mod config_cmd;
 mod fixture;
+mod plan;
 mod progress;
 mod sequences;
 mod simulate;
@@ -58,6 +59,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Synthesise one track irregularity profile (the paper's Fig. 5).
     Track(track::Args),
+    /// How many sequences at one speed a campaign needs for the verdict to decide.
+    Plan(plan::Args),
 }
 
 /// Run the chosen subcommand.
@@ -71,6 +74,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(a) => simulate::run(a, config),
         Command::Sweep(a) => sweep::run(a, config),
         Command::Track(a) => track::run(a, config),
+        Command::Plan(a) => plan::run(a, config),
     }
 }
 

@@ -1,0 +1,91 @@
+//! `bogieval plan`: the sequences a campaign needs, computed by the verdict's own machinery.
+
+use serde_json::Value;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_bogieval");
+
+#[test]
+fn plan_at_117_kmh_is_consistent() {
+    let out = Command::new(BIN)
+        .args([
+            "plan",
+            "--speed",
+            "117",
+            "--tolerance",
+            "10",
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = p["rows"].as_array().unwrap();
+    let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
+    for r in rows {
+        // A perfect model is failed with at most the rule's 5 % family-wise rate.
+        assert!(f(r, "perfect_fail") <= 0.05, "{r}");
+        // A model off by 1.5 x the tolerance passes at most 2.5 % of the time (+ MC noise).
+        assert!(f(r, "low_pass") <= 0.04 && f(r, "high_pass") <= 0.04, "{r}");
+        let sum = f(r, "perfect_pass") + f(r, "perfect_inconclusive") + f(r, "perfect_fail");
+        assert!((sum - 1.0).abs() < 1e-9);
+        assert!((f(r, "minutes") - r["sequences"].as_f64().unwrap() / 3.0).abs() < 1e-9);
+    }
+    // More sequences, narrower intervals (up to Monte Carlo noise).
+    let w: Vec<f64> = rows
+        .iter()
+        .map(|r| r["half_width_pct"]["axle1"].as_f64().unwrap())
+        .collect();
+    assert!(w.windows(2).all(|p| p[1] <= p[0] * 1.03), "{w:?}");
+    assert!(w[0] > 3.0 * w[w.len() - 1]);
+    let to_pass = p["to_pass"].as_u64().expect("a pass is reachable");
+    let to_fail = p["to_fail"].as_u64().expect("a fail is reachable");
+    assert!((5..=60).contains(&to_pass), "{to_pass}");
+    assert!(to_fail > to_pass, "{to_fail} vs {to_pass}");
+    // The row the summary names reaches the target, and so does every longer one.
+    let from = rows
+        .iter()
+        .position(|r| r["sequences"].as_u64() == Some(to_pass))
+        .unwrap();
+    assert!(rows[from..].iter().all(|r| f(r, "perfect_pass") >= 0.9));
+    assert!(f(&rows[from - 1], "perfect_pass") < 0.9);
+
+    let table = Command::new(BIN)
+        .args(["plan", "--speed", "117"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(text.contains("axle-box 10 %, frame 20 %"), "{text}");
+    assert!(
+        text.contains("a perfect model passes with 90 % probability from:"),
+        "{text}"
+    );
+}
+
+#[test]
+fn plan_refuses_bad_options() {
+    for (args, words) in [
+        (
+            vec!["plan", "--speed", "10"],
+            vec!["--speed", "10", "min_speed_kmh"],
+        ),
+        (
+            vec!["plan", "--speed", "117", "--tolerance", "0"],
+            vec!["--tolerance", "0"],
+        ),
+        (vec!["plan"], vec!["--speed"]),
+    ] {
+        let out = Command::new(BIN).args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!e.contains("panicked"));
+        for w in words {
+            assert!(e.contains(w), "{args:?}: {e}");
+        }
+    }
+}
