@@ -17,6 +17,7 @@ pub mod config;
 pub mod fixture;
 pub mod ingest;
 pub mod model;
+pub mod oc;
 pub mod pipeline;
 pub mod plan;
 pub mod plot;

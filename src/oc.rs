@@ -1,0 +1,224 @@
+//! Operating characteristics of the verdict, measured on campaigns whose truth is known: each
+//! campaign is made by the model itself ([`crate::fixture`], in memory), measured by
+//! [`crate::pipeline::measure`] and judged by [`crate::campaign::build_report`], exactly as
+//! `bogieval validate` would judge the file `bogieval fixture` writes.
+//!
+//! A row is a campaign length and a truth: the track amplitude factor `scale` the fixture
+//! applies (1 = the model is perfect; 1.35 = the real track is 35 % rougher than the model's,
+//! so the model reads about 26 % low; 0.75 = the model reads 33 % high). The true long-run
+//! deviation of every check is then `100 (1 / scale - 1)` %. The schedule is the default
+//! fixture's shape stretched: half the time at 117 km/h, a 10 s ramp, half at 137 km/h (3 min
+//! is exactly `fixture::DEFAULT_PROFILE`).
+//!
+//! `benches/verdict_oc.rs` prints the README's table from these rows; `tests/verdict_oc.rs`
+//! runs a reduced version.
+
+use crate::campaign::{self, CampaignError, CampaignOptions, FileMeasurement, NoProgress};
+use crate::compare::Outcome;
+use crate::config::Config;
+use crate::fixture::{self, FixtureOptions, SpeedProfile};
+use crate::model::TrackMemo;
+use crate::predictive::TrackPool;
+use thiserror::Error;
+
+/// A campaign that could not be made or judged.
+#[derive(Debug, Error)]
+pub enum OcError {
+    #[error("fixture: {0}")]
+    Fixture(#[from] fixture::FixtureError),
+    #[error("measuring the fixture: {0}")]
+    Measure(String),
+    #[error(transparent)]
+    Campaign(#[from] CampaignError),
+}
+
+/// The schedule of a campaign of `minutes`: half at 117 km/h, a 10 s ramp, half at 137 km/h.
+pub fn two_speed_profile(minutes: f64) -> SpeedProfile {
+    let total = minutes * 60.0;
+    let half = 0.5 * (total - 10.0);
+    let text = format!(
+        "0-{a}:117,{a}-{b}:117>137,{b}-{c}:137",
+        a = fmt_s(half),
+        b = fmt_s(half + 10.0),
+        c = fmt_s(total)
+    );
+    SpeedProfile::parse(&text).expect("a valid two-speed schedule")
+}
+
+fn fmt_s(v: f64) -> String {
+    let s = format!("{v:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// One judged campaign, reduced to what the table counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CampaignResult {
+    /// The fixture's route seed.
+    pub seed: u64,
+    /// The track amplitude factor.
+    pub scale: f64,
+    pub outcome: Outcome,
+    /// The paper's rule on the same comparison (pass or fail).
+    pub paper_outcome: Outcome,
+    /// Per check: its outcome, and whether its 95 % interval covers the true deviation.
+    pub checks: Vec<(Outcome, bool)>,
+    /// Half-widths of the checks' 95 % intervals, percentage points.
+    pub half_widths_pct: Vec<f64>,
+}
+
+/// Make one campaign of `minutes` with route seed `seed` and judge it at every track
+/// amplitude factor of `scales`. `memo` and `pool` are shared across campaigns run with one
+/// config (the model's tracks do not depend on the campaign).
+///
+/// The fixture is made once, at factor 1; the campaign at factor s is that recording with
+/// every sample multiplied by s. The model is linear, so this is the recording `bogieval
+/// fixture --quality-scale s` makes from the same seed, up to the logger's 1e-3 m/s^2
+/// quantisation (applied before the factor here, after it there; `tests/verdict_oc.rs` checks
+/// the two agree), and the rows of one length share their tracks.
+pub fn run_campaigns(
+    cfg: &Config,
+    minutes: f64,
+    scales: &[f64],
+    seed: u64,
+    memo: &TrackMemo,
+    pool: &TrackPool,
+) -> Result<Vec<CampaignResult>, OcError> {
+    let opts = FixtureOptions {
+        profile: two_speed_profile(minutes),
+        quality: cfg.comparison.reference_quality,
+        seed,
+        ..FixtureOptions::default()
+    };
+    let g = fixture::generate::generate(cfg, &opts, "oc.mcap")?;
+    let base = g.recording;
+    drop(g.truth_recording);
+    scales
+        .iter()
+        .map(|&scale| {
+            let mut rec = base.clone();
+            if scale != 1.0 {
+                for c in crate::CHANNELS {
+                    rec.accel
+                        .get_mut(c)
+                        .iter_mut()
+                        .for_each(|v| *v = (f64::from(*v) * scale) as f32);
+                }
+            }
+            judge(cfg, rec, minutes, scale, seed, memo, pool)
+        })
+        .collect()
+}
+
+/// Measure and judge one recording made at track amplitude factor `scale`.
+fn judge(
+    cfg: &Config,
+    mut rec: crate::Recording,
+    minutes: f64,
+    scale: f64,
+    seed: u64,
+    memo: &TrackMemo,
+    pool: &TrackPool,
+) -> Result<CampaignResult, OcError> {
+    let name = format!("oc-{minutes}min-x{scale}-seed{seed}.mcap");
+    rec.source = name.clone();
+    let measurement =
+        crate::pipeline::measure(&rec, cfg).map_err(|e| OcError::Measure(e.to_string()))?;
+    drop(rec);
+    let files = [FileMeasurement {
+        path: name,
+        format: "mcap".into(),
+        damage: None,
+        measurement,
+    }];
+    let report = campaign::build_report(
+        cfg,
+        &CampaignOptions::default(),
+        &files,
+        &[],
+        &NoProgress,
+        memo,
+        pool,
+    )?;
+    let truth = 100.0 * (1.0 / scale - 1.0);
+    let v = &report.comparison.verdict;
+    let checks = v
+        .checks
+        .iter()
+        .map(|c| {
+            let covered = c
+                .deviation_ci95_pct
+                .is_some_and(|[lo, hi]| lo <= truth && truth <= hi);
+            (c.outcome, covered)
+        })
+        .collect();
+    let half_widths_pct = v
+        .checks
+        .iter()
+        .filter_map(|c| c.deviation_ci95_pct.map(|[lo, hi]| 0.5 * (hi - lo)))
+        .collect();
+    let paper = crate::compare::paper_verdict(&report.comparison.groups, &cfg.comparison);
+    Ok(CampaignResult {
+        seed,
+        scale,
+        outcome: v.outcome,
+        paper_outcome: paper.outcome,
+        checks,
+        half_widths_pct,
+    })
+}
+
+/// The counts of one row.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RowSummary {
+    pub campaigns: usize,
+    pub pass: usize,
+    pub fail: usize,
+    pub inconclusive: usize,
+    /// Campaigns the paper's rule fails.
+    pub paper_fail: usize,
+    pub checks: usize,
+    /// Checks whose 95 % interval covers the true deviation.
+    pub covered: usize,
+    pub check_pass: usize,
+    pub check_fail: usize,
+    /// Median half-width of the checks' 95 % intervals, percentage points.
+    pub median_half_width_pct: f64,
+}
+
+impl RowSummary {
+    /// Count a row's campaigns.
+    pub fn of(results: &[CampaignResult]) -> RowSummary {
+        let mut s = RowSummary {
+            campaigns: results.len(),
+            ..RowSummary::default()
+        };
+        let mut widths = Vec::new();
+        for r in results {
+            match r.outcome {
+                Outcome::Pass => s.pass += 1,
+                Outcome::Fail => s.fail += 1,
+                Outcome::Inconclusive => s.inconclusive += 1,
+            }
+            s.paper_fail += usize::from(r.paper_outcome == Outcome::Fail);
+            for &(o, cov) in &r.checks {
+                s.checks += 1;
+                s.covered += usize::from(cov);
+                s.check_pass += usize::from(o == Outcome::Pass);
+                s.check_fail += usize::from(o == Outcome::Fail);
+            }
+            widths.extend_from_slice(&r.half_widths_pct);
+        }
+        widths.sort_by(f64::total_cmp);
+        s.median_half_width_pct = crate::compare::interval::quantile_sorted(&widths, 0.5);
+        s
+    }
+
+    /// A share in %.
+    pub fn pct(part: usize, whole: usize) -> f64 {
+        if whole == 0 {
+            f64::NAN
+        } else {
+            100.0 * part as f64 / whole as f64
+        }
+    }
+}
