@@ -1,19 +1,11 @@
 //! `bogieval plan`: how many sequences a campaign needs at one speed.
 
+use super::simulate::Format;
 use bogieval::PerChannel;
 use bogieval::model::TrackMemo;
 use bogieval::plan::{self, PlanRequest};
 use std::path::Path;
 use std::process::ExitCode;
-
-/// Output format of `plan`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    /// The summary and one row per campaign size.
-    Table,
-    /// The whole plan as JSON (probabilities as fractions, `_pct` in %).
-    Json,
-}
 
 /// Plan a test run: how many 20 s sequences (and minutes, km) at one speed a campaign needs
 /// before the verdict can decide.
@@ -35,7 +27,8 @@ pub struct Args {
     /// 10 on the axle-boxes, comparison.frame_threshold_pct 20 on the frame].
     #[arg(long, value_name = "PCT")]
     tolerance: Option<f64>,
-    /// Output format.
+    /// Output format: table (the summary and one row per campaign size) or json (the whole
+    /// plan; probabilities as fractions, `_pct` in %).
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
 }
