@@ -20,7 +20,7 @@ use super::evaluate::{Evaluator, Target};
 use super::sensitivity::{DEFAULT_STEP_LN, elasticities};
 use super::{CalibrateError, Param};
 use crate::channel::{Channel, PerChannel};
-use crate::compare::{Verdict, deviation_pct};
+use crate::compare::{Outcome, Verdict, deviation_pct};
 use crate::config::{Config, Quality};
 use serde::Serialize;
 
@@ -57,7 +57,7 @@ pub struct FailedCheck {
 pub fn failed_checks(v: &Verdict) -> Vec<FailedCheck> {
     v.checks
         .iter()
-        .filter(|c| !c.passed)
+        .filter(|c| c.outcome == Outcome::Fail)
         .map(|c| FailedCheck {
             group: c.group.clone(),
             speed_kmh: c.speed_kmh,

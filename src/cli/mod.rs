@@ -5,6 +5,7 @@ mod calibrate;
 mod config_cmd;
 mod fixture;
 mod inspect;
+mod plan;
 mod progress;
 mod sensitivity;
 mod sequences;
@@ -25,7 +26,8 @@ use std::process::ExitCode;
 /// 6-DOF bogie-track model of the reference paper on ORE B176 / UIC 518 track irregularities
 /// at the same speeds and reports how far measurement and simulation are apart.
 ///
-/// Exit codes: 0 pass, 1 validation failed, 2 bad input or usage.
+/// Exit codes: 0 pass, 1 validation failed, 2 bad input or usage, 3 inconclusive (the
+/// campaign cannot decide).
 #[derive(Debug, Parser)]
 #[command(
     name = "bogieval",
@@ -66,6 +68,8 @@ pub enum Command {
     // help: all of it), so `--help` shows the whole text.
     Sensitivity(sensitivity::Args),
     Calibrate(calibrate::Args),
+    /// How many sequences at one speed a campaign needs for the verdict to decide.
+    Plan(plan::Args),
 }
 
 /// Run the chosen subcommand.
@@ -82,6 +86,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Track(a) => track::run(a, config),
         Command::Sensitivity(a) => sensitivity::run(a, config),
         Command::Calibrate(a) => calibrate::run(a, config),
+        Command::Plan(a) => plan::run(a, config),
     }
 }
 
