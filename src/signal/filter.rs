@@ -224,6 +224,41 @@ impl BandFilter for BandPass {
     }
 }
 
+/// A zero-phase Butterworth high-pass of order `order` at `corner_hz` over `x` (sampled at
+/// `sample_rate_hz`), in place: the high-pass half of [`BandPass`], with the same mean removal,
+/// odd-reflection padding and forward-backward run, so its amplitude is
+/// `1 / (1 + (corner / f)^(2 order))` (-6 dB at the corner). For signals that must keep all
+/// their content above a corner, e.g. before integrating an acceleration.
+pub fn high_pass_zero_phase(
+    x: &mut [f64],
+    corner_hz: f64,
+    order: usize,
+    sample_rate_hz: f64,
+) -> Result<(), SignalError> {
+    if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+        return Err(SignalError::BadSampleRate { sample_rate_hz });
+    }
+    let nyquist_hz = 0.5 * sample_rate_hz;
+    if !(corner_hz.is_finite() && corner_hz > 0.0 && corner_hz < nyquist_hz) {
+        return Err(SignalError::BandOutsideNyquist {
+            lo_hz: corner_hz,
+            hi_hz: corner_hz,
+            sample_rate_hz,
+            nyquist_hz,
+        });
+    }
+    check_order(order)?;
+    if x.is_empty() {
+        return Ok(());
+    }
+    let s = sections(true, order, corner_hz, sample_rate_hz);
+    let pad = (3 * (2 * s.len() + 1)).min(x.len() - 1);
+    let mut ext = odd_extension(x, pad);
+    filtfilt(&s, &mut ext);
+    x.copy_from_slice(&ext[pad..pad + x.len()]);
+    Ok(())
+}
+
 /// High-pass sections at the low edge followed by low-pass sections at the high edge.
 fn design(band: Band, order: usize, fs: f64) -> Vec<Coefficients<f64>> {
     let mut s = sections(true, order, band.lo_hz, fs);

@@ -11,15 +11,19 @@
 //! integral over 0..fs/2 is the variance (see [`psd`]).
 
 mod butterworth;
+pub mod convolve;
+pub mod csd;
 mod error;
 pub mod filter;
+pub mod interp;
 mod plans;
 pub mod psd;
 mod rms;
 
 pub use butterworth::section_qs;
+pub use csd::{CrossSpectra, welch_cross};
 pub use error::SignalError;
-pub use filter::{BandPass, DEFAULT_DESIGN_RATE_HZ, check_band};
+pub use filter::{BandPass, DEFAULT_DESIGN_RATE_HZ, check_band, high_pass_zero_phase};
 pub use psd::{Psd, welch};
 pub use rms::{rms, rms_f32, rms_lanes};
 

@@ -8,6 +8,7 @@
 //! convention of scipy's `welch(..., scaling="density", detrend="constant")`.
 
 use super::SignalError;
+use rustfft::num_complex::Complex;
 use serde::{Deserialize, Serialize};
 
 /// A one-sided power spectral density.
@@ -55,58 +56,90 @@ impl Psd {
 /// Welch PSD of `x` sampled at `fs_hz`: segments of `nfft` samples overlapping by the
 /// fraction `overlap` (0.5 is usual), see the module docs for the scaling.
 pub fn welch(x: &[f64], fs_hz: f64, nfft: usize, overlap: f64) -> Result<Psd, SignalError> {
+    let mut acc: Vec<f64> = Vec::new();
+    let segments = for_each_segment([x], fs_hz, nfft, overlap, |[spec]| {
+        if acc.is_empty() {
+            acc = vec![0.0; spec.len()];
+        }
+        for (a, c) in acc.iter_mut().zip(spec) {
+            *a += c.norm_sqr();
+        }
+    })?;
+    let scale = density_scale(segments, fs_hz, nfft);
+    let density = acc
+        .iter()
+        .enumerate()
+        .map(|(k, a)| a * scale * one_sided_factor(k, nfft))
+        .collect();
+    Ok(Psd {
+        freqs_hz: bin_freqs(acc.len(), fs_hz, nfft),
+        density,
+    })
+}
+
+/// The Welch segment loop shared by the auto and cross spectra: checks the arguments, then
+/// for each segment of the `L` signals (mean removed, periodic Hann window) hands the `L`
+/// spectra (bins 0..=nfft/2) to `f`; returns the number of segments. The signals must be at
+/// least `nfft` long; the segments run over the shortest.
+pub(crate) fn for_each_segment<const L: usize>(
+    xs: [&[f64]; L],
+    fs_hz: f64,
+    nfft: usize,
+    overlap: f64,
+    mut f: impl FnMut([&[Complex<f64>]; L]),
+) -> Result<usize, SignalError> {
     if !(fs_hz.is_finite() && fs_hz > 0.0) {
         return Err(SignalError::BadSampleRate {
             sample_rate_hz: fs_hz,
         });
     }
-    if nfft < 2 || x.len() < nfft || !(0.0..1.0).contains(&overlap) {
-        return Err(SignalError::BadWelch {
-            len: x.len(),
-            nfft,
-            overlap,
-        });
+    let len = xs.iter().map(|x| x.len()).min().unwrap_or(0);
+    if nfft < 2 || len < nfft || !(0.0..1.0).contains(&overlap) {
+        return Err(SignalError::BadWelch { len, nfft, overlap });
     }
     let step = (nfft - (overlap * nfft as f64).round() as usize).max(1);
     let window = super::plans::hann(nfft);
-    let w2: f64 = window.iter().map(|w| w * w).sum();
     let fft = super::plans::forward(nfft);
     let mut buf = fft.make_input_vec();
-    let mut spec = fft.make_output_vec();
-    let mut acc = vec![0.0; spec.len()];
+    let mut specs: [Vec<Complex<f64>>; L] = std::array::from_fn(|_| fft.make_output_vec());
     let mut segments = 0usize;
     let mut start = 0;
-    while start + nfft <= x.len() {
-        let seg = &x[start..start + nfft];
-        let mean = seg.iter().sum::<f64>() / nfft as f64;
-        for ((b, v), w) in buf.iter_mut().zip(seg).zip(window.iter()) {
-            *b = (v - mean) * w;
+    while start + nfft <= len {
+        for (x, spec) in xs.iter().zip(specs.iter_mut()) {
+            let seg = &x[start..start + nfft];
+            let mean = seg.iter().sum::<f64>() / nfft as f64;
+            for ((b, v), w) in buf.iter_mut().zip(seg).zip(window.iter()) {
+                *b = (v - mean) * w;
+            }
+            fft.process(&mut buf, spec)
+                .expect("buffers sized by the planner");
         }
-        fft.process(&mut buf, &mut spec)
-            .expect("buffers sized by the planner");
-        for (a, c) in acc.iter_mut().zip(&spec) {
-            *a += c.norm_sqr();
-        }
+        f(std::array::from_fn(|l| specs[l].as_slice()));
         segments += 1;
         start += step;
     }
-    let scale = 1.0 / (segments as f64 * fs_hz * w2);
-    let nyquist_bin = nfft.is_multiple_of(2).then_some(nfft / 2);
-    let density = acc
-        .iter()
-        .enumerate()
-        .map(|(k, a)| {
-            let one_sided = if k == 0 || Some(k) == nyquist_bin {
-                1.0
-            } else {
-                2.0
-            };
-            a * scale * one_sided
-        })
-        .collect();
+    Ok(segments)
+}
+
+/// 1 / (segments fs sum w^2): the density scale of summed |X|^2 (periodic Hann window).
+pub(crate) fn density_scale(segments: usize, fs_hz: f64, nfft: usize) -> f64 {
+    let w2: f64 = super::plans::hann(nfft).iter().map(|w| w * w).sum();
+    1.0 / (segments as f64 * fs_hz * w2)
+}
+
+/// 2 for the bins that fold in negative frequencies, 1 for DC and (even nfft) Nyquist.
+pub(crate) fn one_sided_factor(k: usize, nfft: usize) -> f64 {
+    if k == 0 || (nfft.is_multiple_of(2) && k == nfft / 2) {
+        1.0
+    } else {
+        2.0
+    }
+}
+
+/// The frequencies of `bins` bins spaced fs / nfft from 0, Hz.
+pub(crate) fn bin_freqs(bins: usize, fs_hz: f64, nfft: usize) -> Vec<f64> {
     let df = fs_hz / nfft as f64;
-    let freqs_hz = (0..acc.len()).map(|k| k as f64 * df).collect();
-    Ok(Psd { freqs_hz, density })
+    (0..bins).map(|k| k as f64 * df).collect()
 }
 
 /// The bin-by-bin mean of spectra on one frequency grid (e.g. a group's sequences); `None`
