@@ -21,7 +21,7 @@
 use super::{BogieSystem, ModelError, Track, TrackSpec};
 use crate::channel::{CHANNELS, PerChannel};
 use crate::signal::BandFilter;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SMatrix;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
 
@@ -41,16 +41,25 @@ pub struct FreqResponse {
 /// Output phasors (m/s^2 per m of track amplitude at axle 1) at angular frequency `w` rad/s
 /// with axle 2 delayed by `tau_s`.
 pub fn output_phasors(sys: &BogieSystem, w: f64, tau_s: f64) -> Result<[Complex64; 4], ModelError> {
+    let per_axle = input_phasors(sys, w)?;
+    let delay = Complex64::from_polar(1.0, -w * tau_s);
+    Ok(per_axle.map(|[h1, h2]| h1 + h2 * delay))
+}
+
+/// Output phasors per unit input at each axle on its own, at angular frequency `w` rad/s:
+/// `[c][j]` is output c (channel order, m/s^2) per m of eta at axle j+1 with the other
+/// axle's input 0. The model is linear and time-invariant in these inputs, so this is
+/// independent of the speed (the speed only relates eta2(t) to eta1(t)).
+pub fn input_phasors(sys: &BogieSystem, w: f64) -> Result<[[Complex64; 2]; 4], ModelError> {
     let c = |x: f64| Complex64::new(x, 0.0);
     let z: CMat6 = sys.k.map(c) - sys.m.map(c) * c(w * w) + sys.c.map(c) * Complex64::new(0.0, w);
-    let u = SVector::<Complex64, 2>::new(c(1.0), Complex64::from_polar(1.0, -w * tau_s));
-    let rhs = sys.g.map(c) * u;
+    let rhs = sys.g.map(c);
     let p = z.lu().solve(&rhs).ok_or_else(|| ModelError::IllPosed {
         what: format!("K - w^2 M + i w C is singular at w = {w} rad/s"),
         parameters: "the vehicle parameters (an undamped resonance?)".into(),
     })?;
     let y = sys.s.map(c) * p * c(-w * w);
-    Ok([y[0], y[1], y[2], y[3]])
+    Ok(std::array::from_fn(|i| [y[(i, 0)], y[(i, 1)]]))
 }
 
 impl FreqResponse {

@@ -13,6 +13,7 @@
 //! where the name says `_mm`. Accelerations are vertical, positive upwards, m/s^2, in the
 //! channel order axle1, axle2, frame1, frame2. Time `t = 0` is when axle 1 passes `x = 0`.
 
+pub mod drive;
 mod error;
 pub mod exact;
 pub mod freq;
