@@ -16,6 +16,7 @@
 
 pub mod csv;
 mod error;
+pub mod geometry;
 pub mod gps;
 pub(crate) mod grid;
 pub mod json;
