@@ -5,12 +5,14 @@
 //! with comments, which a test keeps equal to [`Config::default`]. Every value is checked by
 //! [`Config::validate`]; an error names the key, the value and what was expected.
 
+mod deterministic;
 mod validate;
 
 use crate::channel::Channel;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub use deterministic::{DeterministicConfig, DeterministicThresholds};
 pub use validate::ConfigError;
 
 /// The full default configuration file, with a comment on every key.
@@ -27,6 +29,7 @@ pub struct Config {
     pub segmentation: SegmentationConfig,
     pub filter: FilterConfig,
     pub comparison: ComparisonConfig,
+    pub deterministic: DeterministicConfig,
 }
 
 /// The bogie-track model's parameters (the paper's Table 1, Minden-Deutz bogie).
@@ -636,6 +639,8 @@ pub struct ComparisonConfig {
     pub require_inside: bool,
     /// Fewest sequences a group needs to be judged.
     pub min_sequences: usize,
+    /// Thresholds of the deterministic route's verdict (`[comparison.deterministic]`).
+    pub deterministic: DeterministicThresholds,
 }
 
 impl Default for ComparisonConfig {
@@ -647,6 +652,7 @@ impl Default for ComparisonConfig {
             frame_threshold_pct: 20.0,
             require_inside: true,
             min_sequences: 3,
+            deterministic: DeterministicThresholds::default(),
         }
     }
 }

@@ -357,7 +357,8 @@ impl Config {
         if c.min_sequences == 0 {
             return Err(invalid("comparison.min_sequences", 0, "at least 1"));
         }
-        Ok(())
+        c.deterministic.validate()?;
+        self.deterministic.validate()
     }
 }
 
