@@ -61,7 +61,15 @@ pub struct Args {
     /// CSV with decimal commas (needs `--delimiter ';'` or tab).
     #[arg(long)]
     decimal_comma: bool,
-    /// Replace FILE and FILE.truth.json if they exist.
+    /// Also write the exact track under the fixture to this geometry CSV
+    /// (`chainage_m,level_mm`; chainage of axle 1 from its position at the first sample), for
+    /// `validate --track-geometry`.
+    #[arg(long, value_name = "FILE.csv")]
+    track_out: Option<PathBuf>,
+    /// Spacing of the --track-out points, m (the route itself is on a 1 cm grid).
+    #[arg(long, value_name = "M", default_value_t = 0.25)]
+    track_dx: f64,
+    /// Replace FILE, FILE.truth.json (and the --track-out file) if they exist.
     #[arg(long)]
     force: bool,
 }
@@ -99,6 +107,10 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         delimiter: delimiter(&args.delimiter)?,
         decimal_comma: args.decimal_comma,
         force: args.force,
+        track_out: args.track_out.clone().map(|path| fixture::make::TrackOut {
+            path,
+            dx_m: args.track_dx,
+        }),
     };
     let w = fixture::make::write_fixture(&cfg, &opts, &args.out, &wopts)?;
     let t = &w.truth;
@@ -118,6 +130,9 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         t.quality_scale
     );
     println!("truth: {}", w.truth_path.display());
+    if let Some(p) = &w.track_path {
+        println!("track: {} (every {} m)", p.display(), args.track_dx);
+    }
     for s in &t.stretches {
         match &s.mean_rms_mps2 {
             Some(m) => println!(
