@@ -14,6 +14,7 @@ pub mod campaign;
 pub mod channel;
 pub mod compare;
 pub mod config;
+pub mod deterministic;
 pub mod fixture;
 pub mod ingest;
 pub mod model;

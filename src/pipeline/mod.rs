@@ -240,13 +240,7 @@ fn measure_sequence(
             })
         },
         || {
-            // The four channels' contexts interleaved and filtered together.
-            let ch = CHANNELS.map(|c| &view.accel.get(c)[context.clone()]);
-            let mut buf: Vec<[f64; 4]> = (0..s.context.len())
-                .map(|i| std::array::from_fn(|k| f64::from(ch[k][i])))
-                .collect();
-            filter
-                .try_apply_lanes(&mut buf, fs)
+            let buf = filter_lanes(&view.accel, context.clone(), &filter, fs)
                 .expect("band checked against fs at design");
             rms_lanes(&buf[cut])
         },
@@ -261,6 +255,23 @@ fn measure_sequence(
         rms: PerChannel::from_array(rms_out),
         psd,
     })
+}
+
+/// The four channels over `range` (sample indices into `accel`) interleaved, as f64, and
+/// band-passed together by `filter` at `fs`: how every sequence's context is filtered, the
+/// simulated ones of the deterministic route included.
+pub fn filter_lanes(
+    accel: &PerChannel<&[f32]>,
+    range: std::ops::Range<usize>,
+    filter: &BandPass,
+    fs: f64,
+) -> Result<Vec<[f64; 4]>, SignalError> {
+    let ch = CHANNELS.map(|c| &accel.get(c)[range.clone()]);
+    let mut buf: Vec<[f64; 4]> = (0..range.len())
+        .map(|i| std::array::from_fn(|k| f64::from(ch[k][i])))
+        .collect();
+    filter.try_apply_lanes(&mut buf, fs)?;
+    Ok(buf)
 }
 
 fn decimate_profile(track: &SpeedTrack) -> Vec<(f64, f64)> {
