@@ -469,6 +469,7 @@ fn build_report(
             rms_curves,
             psds,
         },
+        deterministic: None,
     })
 }
 

@@ -192,6 +192,9 @@ pub struct ValidationReport {
     /// Warnings of the run (the comparison's own are in `comparison.warnings`).
     pub warnings: Vec<String>,
     pub plots: PlotData,
+    /// The deterministic route's comparison, when a track geometry was given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deterministic: Option<crate::deterministic::DeterministicResult>,
 }
 
 impl ValidationReport {

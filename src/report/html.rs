@@ -115,11 +115,17 @@ fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::f
     verdict_box(s, r)?;
     writeln!(
         s,
-        "<nav><a href=\"#groups\">Groups</a><a href=\"#overview\">RMS against speed</a>\
+        "<nav>{}<a href=\"#groups\">Groups</a><a href=\"#overview\">RMS against speed</a>\
          <a href=\"#verdict\">Verdict</a><a href=\"#run\">Run</a><a href=\"#inputs\">Input files</a>\
          <a href=\"#rejected\">Rejected windows</a><a href=\"#warnings\">Warnings</a>\
-         <a href=\"#sequences\">Sequences</a><a href=\"#config\">Config</a></nav>"
+         <a href=\"#sequences\">Sequences</a><a href=\"#config\">Config</a></nav>",
+        if r.deterministic.is_some() {
+            "<a href=\"#deterministic\">Deterministic</a>"
+        } else {
+            ""
+        }
     )?;
+    super::deterministic::html_section(s, r, figures)?;
     groups_section(s, r, figures)?;
     overview_section(s, figures)?;
     verdict_section(s, r)?;
@@ -164,7 +170,7 @@ fn verdict_box(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
 }
 
 /// One cell's content as HTML: input text escaped with [`esc`], our own text as it is.
-fn cell(c: &Cell) -> String {
+pub(super) fn cell(c: &Cell) -> String {
     match c {
         Cell::Text(t) => esc(t),
         Cell::Lit(t) => t.clone(),
@@ -210,7 +216,7 @@ fn td(col: &Col, c: &Cell) -> String {
 }
 
 /// A table in a horizontally scrolling box.
-fn table(s: &mut String, t: &Table) -> std::fmt::Result {
+pub(super) fn table(s: &mut String, t: &Table) -> std::fmt::Result {
     let class = t
         .class
         .map(|c| format!(" class=\"{c}\""))
@@ -234,7 +240,7 @@ fn table(s: &mut String, t: &Table) -> std::fmt::Result {
 }
 
 /// A bullet list.
-fn list(s: &mut String, items: &[Cell]) -> std::fmt::Result {
+pub(super) fn list(s: &mut String, items: &[Cell]) -> std::fmt::Result {
     writeln!(s, "<ul>")?;
     for it in items {
         writeln!(s, "<li>{}</li>", cell(it))?;
@@ -242,7 +248,7 @@ fn list(s: &mut String, items: &[Cell]) -> std::fmt::Result {
     writeln!(s, "</ul>")
 }
 
-fn figure(s: &mut String, f: &Figure) -> std::fmt::Result {
+pub(super) fn figure(s: &mut String, f: &Figure) -> std::fmt::Result {
     writeln!(
         s,
         "<figure>\n{}\n<figcaption>{} (also <code>{}</code>)</figcaption>\n</figure>",

@@ -13,6 +13,9 @@
 //! | `_s` | s |
 //! | `_pct` | % |
 //! | `_mm` | mm |
+//! | `_m` | m (chainage, offsets, wavelengths) |
+//! | `_deg` | degrees (phases) |
+//! | `_m2_per_rad_per_m` | m^2/(rad/m) (track PSD, the paper's convention) |
 //!
 //! Objects keyed by channel (`{"axle1":..,"axle2":..,"frame1":..,"frame2":..}`) take the
 //! unit of the key that holds them (`"rms_mps2": {"axle1": 0.96, ...}`). Numbers are written
@@ -22,7 +25,10 @@
 //! Top level: `schema_version`, `generator` (`"bogieval"`: how a report folder is recognised
 //! before it is replaced), `passed` (the verdict), `units`, `run` (with `config`: the effective config as an object,
 //! besides `config_toml` and `config_digest`), `inputs`, `sequences`, `rejected`,
-//! `comparison` (groups, verdict, settings), `warnings`, `plots`.
+//! `comparison` (groups, verdict, settings), `warnings`, `plots`, and `deterministic` when a
+//! track geometry was given (`validate --track-geometry`: alignment, per-sequence
+//! `channels.<ch>.{correlation, rms_deviation_pct}`, transmissibility, verdict). Correlations
+//! and coherences are dimensionless and carry no suffix.
 
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
 use serde::Serialize;
@@ -34,8 +40,11 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub const GENERATOR: &str = "bogieval";
 
 /// Key suffixes and their units, as written under `"units"`.
-pub const UNIT_SUFFIXES: [(&str, &str); 7] = [
+pub const UNIT_SUFFIXES: [(&str, &str); 10] = [
     ("_mps2", "m/s^2"),
+    ("_m", "m"),
+    ("_deg", "degrees"),
+    ("_m2_per_rad_per_m", "m^2/(rad/m)"),
     ("_mps2sq_per_hz", "(m/s^2)^2/Hz"),
     ("_kmh", "km/h"),
     ("_hz", "Hz"),
@@ -74,6 +83,8 @@ struct Document<'a> {
     comparison: &'a crate::compare::Comparison,
     warnings: &'a [String],
     plots: &'a super::PlotData,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    deterministic: Option<&'a crate::deterministic::DeterministicResult>,
 }
 
 /// The JSON text.
@@ -99,6 +110,7 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         comparison: &r.comparison,
         warnings: &r.warnings,
         plots: &r.plots,
+        deterministic: r.deterministic.as_ref(),
     };
     let mut s =
         serde_json::to_string_pretty(&doc).map_err(|e| ReportError::render("JSON report", e))?;

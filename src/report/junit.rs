@@ -76,6 +76,9 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
     }
     let mut report = Report::new("bogieval");
     report.add_test_suite(suite);
+    if let Some(d) = &r.deterministic {
+        report.add_test_suite(super::deterministic::junit_suite(d));
+    }
     report
         .to_string()
         .map_err(|e| ReportError::render("JUnit report", e))

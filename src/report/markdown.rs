@@ -36,6 +36,7 @@ pub fn render_markdown(r: &ValidationReport) -> String {
 fn write_all(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     writeln!(s, "# bogieval validation report\n")?;
     verdict_summary(s, r)?;
+    super::deterministic::markdown_section(s, r)?;
     run_section(s, r)?;
     inputs_section(s, r)?;
     groups_section(s, r)?;
@@ -47,7 +48,7 @@ fn write_all(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
 }
 
 /// One cell as Markdown: input text escaped with [`md`], our own text as it is.
-fn cell(c: &Cell) -> String {
+pub(super) fn cell(c: &Cell) -> String {
     match c {
         Cell::Text(t) | Cell::Code(t) | Cell::Damaged(t) => md(t),
         Cell::Lit(t) => t.clone(),
@@ -68,7 +69,7 @@ fn status(st: Status) -> &'static str {
 }
 
 /// A GitHub-flavoured table: header, alignment rule, one line per row.
-fn table(s: &mut String, t: &Table) -> std::fmt::Result {
+pub(super) fn table(s: &mut String, t: &Table) -> std::fmt::Result {
     let heads: Vec<&str> = t.cols.iter().map(|c| c.head.as_str()).collect();
     writeln!(s, "| {} |", heads.join(" | "))?;
     let mut rule = String::from("|");
@@ -87,7 +88,7 @@ fn table(s: &mut String, t: &Table) -> std::fmt::Result {
 }
 
 /// A bullet list, one line per item.
-fn list(s: &mut String, items: &[Cell]) -> std::fmt::Result {
+pub(super) fn list(s: &mut String, items: &[Cell]) -> std::fmt::Result {
     for it in items {
         writeln!(s, "- {}", cell(it))?;
     }
@@ -160,7 +161,7 @@ fn groups_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
 }
 
 /// "Figures: [title](plots/...svg), ..." for the figures of one place.
-fn figure_links(
+pub(super) fn figure_links(
     s: &mut String,
     refs: &[super::plots::FigureRef],
     place: FigurePlace,
@@ -177,6 +178,7 @@ fn figure_links(
         FigurePlace::Group(_) => "Figures",
         FigurePlace::Overview => "RMS against speed, all groups",
         FigurePlace::Inputs => "Speed over time",
+        FigurePlace::Deterministic => "Figures",
     };
     writeln!(s, "{what}: {}.\n", links.join(", "))
 }

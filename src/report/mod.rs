@@ -19,6 +19,8 @@
 
 mod csv_out;
 mod data;
+mod deterministic;
+pub mod deterministic_plots;
 mod doc;
 pub mod html;
 pub mod json;
@@ -34,6 +36,7 @@ pub use data::{
     GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow, RmsCurve, RunInfo, SequenceRow,
     Spectrum, SpeedProfile, ValidationReport,
 };
+pub use deterministic_plots::estimate_figure;
 pub use html::HtmlReport;
 pub use json::{JsonReport, SCHEMA_VERSION};
 pub use junit::JunitReport;

@@ -12,6 +12,9 @@
 //! - `plots/psd_g<i>_<group>.svg`: measured and simulated PSD per channel of a group, log-log,
 //!   the analysis band shaded.
 //!
+//! - with a track geometry, the deterministic route's figures (see
+//!   [`super::deterministic_plots`]).
+//!
 //! A figure whose inputs are empty is left out.
 
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
@@ -29,6 +32,8 @@ pub enum FigurePlace {
     Overview,
     /// With the input files (speed over time).
     Inputs,
+    /// In the deterministic comparison's section.
+    Deterministic,
 }
 
 /// One drawn figure.
@@ -70,7 +75,7 @@ const RMS_LABEL: &str = "RMS acceleration (m/s²)";
 
 /// Palette indices: measured in black (it must stand out on the sky-blue bars), QN1 blue,
 /// QN2 vermillion, in every figure.
-const MEASURED_COLOR: usize = 6;
+pub(super) const MEASURED_COLOR: usize = 6;
 fn level_color(q: Quality) -> usize {
     match q {
         Quality::QN1 => 0,
@@ -97,7 +102,7 @@ pub fn slug(s: &str) -> String {
     if t.is_empty() { "x".into() } else { t }
 }
 
-fn channel_title(c: Channel) -> &'static str {
+pub(super) fn channel_title(c: Channel) -> &'static str {
     match c {
         Channel::Axle1 => "axle-box 1",
         Channel::Axle2 => "axle-box 2",
@@ -164,6 +169,7 @@ pub fn figure_refs(r: &ValidationReport) -> Vec<FigureRef> {
             title: format!("speed over time, {}", p.file),
         });
     }
+    out.extend(super::deterministic_plots::figure_refs(r));
     out
 }
 
@@ -182,6 +188,7 @@ pub fn figures(r: &ValidationReport) -> Result<Vec<Figure>, ReportError> {
     for (i, p) in r.plots.speed_profiles.iter().enumerate() {
         out.push(speed_figure(i, p, r)?);
     }
+    out.extend(super::deterministic_plots::figures(r)?);
     Ok(out)
 }
 

@@ -308,6 +308,7 @@ pub fn build_report(n117: usize, n137: usize, plot_points: usize) -> ValidationR
             rms_curves,
             psds,
         },
+        deterministic: None,
     }
 }
 
