@@ -2,6 +2,8 @@
 //! they turn arguments into the library's config structs and print what the library returns.
 
 mod config_cmd;
+mod deterministic;
+mod estimate_track;
 mod fixture;
 mod progress;
 mod sequences;
@@ -57,6 +59,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Synthesise one track irregularity profile (the paper's Fig. 5).
     Track(track::Args),
+    /// Estimate the vertical track level under a recording from its axle-box accelerations.
+    EstimateTrack(estimate_track::Args),
 }
 
 /// Run the chosen subcommand.
@@ -70,6 +74,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(a) => simulate::run(a, config),
         Command::Sweep(a) => sweep::run(a, config),
         Command::Track(a) => track::run(a, config),
+        Command::EstimateTrack(a) => estimate_track::run(a, config),
     }
 }
 

@@ -4,7 +4,7 @@
 use anyhow::Context;
 use bogieval::config::{Config, Method, Quality, Scaling};
 use bogieval::model::simulate::{series_rms, simulate_run, spec_for};
-use bogieval::model::{BogieSystem, SimRequest, SimStats, Track, simulate};
+use bogieval::model::{BogieSystem, RunSeries, SimRequest, SimStats, Track, simulate};
 use bogieval::signal::{Band, BandFilter, BandPass};
 use bogieval::{CHANNELS, PerChannel};
 use serde::Serialize;
@@ -86,6 +86,8 @@ pub struct Args {
     /// --filtered).
     #[arg(long, value_name = "F.csv")]
     series: Option<PathBuf>,
+    #[command(flatten)]
+    geometry: GeometryRun,
 }
 
 /// The measurement filter for a run at `speed_kmh` under the config.
@@ -224,13 +226,8 @@ fn write_series(
     };
     let mut run = simulate_run(cfg, &sys, &track, req.speed_kmh, Method::Exact, extend)?;
     series_rms(&mut run, filter);
-    let file = std::fs::File::create(path)
-        .with_context(|| format!("cannot create `{}`", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(
-        w,
-        "# bogieval simulate: {} km/h, {}, seed {}, scaling {}, exact solver at {} Hz (internal {} Hz){}; \
-         RMS window samples {}..{}",
+    let header = format!(
+        "bogieval simulate: {} km/h, {}, seed {}, scaling {}, exact solver at {} Hz (internal {} Hz){}",
         req.speed_kmh,
         req.quality,
         req.seed,
@@ -242,8 +239,20 @@ fn write_series(
         } else {
             ""
         },
-        run.window.0,
-        run.window.1
+    );
+    write_run_csv(path, &header, &run)
+}
+
+/// Write a run's time series to `path`: a `#` header line (what was run, and the RMS window),
+/// then `time_s,eta1_mm,eta2_mm,axle1,axle2,frame1,frame2` (m/s^2).
+fn write_run_csv(path: &Path, header: &str, run: &RunSeries) -> anyhow::Result<()> {
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("cannot create `{}`", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(
+        w,
+        "# {header}; RMS window samples {}..{}",
+        run.window.0, run.window.1
     )?;
     writeln!(w, "time_s,eta1_mm,eta2_mm,axle1,axle2,frame1,frame2")?;
     for i in 0..run.out.axle1.len() {
@@ -262,6 +271,130 @@ fn write_series(
     w.flush()
         .with_context(|| format!("cannot write `{}`", path.display()))?;
     Ok(())
+}
+
+/// A deterministic run over a track geometry (`--track-geometry`).
+#[derive(Debug, clap::Args)]
+pub struct GeometryRun {
+    /// Run over this track geometry (CSV `chainage_m,level_mm`, as `validate --track-geometry`
+    /// takes it) instead of synthesised tracks: one run at --speed along it with the exact
+    /// solver, its RMS per channel (--quality, --realizations and --method do not apply).
+    #[arg(long, value_name = "FILE.csv")]
+    track_geometry: Option<PathBuf>,
+    /// Chainage of axle 1 where the RMS window starts, m [default: a wheelbase and
+    /// filter.margin_s of run after the geometry's start].
+    #[arg(
+        long,
+        value_name = "M",
+        allow_hyphen_values = true,
+        requires = "track_geometry"
+    )]
+    from: Option<f64>,
+    /// Chainage where it ends, m [default: filter.margin_s of run before the geometry's end].
+    #[arg(
+        long,
+        value_name = "M",
+        allow_hyphen_values = true,
+        requires = "track_geometry"
+    )]
+    to: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct GeometryRunJson<'a> {
+    geometry: &'a str,
+    speed_kmh: f64,
+    from_m: f64,
+    to_m: f64,
+    filtered: bool,
+    band_hz: [f64; 2],
+    rms_mps2: PerChannel<f64>,
+}
+
+/// `simulate --track-geometry`: one run over the geometry.
+fn run_on_geometry(args: &Args, cfg: &Config, path: &Path) -> anyhow::Result<ExitCode> {
+    use bogieval::deterministic::{Profile, simulate::constant_speed_run};
+    let geo = bogieval::ingest::geometry::read_geometry_file(path)?;
+    let profile = Profile::from_geometry(&geo, cfg.deterministic.max_bridged_gap_m)?;
+    for w in &profile.warnings {
+        eprintln!("warning: {w}");
+    }
+    let sys = BogieSystem::new(&cfg.vehicle)?;
+    let v = args.speed / 3.6;
+    let margin = if args.solver.filtered {
+        cfg.filter.margin_s
+    } else {
+        0.0
+    };
+    let from = args
+        .geometry
+        .from
+        .unwrap_or(profile.x0_m + cfg.vehicle.wheelbase_m + v * margin);
+    let to = args.geometry.to.unwrap_or(profile.end_m() - v * margin);
+    let filter = args.solver.filter(cfg, args.speed)?;
+    let mut run = constant_speed_run(cfg, &sys, &profile, args.speed, (from, to), margin)?;
+    let rms = series_rms(&mut run, filter.as_ref().map(|f| f as &dyn BandFilter));
+    let band = filter.as_ref().map_or_else(
+        || {
+            Band::for_speed(
+                args.speed,
+                cfg.track.wavelength_min_m,
+                cfg.track.wavelength_max_m,
+            )
+        },
+        |f| f.band(),
+    );
+    if let Some(p) = &args.series {
+        let header = format!(
+            "bogieval simulate --track-geometry {}: {} km/h, axle 1 from {from} to {to} m, exact \
+             solver at {} Hz (internal {} Hz){}",
+            path.display(),
+            args.speed,
+            run.rate_hz,
+            bogieval::deterministic::simulate::internal_rate(cfg, run.rate_hz).0,
+            if filter.is_some() {
+                ", outputs band-pass filtered"
+            } else {
+                ""
+            }
+        );
+        write_run_csv(p, &header, &run)?;
+    }
+    match args.format {
+        Format::Table => {
+            println!(
+                "run over {} at {:.1} km/h, axle 1 from {from:.1} to {to:.1} m ({:.1} s), exact \
+                 solver, {} {:.4}-{:.2} Hz",
+                path.display(),
+                args.speed,
+                (to - from) / v,
+                if filter.is_some() {
+                    "filtered to"
+                } else {
+                    "unfiltered; track band"
+                },
+                band.lo_hz,
+                band.hi_hz
+            );
+            println!("RMS acceleration, m/s^2:");
+            for c in CHANNELS {
+                println!("{:<8} {:>8.4}", c.name(), rms.get(c));
+            }
+        }
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string(&GeometryRunJson {
+                geometry: &path.display().to_string(),
+                speed_kmh: args.speed,
+                from_m: from,
+                to_m: to,
+                filtered: filter.is_some(),
+                band_hz: [sig4(band.lo_hz), sig4(band.hi_hz)],
+                rms_mps2: rms,
+            })?
+        ),
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Build the library request from arguments and config.
@@ -321,6 +454,9 @@ impl SolverArgs {
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let cfg = super::load_config(config)?;
+    if let Some(path) = &args.geometry.track_geometry {
+        return run_on_geometry(&args, &cfg, path);
+    }
     let filter = args.solver.filter(&cfg, args.speed)?;
     let mut req = args.solver.request(&cfg, args.speed, args.quality);
     req.filter = filter.as_ref().map(|f| f as &dyn BandFilter);

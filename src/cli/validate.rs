@@ -64,6 +64,8 @@ pub struct Args {
     /// One |deviation| limit for every channel, % (overrides the axle and frame thresholds).
     #[arg(long, value_name = "PCT")]
     fail_above: Option<f64>,
+    #[command(flatten)]
+    geometry: super::deterministic::GeometryArgs,
 }
 
 fn default_out(first: &Path) -> PathBuf {
@@ -126,7 +128,8 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         command_line: std::env::args().collect(),
         timestamp_utc: campaign::timestamp_utc(),
     };
-    let outcome = campaign::run(&cfg, &opts, &Bar::new())?;
+    let mut outcome = campaign::run(&cfg, &opts, &Bar::new())?;
+    outcome.report.deterministic = args.geometry.run(&cfg, &args.recordings, &opts.read)?;
     let written = report::write_reports(&out, &outcome.report, args.junit.as_deref())?;
 
     for f in &outcome.failures {
@@ -178,6 +181,14 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     for r in &v.failed_reasons {
         println!("  - {r}");
     }
+    // With a track geometry the deterministic verdict sets the exit code.
+    let status = match &outcome.report.deterministic {
+        Some(d) => {
+            super::deterministic::print_summary(d);
+            bogieval::deterministic::combined_status(status, Some(d))
+        }
+        None => status,
+    };
     Ok(match status {
         Status::Passed => ExitCode::SUCCESS,
         Status::Failed => ExitCode::from(1),

@@ -1,0 +1,166 @@
+//! The deterministic route's options on `validate`, and its summary on the terminal.
+
+use anyhow::{Context, bail};
+use bogieval::campaign;
+use bogieval::channel::CHANNELS;
+use bogieval::config::Config;
+use bogieval::deterministic::{
+    self, DeterministicOptions, DeterministicOutcome, DeterministicResult, GeometryBand,
+};
+use bogieval::ingest::ReadOptions;
+use std::path::PathBuf;
+
+/// `--track-geometry` and its companions.
+#[derive(Debug, clap::Args)]
+pub struct GeometryArgs {
+    /// Track geometry of the line: CSV `chainage_m,level_mm` (or `level_left_mm,level_right_mm`,
+    /// averaged), any spacing, gaps allowed, as a track recording car or `bogieval
+    /// estimate-track` writes it. The model then also runs over this track along the
+    /// recording's chainage and is compared with it signal against signal (correlation, RMS
+    /// deviation, transmissibility; thresholds in [comparison.deterministic]); the exit code
+    /// then follows that comparison. One recording at a time.
+    #[arg(long, value_name = "FILE.csv")]
+    pub track_geometry: Option<PathBuf>,
+    /// The band the geometry was filtered to: `raw` (not filtered), `D1` (3-25 m), `D2`
+    /// (25-70 m), `D3` (70-150 m) or wavelengths `LO-HI` in m; the comparison is then made in
+    /// that band only [default: raw].
+    #[arg(long, value_name = "BAND", requires = "track_geometry")]
+    pub geometry_band: Option<String>,
+    /// Chainage of axle 1 at the recording's first sample, m; the chainage then grows with the
+    /// integrated GPS speed, and the alignment searches +-deterministic.alignment_window_m
+    /// (100 m) around it [default: 0].
+    #[arg(
+        long,
+        value_name = "M",
+        allow_hyphen_values = true,
+        requires = "track_geometry"
+    )]
+    pub chainage_start: Option<f64>,
+}
+
+impl GeometryArgs {
+    /// The route's options, when a geometry is given.
+    pub fn options(&self) -> anyhow::Result<DeterministicOptions> {
+        let band = match &self.geometry_band {
+            Some(b) => GeometryBand::parse(b).map_err(anyhow::Error::msg)?,
+            None => GeometryBand::Raw,
+        };
+        let chainage_start_m = self.chainage_start.unwrap_or(0.0);
+        if !chainage_start_m.is_finite() {
+            bail!("--chainage-start {chainage_start_m}: expected a chainage in m");
+        }
+        Ok(DeterministicOptions {
+            chainage_start_m,
+            band,
+        })
+    }
+
+    /// Run the route on the one recording, when a geometry is given.
+    pub fn run(
+        &self,
+        cfg: &Config,
+        recordings: &[PathBuf],
+        read: &ReadOptions,
+    ) -> anyhow::Result<Option<DeterministicResult>> {
+        let Some(geometry) = &self.track_geometry else {
+            return Ok(None);
+        };
+        let opts = self.options()?;
+        let files = campaign::expand_inputs(recordings)?;
+        if files.len() != 1 {
+            bail!(
+                "--track-geometry aligns one recording on the line, got {} ({}): run validate \
+                 once per recording",
+                files.len(),
+                files
+                    .iter()
+                    .map(|f| f.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        let r =
+            deterministic::run_files(cfg, &files[0], read, geometry, &opts).with_context(|| {
+                format!(
+                    "deterministic comparison of `{}` on `{}`",
+                    files[0].display(),
+                    geometry.display()
+                )
+            })?;
+        Ok(Some(r))
+    }
+}
+
+/// The deterministic comparison in a few lines.
+pub fn print_summary(d: &DeterministicResult) {
+    println!(
+        "deterministic comparison on {} ({}, wavelengths {}-{} m): alignment offset {:+.2} m \
+         (correlation {:.3}, chainage start {} m)",
+        d.geometry.file,
+        d.geometry.band.describe(),
+        d.wavelength_min_m,
+        d.wavelength_max_m,
+        d.alignment.offset_m,
+        d.alignment.peak_correlation,
+        d.alignment.chainage_start_m
+    );
+    for n in &d.notes {
+        println!("  {n}");
+    }
+    if !d.sequences.is_empty() {
+        println!(
+            "{} sequence(s) compared, {} not; {:<7} {:>9} {:>9} {:>11} {:>7}  judged",
+            d.sequences.len(),
+            d.not_compared.len(),
+            "channel",
+            "min corr",
+            "mean corr",
+            "max |dev| %",
+            "limit"
+        );
+        for c in CHANNELS {
+            let corr: Vec<f64> = d
+                .sequences
+                .iter()
+                .map(|s| s.channels.get(c).correlation)
+                .collect();
+            let dev = d
+                .sequences
+                .iter()
+                .map(|s| s.channels.get(c).rms_deviation_pct.abs())
+                .fold(0.0, f64::max);
+            println!(
+                "{:>37} {:>9.3} {:>9.3} {:>11.1} {:>7.0}  {}",
+                c.name(),
+                corr.iter().cloned().fold(f64::INFINITY, f64::min),
+                corr.iter().sum::<f64>() / corr.len() as f64,
+                dev,
+                d.thresholds.limit_pct(c),
+                if d.verdict.judged_channels.contains(&c) {
+                    "yes"
+                } else {
+                    "no"
+                }
+            );
+        }
+    }
+    let v = &d.verdict;
+    match d.outcome() {
+        DeterministicOutcome::Refused => println!(
+            "deterministic verdict: REFUSED: {}",
+            v.refused_reason.as_deref().unwrap_or("")
+        ),
+        o => println!(
+            "deterministic verdict: {} ({} of {} checks failed); the exit code follows it",
+            o.word(),
+            v.failed,
+            v.checks
+        ),
+    }
+    for r in v.failed_reasons.iter().take(10) {
+        println!("  - {r}");
+    }
+    if v.failed_reasons.len() > 10 {
+        println!("  ... {} more in the report", v.failed_reasons.len() - 10);
+    }
+}

@@ -1,0 +1,277 @@
+//! The deterministic route through the binary: `fixture --track-out`, `validate
+//! --track-geometry` (exit codes, report.json keys and units, the report sections, JUnit),
+//! `estimate-track` and a validation on the estimated track.
+
+use bogieval::report::json::UNIT_SUFFIXES;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+const BIN: &str = env!("CARGO_BIN_EXE_bogieval");
+
+fn run(args: &[&str]) -> Output {
+    let out = Command::new(BIN).args(args).output().expect("binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    out
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The default 3-minute fixture with its track, made once.
+fn fixture() -> &'static (tempfile::TempDir, PathBuf, PathBuf) {
+    static F: OnceLock<(tempfile::TempDir, PathBuf, PathBuf)> = OnceLock::new();
+    F.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let rec = dir.path().join("fx.mcap");
+        let track = dir.path().join("fx.track.csv");
+        let out = run(&["fixture", "--out", s(&rec), "--track-out", s(&track)]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(String::from_utf8_lossy(&out.stdout).contains("track: "));
+        (dir, rec, track)
+    })
+}
+
+fn validate(rec: &Path, track: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
+    let mut args = vec![
+        "validate",
+        s(rec),
+        "--track-geometry",
+        s(track),
+        "--realizations",
+        "5",
+        "--out",
+        s(out),
+    ];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    (
+        o.status.code().unwrap(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn json(dir: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap()
+}
+
+/// Every numeric leaf under `v` whose key has no unit suffix and is not a known unitless key.
+fn unitless_numbers(v: &Value, key: &str, path: &str, bad: &mut Vec<String>) {
+    // Correlations, coherences and magnitude ratios are dimensionless; the rest are counts.
+    const UNITLESS: [&str; 8] = [
+        "index",
+        "coherence",
+        "measured_magnitude",
+        "model_magnitude",
+        "segments",
+        "bins_used",
+        "sequences_used",
+        "checks",
+    ];
+    match v {
+        Value::Number(_) => {
+            let ok = UNIT_SUFFIXES.iter().any(|(s, _)| key.ends_with(s))
+                || UNITLESS.contains(&key)
+                || key.ends_with("correlation")
+                || key == "failed";
+            if !ok {
+                bad.push(path.to_string());
+            }
+        }
+        Value::Array(a) => a.iter().for_each(|x| unitless_numbers(x, key, path, bad)),
+        // Objects keyed by channel take the unit of the key that holds them.
+        Value::Object(m) => m.iter().for_each(|(k, x)| {
+            let channel = ["axle1", "axle2", "frame1", "frame2"].contains(&k.as_str());
+            let inner = if channel && matches!(x, Value::Number(_) | Value::Array(_)) {
+                key
+            } else {
+                k
+            };
+            unitless_numbers(x, inner, &format!("{path}/{k}"), bad)
+        }),
+        _ => {}
+    }
+}
+
+#[test]
+fn validate_on_the_fixtures_own_track_passes_with_the_documented_report() {
+    let (dir, rec, track) = fixture();
+    let out = dir.path().join("rep");
+    let (code, stdout, stderr) = validate(rec, track, &out, &[]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("deterministic verdict: PASS (0 of 32 checks failed)"),
+        "{stdout}"
+    );
+    let v = json(&out);
+    let d = &v["deterministic"];
+    assert!(d["alignment_offset_m"].as_f64().unwrap().abs() < 0.05);
+    assert_eq!(d["verdict"]["outcome"], "pass");
+    let seqs = d["sequences"].as_array().unwrap();
+    assert_eq!(seqs.len(), 8);
+    for sq in seqs {
+        for c in ["axle1", "axle2", "frame1", "frame2"] {
+            let ch = &sq["channels"][c];
+            assert!(ch["correlation"].as_f64().unwrap() >= 0.99);
+            assert!(ch["rms_deviation_pct"].as_f64().unwrap().abs() <= 1.0);
+        }
+    }
+    let mut bad = Vec::new();
+    unitless_numbers(d, "deterministic", "/deterministic", &mut bad);
+    bad.dedup();
+    assert!(bad.is_empty(), "numbers without a unit suffix: {bad:?}");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Deterministic comparison on the track geometry"));
+    assert!(
+        md.contains("**Deterministic verdict: PASS: 0 of 32 checks failed"),
+        "{md}"
+    );
+    assert!(
+        md.contains("plots/det_alignment.svg")
+            && md.contains("plots/det_transmissibility_g1_117_km_h.svg")
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("id=\"deterministic\"") && html.contains("href=\"#deterministic\""));
+    for f in [
+        "det_alignment.svg",
+        "det_overlay_g1_117_km_h.svg",
+        "det_transmissibility_g2_137_km_h.svg",
+    ] {
+        assert!(out.join("plots").join(f).exists(), "{f}");
+    }
+    let junit = std::fs::read_to_string(out.join("junit.xml")).unwrap();
+    assert!(
+        junit.contains("bogieval deterministic comparison on")
+            && junit.contains("sequence 2 / frame1")
+    );
+}
+
+#[test]
+fn shifted_scaled_and_foreign_tracks_through_the_binary() {
+    let (dir, rec, track) = fixture();
+    // Chainage shifted by 30 m: found again.
+    let out = dir.path().join("rep_shift");
+    let (code, stdout, _) = validate(rec, track, &out, &["--chainage-start", "30"]);
+    assert_eq!(code, 0, "{stdout}");
+    let off = json(&out)["deterministic"]["alignment_offset_m"]
+        .as_f64()
+        .unwrap();
+    assert!((off + 30.0).abs() < 0.5, "{off}");
+    // The track scaled by 0.7: about -30 % on every channel, exit 1.
+    let text = std::fs::read_to_string(track).unwrap();
+    let scaled: String = text
+        .lines()
+        .map(|l| match l.split_once(',') {
+            Some((x, e)) if !l.starts_with('#') && x != "chainage_m" => {
+                format!("{x},{}\n", e.parse::<f64>().unwrap() * 0.7)
+            }
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    let scaled_path = dir.path().join("scaled.csv");
+    std::fs::write(&scaled_path, scaled).unwrap();
+    let out = dir.path().join("rep_scaled");
+    let (code, stdout, _) = validate(rec, &scaled_path, &out, &[]);
+    assert_eq!(code, 1, "{stdout}");
+    let d = json(&out)["deterministic"].clone();
+    for sq in d["sequences"].as_array().unwrap() {
+        let dev = sq["channels"]["frame2"]["rms_deviation_pct"]
+            .as_f64()
+            .unwrap();
+        assert!((dev + 30.0).abs() < 1.0, "{dev}");
+    }
+    // A track of another route: refused, exit 2, the report still written.
+    let other_rec = dir.path().join("other.mcap");
+    let other = dir.path().join("other.track.csv");
+    let o = run(&[
+        "fixture",
+        "--out",
+        s(&other_rec),
+        "--track-out",
+        s(&other),
+        "--seed",
+        "9",
+        "--profile",
+        "0-60:117",
+    ]);
+    assert!(o.status.success());
+    let out = dir.path().join("rep_other");
+    let (code, stdout, _) = validate(rec, &other, &out, &[]);
+    assert_eq!(code, 2, "{stdout}");
+    assert!(
+        stdout.contains("deterministic verdict: REFUSED: no credible alignment"),
+        "{stdout}"
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("Deterministic verdict: REFUSED"));
+    // One geometry, two recordings: a usage error.
+    let (code, _, stderr) = validate(rec, track, &dir.path().join("rep_two"), &[s(&other_rec)]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("aligns one recording"), "{stderr}");
+    // A filtered geometry: compared in its band, and the report says so.
+    let out = dir.path().join("rep_d1");
+    let (code, stdout, _) = validate(rec, track, &out, &["--geometry-band", "D1"]);
+    assert!(code == 0 || code == 1, "{stdout}");
+    let d = json(&out)["deterministic"].clone();
+    assert_eq!(d["wavelength_max_m"].as_f64().unwrap(), 25.0);
+    assert!(
+        d["notes"][0]
+            .as_str()
+            .unwrap()
+            .contains("compared only in the band of wavelengths 3-25 m")
+    );
+}
+
+#[test]
+fn estimate_track_then_validate_the_suspension_on_it() {
+    let (dir, rec, _) = fixture();
+    let est = dir.path().join("estimated.csv");
+    let plot = dir.path().join("estimated.svg");
+    let o = run(&[
+        "estimate-track",
+        s(rec),
+        "--out",
+        s(&est),
+        "--plot",
+        s(&plot),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("sd D1 (mm)") && stdout.contains("QN2"),
+        "{stdout}"
+    );
+    let text = std::fs::read_to_string(&est).unwrap();
+    assert!(
+        text.starts_with("# bogieval estimated_from: "),
+        "{}",
+        &text[..200]
+    );
+    assert!(text.contains("\nchainage_m,level_mm\n"));
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.contains("ORE B176, QN1") && svg.contains("UIC QN2"));
+    // Refuses to overwrite.
+    let o = run(&["estimate-track", s(rec), "--out", s(&est)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    // The suspension validated on the campaign's own track.
+    let out = dir.path().join("rep_est");
+    let (code, stdout, _) = validate(rec, &est, &out, &[]);
+    assert_eq!(code, 0, "{stdout}");
+    let d = json(&out)["deterministic"].clone();
+    assert_eq!(
+        d["verdict"]["judged_channels"],
+        serde_json::json!(["frame1", "frame2"])
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("no assumed track quality level"), "{md}");
+    assert!(md.contains("(not judged)"));
+}
