@@ -212,6 +212,17 @@ fn shifted_scaled_and_foreign_tracks_through_the_binary() {
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("Deterministic verdict: REFUSED"));
+    // A broken geometry file: refused before the campaign runs, no report.
+    let bad =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_inputs/geometry-non-numeric.csv");
+    let out = dir.path().join("rep_bad");
+    let (code, _, stderr) = validate(rec, &bad, &out, &[]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("line 4") && stderr.contains("`abc`"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
     // One geometry, two recordings: a usage error.
     let (code, _, stderr) = validate(rec, track, &dir.path().join("rep_two"), &[s(&other_rec)]);
     assert_eq!(code, 2);

@@ -7,7 +7,8 @@ use bogieval::config::Config;
 use bogieval::deterministic::{
     self, DeterministicOptions, DeterministicOutcome, DeterministicResult, GeometryBand,
 };
-use bogieval::ingest::ReadOptions;
+use bogieval::ingest::geometry::{TrackGeometry, read_geometry_file};
+use bogieval::ingest::{ReadOptions, read_recording};
 use std::path::PathBuf;
 
 /// `--track-geometry` and its companions.
@@ -55,13 +56,9 @@ impl GeometryArgs {
         })
     }
 
-    /// Run the route on the one recording, when a geometry is given.
-    pub fn run(
-        &self,
-        cfg: &Config,
-        recordings: &[PathBuf],
-        read: &ReadOptions,
-    ) -> anyhow::Result<Option<DeterministicResult>> {
+    /// Check the options and read the geometry before anything runs, when one is given: a bad
+    /// geometry file is refused before the campaign is read.
+    pub fn prepare(&self, recordings: &[PathBuf]) -> anyhow::Result<Option<Prepared>> {
         let Some(geometry) = &self.track_geometry else {
             return Ok(None);
         };
@@ -79,15 +76,33 @@ impl GeometryArgs {
                     .join(", ")
             );
         }
-        let r =
-            deterministic::run_files(cfg, &files[0], read, geometry, &opts).with_context(|| {
-                format!(
-                    "deterministic comparison of `{}` on `{}`",
-                    files[0].display(),
-                    geometry.display()
-                )
-            })?;
-        Ok(Some(r))
+        let geometry = read_geometry_file(geometry)?;
+        Ok(Some(Prepared {
+            recording: files[0].clone(),
+            geometry,
+            opts,
+        }))
+    }
+}
+
+/// What `validate` runs the route on.
+pub struct Prepared {
+    recording: PathBuf,
+    geometry: TrackGeometry,
+    opts: DeterministicOptions,
+}
+
+impl Prepared {
+    /// Read the recording and run the route on it.
+    pub fn run(&self, cfg: &Config, read: &ReadOptions) -> anyhow::Result<DeterministicResult> {
+        let rec = read_recording(&self.recording, cfg, read)?;
+        deterministic::run(cfg, &rec, &self.geometry, &self.opts).with_context(|| {
+            format!(
+                "deterministic comparison of `{}` on `{}`",
+                self.recording.display(),
+                self.geometry.source
+            )
+        })
     }
 }
 

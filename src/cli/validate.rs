@@ -20,6 +20,11 @@ use std::process::ExitCode;
 /// |deviation| = |100 (sim - measured mean) / measured mean| is within its threshold (axle 10%,
 /// frame 20% by default) and the simulation lies inside the measured min..max.
 ///
+/// With --track-geometry (one recording) the model also runs over that measured or estimated
+/// track along the recording's chainage and is compared signal against signal (correlation and
+/// RMS deviation per sequence and channel, thresholds in [comparison.deterministic]); the exit
+/// code then follows that comparison, and a refused alignment is exit 2.
+///
 /// Writes report.md, report.html, report.json, sequences.csv, junit.xml and plots/*.svg to the
 /// output folder (replaced as a whole, never half-written).
 ///
@@ -128,8 +133,11 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         command_line: std::env::args().collect(),
         timestamp_utc: campaign::timestamp_utc(),
     };
+    let track = args.geometry.prepare(&args.recordings)?;
     let mut outcome = campaign::run(&cfg, &opts, &Bar::new())?;
-    outcome.report.deterministic = args.geometry.run(&cfg, &args.recordings, &opts.read)?;
+    if let Some(t) = &track {
+        outcome.report.deterministic = Some(t.run(&cfg, &opts.read)?);
+    }
     let written = report::write_reports(&out, &outcome.report, args.junit.as_deref())?;
 
     for f in &outcome.failures {

@@ -42,7 +42,7 @@ fn method_items(d: &DeterministicResult) -> Vec<Cell> {
             Cell::lit("Track geometry "),
             Cell::Code(g.file.clone()),
             Cell::Lit(format!(
-                ": spacing {} m, chainage {}-{} m, {}{}, {} gap(s) ({} bridged).",
+                ": spacing {} m, chainage from {} to {} m, {}{}, {} gap(s) ({} bridged).",
                 trim_num(g.spacing_m),
                 fix(g.chainage_from_m, 1),
                 fix(g.chainage_to_m, 1),
@@ -86,7 +86,8 @@ fn method_items(d: &DeterministicResult) -> Vec<Cell> {
             "Verdict: every judged channel of every compared sequence needs a correlation of at \
              least {} and an |RMS deviation| = |100 (RMS sim - RMS measured) / RMS measured| \
              within {} % (axle-box) or {} % (frame); judged: {}. With a track geometry the exit \
-             code follows this verdict; the statistical comparison below is context.",
+             code follows this verdict; the statistical comparison that follows (against a \
+             track quality level) is context and does not set it.",
             trim_num(t.min_correlation),
             trim_num(t.axle_rms_deviation_pct),
             trim_num(t.frame_rms_deviation_pct),
@@ -218,7 +219,7 @@ fn transmissibility_table(d: &DeterministicResult) -> Option<Table> {
             Col::num("band (Hz)"),
             Col::num("Welch segments"),
             Col::num("bins with coherence >= 0.9"),
-            Col::num("RMS of 100 (|H1| / |T model| - 1) (%)"),
+            Col::num("magnitude deviation, RMS (%)"),
         ],
         rows: d
             .transmissibility
@@ -238,6 +239,33 @@ fn transmissibility_table(d: &DeterministicResult) -> Option<Table> {
     })
 }
 
+/// The section's tables with their titles, in order (absent ones left out).
+fn tables(d: &DeterministicResult) -> Vec<(&'static str, Table)> {
+    [
+        ("Sequences", metrics_table(d)),
+        ("Not compared", not_compared_table(d)),
+        (TRANSMISSIBILITY_TITLE, transmissibility_table(d)),
+        ("Gaps in the geometry", gaps_table(d)),
+    ]
+    .into_iter()
+    .filter_map(|(title, t)| t.map(|t| (title, t)))
+    .collect()
+}
+
+/// Title of the transmissibility table.
+const TRANSMISSIBILITY_TITLE: &str = "Frame / axle-box transmissibility";
+
+/// What the transmissibility table's deviation is.
+const TRANSMISSIBILITY_NOTE: &str = "Magnitude deviation: the RMS over the band's bins with \
+coherence of at least 0.9 of 100 (|H1| / |T| - 1), H1 the measured frame / axle-box estimate, T \
+the model's analytic ratio at the group's speed; it needs no track and is not part of the \
+verdict.";
+
+/// Failed checks, notes and warnings as list items.
+fn items(texts: &[String]) -> Vec<Cell> {
+    texts.iter().map(Cell::text).collect()
+}
+
 /// The section in Markdown (nothing without a geometry).
 pub fn markdown_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     use super::markdown::{list, table};
@@ -252,35 +280,24 @@ pub fn markdown_section(s: &mut String, r: &ValidationReport) -> std::fmt::Resul
     )?;
     list(s, &method_items(d))?;
     writeln!(s)?;
-    if !d.notes.is_empty() {
-        list(s, &d.notes.iter().map(Cell::text).collect::<Vec<_>>())?;
-        writeln!(s)?;
-    }
-    let failed: Vec<Cell> = d.verdict.failed_reasons.iter().map(Cell::text).collect();
-    if !failed.is_empty() {
-        writeln!(s, "Failed:\n")?;
-        list(s, &failed)?;
-        writeln!(s)?;
-    }
-    for (title, t) in [
-        ("Sequences", metrics_table(d)),
-        ("Not compared", not_compared_table(d)),
-        (
-            "Frame / axle-box transmissibility",
-            transmissibility_table(d),
-        ),
-        ("Gaps in the geometry", gaps_table(d)),
-    ] {
-        if let Some(t) = t {
-            writeln!(s, "### {title}\n")?;
-            table(s, &t)?;
+    for (head, texts) in [("", &d.notes), ("Failed:\n\n", &d.verdict.failed_reasons)] {
+        if !texts.is_empty() {
+            write!(s, "{head}")?;
+            list(s, &items(texts))?;
             writeln!(s)?;
         }
     }
-    let warnings: Vec<Cell> = d.warnings.iter().map(Cell::text).collect();
-    if !warnings.is_empty() {
+    for (title, t) in tables(d) {
+        writeln!(s, "### {title}\n")?;
+        table(s, &t)?;
+        writeln!(s)?;
+        if title == TRANSMISSIBILITY_TITLE {
+            writeln!(s, "{TRANSMISSIBILITY_NOTE}\n")?;
+        }
+    }
+    if !d.warnings.is_empty() {
         writeln!(s, "Warnings:\n")?;
-        list(s, &warnings)?;
+        list(s, &items(&d.warnings))?;
         writeln!(s)?;
     }
     super::markdown::figure_links(s, &super::plots::figure_refs(r), FigurePlace::Deterministic)
@@ -305,31 +322,25 @@ pub fn html_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) ->
         esc(&verdict_sentence(d))
     )?;
     list(s, &method_items(d))?;
-    if !d.notes.is_empty() {
-        list(s, &d.notes.iter().map(Cell::text).collect::<Vec<_>>())?;
-    }
-    let failed: Vec<Cell> = d.verdict.failed_reasons.iter().map(Cell::text).collect();
-    if !failed.is_empty() {
-        writeln!(s, "<p>Failed:</p>")?;
-        list(s, &failed)?;
-    }
-    for (title, t) in [
-        ("Sequences", metrics_table(d)),
-        ("Not compared", not_compared_table(d)),
-        (
-            "Frame / axle-box transmissibility",
-            transmissibility_table(d),
-        ),
-        ("Gaps in the geometry", gaps_table(d)),
+    for (head, texts) in [
+        ("", &d.notes),
+        ("<p>Failed:</p>", &d.verdict.failed_reasons),
     ] {
-        if let Some(t) = t {
-            writeln!(s, "<h3>{title}</h3>")?;
-            table(s, &t)?;
+        if !texts.is_empty() {
+            write!(s, "{head}")?;
+            list(s, &items(texts))?;
+        }
+    }
+    for (title, t) in tables(d) {
+        writeln!(s, "<h3>{title}</h3>")?;
+        table(s, &t)?;
+        if title == TRANSMISSIBILITY_TITLE {
+            writeln!(s, "<p class=\"note\">{TRANSMISSIBILITY_NOTE}</p>")?;
         }
     }
     if !d.warnings.is_empty() {
         writeln!(s, "<p>Warnings:</p>")?;
-        list(s, &d.warnings.iter().map(Cell::text).collect::<Vec<_>>())?;
+        list(s, &items(&d.warnings))?;
     }
     for f in figures
         .iter()

@@ -112,6 +112,7 @@ fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::f
         esc(&r.run.tool_version),
         esc(short_digest(&r.run.config_digest)),
     )?;
+    super::deterministic::html_section(s, r, figures)?;
     verdict_box(s, r)?;
     writeln!(
         s,
@@ -125,7 +126,6 @@ fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::f
             ""
         }
     )?;
-    super::deterministic::html_section(s, r, figures)?;
     groups_section(s, r, figures)?;
     overview_section(s, figures)?;
     verdict_section(s, r)?;

@@ -35,8 +35,8 @@ pub fn render_markdown(r: &ValidationReport) -> String {
 
 fn write_all(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     writeln!(s, "# bogieval validation report\n")?;
-    verdict_summary(s, r)?;
     super::deterministic::markdown_section(s, r)?;
+    verdict_summary(s, r)?;
     run_section(s, r)?;
     inputs_section(s, r)?;
     groups_section(s, r)?;
