@@ -79,6 +79,25 @@ impl Chainage {
         self.start_m + rel
     }
 
+    /// Chainages at `t_i = t0_s + i / rate_hz`, `i = 0..n`, m: [`Chainage::at`] for each, found
+    /// by walking the pieces in time order instead of searching for each.
+    pub fn positions(&self, t0_s: f64, rate_hz: f64, n: usize) -> Vec<f64> {
+        let mut out = Vec::with_capacity(n);
+        let mut i = self.segments.partition_point(|s| s.t1_s <= t0_s);
+        for k in 0..n {
+            let t = t0_s + k as f64 / rate_hz;
+            if t <= self.first.0 || t >= self.last.0 {
+                out.push(self.at(t));
+                continue;
+            }
+            while self.segments[i].t1_s <= t {
+                i += 1;
+            }
+            out.push(self.start_m + self.at_start_m[i] + self.segments[i].distance_m(t));
+        }
+        out
+    }
+
     /// The first time axle 1 is at chainage `x_m`, s; `None` where it never gets there (the
     /// speed held at 0 beyond the GPS samples).
     pub fn time_at(&self, x_m: f64) -> Option<f64> {
@@ -131,6 +150,10 @@ mod tests {
             assert!((c.time_at(x).unwrap() - t).abs() < 1e-9, "{t}");
         }
         assert!((c.mean_speed_mps(11.0, 21.0) - 20.0).abs() < 1e-12);
+        let walked = c.positions(-2.0, 10.0, 400);
+        for (k, x) in walked.iter().enumerate() {
+            assert_eq!(*x, c.at(-2.0 + k as f64 / 10.0), "{k}");
+        }
         assert!(Chainage::from_speed(&[], 0.0).is_err());
     }
 

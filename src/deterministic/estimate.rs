@@ -220,6 +220,26 @@ fn inverse_kernels(
     Ok(out)
 }
 
+/// A zero-phase 4th-order Butterworth band-pass in the chainage domain, for wavelengths
+/// `lambda_min_m..lambda_max_m` on a grid of `dx_m` (the band's "Hz" are cycles per m).
+fn wavelength_band_pass(
+    cfg: &Config,
+    lambda_min_m: f64,
+    lambda_max_m: f64,
+    dx_m: f64,
+) -> Result<BandPass, DeterministicError> {
+    let band = Band {
+        lo_hz: 1.0 / lambda_max_m,
+        hi_hz: 1.0 / lambda_min_m,
+    };
+    let butterworth = FilterConfig {
+        kind: FilterKind::Butterworth,
+        order: 4,
+        ..cfg.filter.clone()
+    };
+    Ok(BandPass::with_design_rate(band, &butterworth, 1.0 / dx_m)?)
+}
+
 /// Integrate in time by the trapezoid rule (from 0 at the first sample).
 fn integrate(x: &mut [f64], fs: f64) {
     let h = 0.5 / fs;
@@ -299,18 +319,7 @@ pub fn estimate_track(
     let dx = d.estimate_dx_m;
     let wheelbase = 2.0 * sys.a_b;
     let fir_n = ((FIR_S * fs).round() as usize).next_power_of_two();
-    let chainage_band = BandPass::with_design_rate(
-        Band {
-            lo_hz: 0.5 / lam_max,
-            hi_hz: 2.0 / lam_min,
-        },
-        &FilterConfig {
-            kind: FilterKind::Butterworth,
-            order: 4,
-            ..cfg.filter.clone()
-        },
-        1.0 / dx,
-    )?;
+    let chainage_band = wavelength_band_pass(cfg, 0.5 * lam_min, 2.0 * lam_max, dx)?;
     let mut out = EstimatedTrack {
         recording: rec.source.clone(),
         chainage_m: Vec::new(),
@@ -419,18 +428,7 @@ fn sections(
 ) -> Result<Vec<SectionSd>, DeterministicError> {
     let dx = cfg.deterministic.estimate_dx_m;
     let len = cfg.deterministic.section_m;
-    let d1 = BandPass::with_design_rate(
-        Band {
-            lo_hz: 1.0 / D1_M.1,
-            hi_hz: 1.0 / D1_M.0,
-        },
-        &FilterConfig {
-            kind: FilterKind::Butterworth,
-            order: 4,
-            ..cfg.filter.clone()
-        },
-        1.0 / dx,
-    )?;
+    let d1 = wavelength_band_pass(cfg, D1_M.0, D1_M.1, dx)?;
     let mut pts: Vec<(f64, f64)> = Vec::new();
     for &(a, b) in pieces {
         let mut v = est.level_m[a..b].to_vec();

@@ -80,9 +80,6 @@ pub enum DeterministicError {
     /// The recording cannot be filtered at its rate.
     #[error("filter: {0}")]
     Signal(#[from] crate::signal::SignalError),
-    /// A file could not be read.
-    #[error(transparent)]
-    Ingest(#[from] crate::ingest::IngestError),
     /// A recording that cannot be used (too short, ...).
     #[error("recording `{source_name}`: {message}")]
     Recording {
@@ -401,8 +398,9 @@ pub fn run(
         alignment_offset_m: alignment.offset_m,
         alignment: alignment.clone(),
         simulation: SimulationInfo {
-            solver: "exact discretisation, first-order hold (model::exact::simulate_series), \
-                     track eta(x(t)) at the internal rate along the GPS chainage"
+            solver: "exact discretisation (model::exact::simulate_cubic): the track eta(x(t)) \
+                     along the GPS chainage at the output rate, cubic between samples, held \
+                     linearly at the internal rate"
                 .into(),
             internal_rate_hz: simulate::internal_rate(cfg, fs).0,
             output_rate_hz: fs,
@@ -471,12 +469,16 @@ pub fn run(
             if let Err(why) = profile.check_covers(c0 - 2.0 * sys.a_b, c1) {
                 return Ok((Err(not(format!("its filter context {why}"))), None));
             }
-            let position = |t: f64| chainage.at(t) + offset_m;
+            let positions = |t0: f64, r: f64, m: usize| {
+                let mut x = chainage.positions(t0, r, m);
+                x.iter_mut().for_each(|x| *x += offset_m);
+                x
+            };
             let sim = simulate::simulate_span(
                 cfg,
                 &sys,
                 &profile,
-                &position,
+                &positions,
                 fs,
                 q.context.start,
                 q.context.len(),
@@ -607,19 +609,6 @@ fn transmissibility_of(
         }
     }
     Ok(out)
-}
-
-/// Read `recording` and the geometry file and run the route on them.
-pub fn run_files(
-    cfg: &Config,
-    recording: &std::path::Path,
-    read: &crate::ingest::ReadOptions,
-    geometry: &std::path::Path,
-    opts: &DeterministicOptions,
-) -> Result<DeterministicResult, DeterministicError> {
-    let geo = crate::ingest::geometry::read_geometry_file(geometry)?;
-    let rec = crate::ingest::read_recording(recording, cfg, read)?;
-    run(cfg, &rec, &geo, opts)
 }
 
 /// The status a validation with a track geometry ends with: bad input of the campaign first,

@@ -1,12 +1,13 @@
 //! The model run over a track profile along a trajectory, in the time domain.
 //!
-//! As the fixtures are made (`fixture::generate`): at the internal rate
-//! (`simulation.internal_rate_hz` rounded to a whole multiple of the output rate) axle 1 sees
-//! `eta(x(t))` and axle 2 `eta(x(t) - 2 a_b)` ([`crate::model::drive::axle_inputs`]), the exact
-//! discretisation with a first-order hold integrates the unchanged LTI model
-//! ([`crate::model::exact::simulate_series`]), and the states are picked at the output rate.
-//! The speed varies as the trajectory `x(t)` says: the recording's GPS chainage over each
-//! sequence, or a constant speed for `simulate --track-geometry`.
+//! Axle 1 sees `eta(x(t))` and axle 2 `eta(x(t) - 2 a_b)` ([`crate::model::drive::axle_inputs`],
+//! as the fixtures are driven), sampled at the output rate; the exact discretisation integrates
+//! the unchanged LTI model at the internal rate (`simulation.internal_rate_hz` rounded to a
+//! whole multiple of the output rate), the input between output samples being their 4-point
+//! cubic interpolant with the hold correction ([`crate::model::exact::simulate_cubic`]: the
+//! same as evaluating the track at the internal rate to 1e-5 on the axle RMS, for an eighth of
+//! the track evaluations). The speed varies as the trajectory `x(t)` says: the recording's GPS
+//! chainage over each sequence, or a constant speed for `simulate --track-geometry`.
 //!
 //! A run covers output samples `i0..i0 + n` (sample i at `t = i / fs`) and starts
 //! `deterministic.lead_in_s` earlier from rest, with the track faded in by a smoothstep over
@@ -33,39 +34,37 @@ pub fn internal_rate(cfg: &Config, fs: f64) -> (f64, usize) {
     (fs * d as f64, d)
 }
 
+/// Axle 1's chainage at `n` instants `t0_s + i / rate_hz`, m.
+pub type Trajectory<'a> = dyn Fn(f64, f64, usize) -> Vec<f64> + Sync + 'a;
+
 /// The four outputs (m/s^2) at output samples `i0..i0 + n` of a run at output rate `fs` along
-/// the trajectory `position_m(t)` (axle 1's chainage, m) over `profile`.
+/// the trajectory `positions` over `profile`.
 pub fn simulate_span(
     cfg: &Config,
     sys: &BogieSystem,
     profile: &Profile,
-    position_m: &(dyn Fn(f64) -> f64 + Sync),
+    positions: &Trajectory,
     fs: f64,
     i0: usize,
     n: usize,
 ) -> Result<PerChannel<Vec<f64>>, ModelError> {
-    let (fi, d) = internal_rate(cfg, fs);
+    let (_, d) = internal_rate(cfg, fs);
     let n_lead = (cfg.deterministic.lead_in_s * fs).round() as usize;
-    let n_out = n_lead + n;
-    let n_int = (n_out.max(1) - 1) * d + 1;
+    // One more input sample than outputs: it closes the last interval.
+    let n_in = n_lead + n + 1;
     let t0 = (i0 as f64 - n_lead as f64) / fs;
-    let (mut eta1, mut eta2) = crate::model::drive::axle_inputs(
-        position_m,
-        &|x| profile.level_m(x),
-        sys.a_b * 2.0,
-        t0,
-        fi,
-        n_int,
-    );
-    let n_fade = (n_lead * d / 2).max(1);
+    let x = positions(t0, fs, n_in);
+    let (mut eta1, mut eta2) =
+        crate::model::drive::axle_inputs_at(&x, &|x| profile.level_m(x), sys.a_b * 2.0);
+    let n_fade = (n_lead / 2).max(1);
     if n_lead > 0 {
-        for i in 0..n_fade.min(n_int) {
+        for i in 0..n_fade.min(n_in) {
             let w = smoothstep(i as f64 / n_fade as f64);
             eta1[i] *= w;
             eta2[i] *= w;
         }
     }
-    let mut out = crate::model::exact::simulate_series(sys, &eta1, &eta2, fi, d)?;
+    let mut out = crate::model::exact::simulate_cubic(sys, &eta1, &eta2, fs, d)?;
     for v in [
         &mut out.axle1,
         &mut out.axle2,
@@ -112,9 +111,10 @@ pub fn constant_speed_run(
         return Err(bad(format!("the run {why}")));
     }
     let n = ((hi - lo) / v * fs).floor() as usize + 1;
-    let position = |t: f64| lo + v * t;
-    let out = simulate_span(cfg, sys, profile, &position, fs, 0, n)?;
-    let x: Vec<f64> = (0..n).map(|i| position(i as f64 / fs)).collect();
+    let positions =
+        |t0: f64, r: f64, m: usize| (0..m).map(|k| lo + v * (t0 + k as f64 / r)).collect();
+    let out = simulate_span(cfg, sys, profile, &positions, fs, 0, n)?;
+    let x: Vec<f64> = positions(0.0, fs, n);
     let i0 = ((from_m - lo) / v * fs).ceil() as usize;
     let i1 = (((to_m - lo) / v * fs).floor() as usize + 1).min(n);
     Ok(crate::model::RunSeries {

@@ -40,6 +40,24 @@ pub fn axle_inputs(
     (eta1, eta2)
 }
 
+/// [`axle_inputs`] for positions already known: the track under axle 1 at each of `x_m` and
+/// under axle 2 a wheelbase behind, m.
+pub fn axle_inputs_at(
+    x_m: &[f64],
+    level_m: &(dyn Fn(f64) -> f64 + Sync),
+    wheelbase_m: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    // At a rate of 1 Hz from t = 0 the time of sample i is i itself.
+    axle_inputs(
+        &|i| x_m[i as usize],
+        level_m,
+        wheelbase_m,
+        0.0,
+        1.0,
+        x_m.len(),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
