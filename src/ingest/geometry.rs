@@ -21,7 +21,7 @@
 //! expected, like every text reader of bogieval.
 
 use super::IngestError;
-use super::csv::read::{detect_delimiter, parse_num};
+use super::csv::read::{clean, detect_delimiter, parse_num};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::Path;
 
@@ -61,14 +61,6 @@ impl TrackGeometry {
             .find(|(k, _)| k == ESTIMATED_FROM_KEY)
             .map(|(_, v)| v.as_str())
     }
-}
-
-fn clean(cell: &str) -> &str {
-    let c = cell.trim();
-    c.strip_prefix('"')
-        .and_then(|c| c.strip_suffix('"'))
-        .unwrap_or(c)
-        .trim()
 }
 
 /// Which columns hold the level.

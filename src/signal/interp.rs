@@ -6,6 +6,20 @@
 //! period (a 3 m wavelength on a 0.25 m grid) and of order 1e-5 at 300 (1 cm). The end
 //! samples are repeated beyond the ends.
 
+/// Where position `pos` (in samples) falls among `n` samples: `Ok((i, u))` between samples
+/// `i` and `i + 1` at fraction `u` in [0, 1), or `Err(k)` with the end sample `k` it is held
+/// at (`pos` outside `[0, n - 1)`, or NaN). `n` must be at least 1.
+fn locate(n: usize, pos: f64) -> Result<(usize, f64), usize> {
+    if pos.is_nan() || pos <= 0.0 {
+        return Err(0);
+    }
+    let i = pos.floor() as usize;
+    if i + 1 >= n {
+        return Err(n - 1);
+    }
+    Ok((i, pos - i as f64))
+}
+
 /// The Catmull-Rom interpolant of `samples` at fractional position `pos` (in samples, 0 at the
 /// first); positions outside `[0, len - 1]` take the end value. NaN for no samples.
 pub fn catmull_rom(samples: &[f64], pos: f64) -> f64 {
@@ -13,14 +27,10 @@ pub fn catmull_rom(samples: &[f64], pos: f64) -> f64 {
     if n == 0 {
         return f64::NAN;
     }
-    if pos.is_nan() || pos <= 0.0 {
-        return samples[0];
-    }
-    let i = pos.floor() as usize;
-    if i + 1 >= n {
-        return samples[n - 1];
-    }
-    let u = pos - i as f64;
+    let (i, u) = match locate(n, pos) {
+        Ok(iu) => iu,
+        Err(k) => return samples[k],
+    };
     let at = |j: isize| samples[j.clamp(0, n as isize - 1) as usize];
     let i = i as isize;
     let (p0, p1, p2, p3) = (at(i - 1), at(i), at(i + 1), at(i + 2));
@@ -33,19 +43,13 @@ pub fn catmull_rom(samples: &[f64], pos: f64) -> f64 {
 
 /// Linear interpolation of `samples` at fractional position `pos`, ends held.
 pub fn linear(samples: &[f64], pos: f64) -> f64 {
-    let n = samples.len();
-    if n == 0 {
+    if samples.is_empty() {
         return f64::NAN;
     }
-    if pos.is_nan() || pos <= 0.0 {
-        return samples[0];
+    match locate(samples.len(), pos) {
+        Ok((i, u)) => samples[i] + u * (samples[i + 1] - samples[i]),
+        Err(k) => samples[k],
     }
-    let i = pos.floor() as usize;
-    if i + 1 >= n {
-        return samples[n - 1];
-    }
-    let u = pos - i as f64;
-    samples[i] + u * (samples[i + 1] - samples[i])
 }
 
 #[cfg(test)]

@@ -17,7 +17,8 @@ struct Columns {
     names: Vec<String>,
 }
 
-fn clean(cell: &str) -> &str {
+/// A cell without surrounding spaces or quotes.
+pub(crate) fn clean(cell: &str) -> &str {
     let c = cell.trim();
     c.strip_prefix('"')
         .and_then(|c| c.strip_suffix('"'))
