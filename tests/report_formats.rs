@@ -111,6 +111,8 @@ fn json_carries_schema_units_and_round_trips_numbers() {
         "filter_order",
         "byte_offset",
         "min_sequences",
+        // [comparison.deterministic]: a correlation coefficient, dimensionless.
+        "min_correlation",
     ];
     let mut bad = Vec::new();
     walk(&v, "", &mut |key, path| {

@@ -43,7 +43,7 @@ use crate::model::freq::input_phasors;
 use crate::model::track::TrackSpec;
 use crate::recording::Recording;
 use crate::segment::{self, quality};
-use crate::signal::convolve::convolve_centered;
+use crate::signal::convolve::convolve_centered_add;
 use crate::signal::interp::catmull_rom;
 use crate::signal::{Band, BandPass, CrossSpectra, high_pass_zero_phase, welch_cross};
 use nalgebra::Matrix2;
@@ -369,18 +369,25 @@ pub fn estimate_track(
                 .map(|&v| f64::from(v))
                 .collect()
         });
+        // Track accelerations b_i = K_i1 * a1 + K_i2 * a2; then the accelerations are dropped.
+        let mut e: Vec<Vec<f64>> = kern
+            .iter()
+            .map(|kr| {
+                let mut b = vec![0.0; r.len()];
+                for (aj, kij) in a.iter().zip(kr) {
+                    convolve_centered_add(aj, kij, fir_n / 2, &mut b);
+                }
+                b
+            })
+            .collect();
+        drop(a);
         let f_hp = HIGH_PASS_FRACTION * vmin / lam_max;
-        let mut e: Vec<Vec<f64>> = Vec::with_capacity(2);
-        for kr in &kern {
-            let mut b = convolve_centered(&a[0], &kr[0], fir_n / 2);
-            let b2 = convolve_centered(&a[1], &kr[1], fir_n / 2);
-            b.iter_mut().zip(&b2).for_each(|(x, y)| *x += y);
-            high_pass_zero_phase(&mut b, f_hp, 4, fs)?;
-            integrate(&mut b, fs);
-            high_pass_zero_phase(&mut b, f_hp, 4, fs)?;
-            integrate(&mut b, fs);
-            high_pass_zero_phase(&mut b, f_hp, 4, fs)?;
-            e.push(b);
+        for b in &mut e {
+            high_pass_zero_phase(b, f_hp, 4, fs)?;
+            integrate(b, fs);
+            high_pass_zero_phase(b, f_hp, 4, fs)?;
+            integrate(b, fs);
+            high_pass_zero_phase(b, f_hp, 4, fs)?;
         }
         let at = |lane: &[f64], t: f64| catmull_rom(lane, t * fs - r.start as f64);
         let mut level: Vec<f64> = (k0..=k1)

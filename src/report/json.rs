@@ -97,7 +97,8 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         passed: r.comparison.verdict.passed,
         units: Units {
             convention: "the unit of a number is the suffix of its key; keys without a suffix \
-                         are counts, names, flags or indices",
+                         are counts, names, flags, indices or dimensionless ratios \
+                         (correlations, coherences, transmissibilities)",
             suffixes: UNIT_SUFFIXES.into_iter().collect(),
         },
         run: RunJson {

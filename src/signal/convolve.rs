@@ -5,10 +5,20 @@
 /// the kernel given as `kernel[k] = h[k - center]` (so `center` is the index of `h[0]`; a
 /// symmetric kernel of odd length has `center = len / 2`). Empty for an empty `x`.
 pub fn convolve_centered(x: &[f64], kernel: &[f64], center: usize) -> Vec<f64> {
+    let mut y = vec![0.0; x.len()];
+    convolve_centered_add(x, kernel, center, &mut y);
+    y
+}
+
+/// [`convolve_centered`] added into `y` (as long as `x`), block by block: no full-length
+/// temporary, so two inputs can be filtered into one output.
+pub fn convolve_centered_add(x: &[f64], kernel: &[f64], center: usize, y: &mut [f64]) {
     let n = x.len();
     let l = kernel.len();
+    assert_eq!(y.len(), n, "output as long as the input");
+    assert!(l == 0 || center < l, "the kernel's centre lies inside it");
     if n == 0 || l == 0 {
-        return vec![0.0; n];
+        return;
     }
     // Block length: the FFT holds a block plus the kernel's spread.
     let fft_len = (4 * l).max(1024).next_power_of_two();
@@ -21,8 +31,6 @@ pub fn convolve_centered(x: &[f64], kernel: &[f64], center: usize) -> Vec<f64> {
     fwd.process(&mut hbuf, &mut hspec)
         .expect("buffers sized by the planner");
     let scale = 1.0 / fft_len as f64;
-    // Full linear convolution z[j] = sum_k kernel[k] x[j - k], j = 0..n + l - 1; y[n] = z[n + center].
-    let mut z = vec![0.0; n + l - 1];
     let mut buf = fwd.make_input_vec();
     let mut spec = fwd.make_output_vec();
     let mut start = 0;
@@ -40,12 +48,16 @@ pub fn convolve_centered(x: &[f64], kernel: &[f64], center: usize) -> Vec<f64> {
         }
         inv.process(&mut spec, &mut buf)
             .expect("buffers sized by the planner");
+        // Full convolution index start + j is output index start + j - center.
         for (j, v) in buf.iter().take(len + l - 1).enumerate() {
-            z[start + j] += v * scale;
+            if let Some(k) = (start + j).checked_sub(center)
+                && k < n
+            {
+                y[k] += v * scale;
+            }
         }
         start += len;
     }
-    (0..n).map(|i| z[i + center]).collect()
 }
 
 #[cfg(test)]
@@ -72,5 +84,8 @@ mod tests {
             assert!((y[n] - direct).abs() < 1e-9, "n {n}: {} vs {direct}", y[n]);
         }
         assert!(convolve_centered(&[], &h, 3).is_empty());
+        let mut twice = y.clone();
+        convolve_centered_add(&x, &h, c, &mut twice);
+        assert!((twice[777] - 2.0 * y[777]).abs() < 1e-9);
     }
 }
