@@ -696,6 +696,7 @@ pub fn build_report(
             psds,
         },
         explanation: None,
+        deterministic: None,
     })
 }
 

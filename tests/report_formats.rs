@@ -153,6 +153,8 @@ fn json_carries_schema_units_and_round_trips_numbers() {
         "extra_sequences",
         "campaign_tail",
         "rule_out_factor",
+        // [comparison.deterministic]: a correlation coefficient, dimensionless.
+        "min_correlation",
     ];
     let mut bad = Vec::new();
     walk(&v, "", &mut |key, path| {

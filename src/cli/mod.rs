@@ -3,6 +3,8 @@
 
 mod calibrate;
 mod config_cmd;
+mod deterministic;
+mod estimate_track;
 mod fixture;
 mod inspect;
 mod plan;
@@ -70,6 +72,8 @@ pub enum Command {
     Calibrate(calibrate::Args),
     /// How many sequences at one speed a campaign needs for the verdict to decide.
     Plan(plan::Args),
+    /// Estimate the vertical track level under a recording from its axle-box accelerations.
+    EstimateTrack(estimate_track::Args),
 }
 
 /// Run the chosen subcommand.
@@ -87,6 +91,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Sensitivity(a) => sensitivity::run(a, config),
         Command::Calibrate(a) => calibrate::run(a, config),
         Command::Plan(a) => plan::run(a, config),
+        Command::EstimateTrack(a) => estimate_track::run(a, config),
     }
 }
 

@@ -28,6 +28,11 @@ use std::process::ExitCode;
 /// speed would decide. `--rule paper` applies the paper's rule instead (|deviation| within the
 /// limit and the simulation inside the measured min..max; pass or fail).
 ///
+/// With --track-geometry (one recording) the model also runs over that measured or estimated
+/// track along the recording's chainage and is compared signal against signal (correlation and
+/// RMS deviation per sequence and channel, thresholds in [comparison.deterministic]); the exit
+/// code then follows that comparison, and a refused alignment is exit 2.
+///
 /// Writes report.md, report.html, report.json, sequences.csv, junit.xml and plots/*.svg to the
 /// output folder (replaced as a whole, never half-written).
 ///
@@ -73,6 +78,8 @@ pub struct Args {
     /// One |deviation| limit for every channel, % (overrides the axle and frame thresholds).
     #[arg(long, value_name = "PCT")]
     fail_above: Option<f64>,
+    #[command(flatten)]
+    geometry: super::deterministic::GeometryArgs,
     /// Verdict rule: interval (pass / fail / inconclusive from 95 % intervals) or paper (the
     /// paper's range + threshold rule) [default: comparison.rule, interval].
     #[arg(long, value_enum)]
@@ -163,7 +170,11 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         command_line: std::env::args().collect(),
         timestamp_utc: campaign::timestamp_utc(),
     };
-    let outcome = campaign::run(&cfg, &opts, &Bar::new())?;
+    let track = args.geometry.prepare(&args.recordings)?;
+    let mut outcome = campaign::run(&cfg, &opts, &Bar::new())?;
+    if let Some(t) = &track {
+        outcome.report.deterministic = Some(t.run(&cfg, &opts.read)?);
+    }
     let written = report::write_reports(&out, &outcome.report, args.junit.as_deref())?;
 
     for f in &outcome.failures {
@@ -220,6 +231,14 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     for r in v.failed_reasons.iter().chain(&v.inconclusive_reasons) {
         println!("  - {r}");
     }
+    // With a track geometry the deterministic verdict sets the exit code.
+    let status = match &outcome.report.deterministic {
+        Some(d) => {
+            super::deterministic::print_summary(d);
+            bogieval::deterministic::combined_status(status, Some(d))
+        }
+        None => status,
+    };
     let code = match (status, args.inconclusive) {
         (Status::Inconclusive, Some(InconclusiveArg::Pass)) => {
             println!("  (inconclusive reported as a pass: --inconclusive pass)");

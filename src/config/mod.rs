@@ -5,12 +5,14 @@
 //! with comments, which a test keeps equal to [`Config::default`]. Every value is checked by
 //! [`Config::validate`]; an error names the key, the value and what was expected.
 
+mod deterministic;
 mod validate;
 
 use crate::channel::Channel;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub use deterministic::{DeterministicConfig, DeterministicThresholds};
 pub use validate::ConfigError;
 pub(crate) use validate::edit_distance;
 
@@ -28,6 +30,7 @@ pub struct Config {
     pub segmentation: SegmentationConfig,
     pub filter: FilterConfig,
     pub comparison: ComparisonConfig,
+    pub deterministic: DeterministicConfig,
 }
 
 /// The bogie-track model's parameters (the paper's Table 1, Minden-Deutz bogie).
@@ -674,6 +677,8 @@ pub struct ComparisonConfig {
     pub replicates: usize,
     /// Model track realisations the predictive check draws its sections from.
     pub pool_tracks: usize,
+    /// Thresholds of the deterministic route's verdict (`[comparison.deterministic]`).
+    pub deterministic: DeterministicThresholds,
 }
 
 impl Default for ComparisonConfig {
@@ -689,6 +694,7 @@ impl Default for ComparisonConfig {
             rule_out_factor: 1.5,
             replicates: 4000,
             pool_tracks: 512,
+            deterministic: DeterministicThresholds::default(),
         }
     }
 }

@@ -379,7 +379,8 @@ impl Config {
                 "from 16 to 100000 track realisations",
             ));
         }
-        Ok(())
+        c.deterministic.validate()?;
+        self.deterministic.validate()
     }
 }
 

@@ -25,6 +25,7 @@ mod block_map;
 pub mod clock;
 pub mod csv;
 mod error;
+pub mod geometry;
 pub mod gps;
 pub(crate) mod grid;
 pub mod inspect;

@@ -195,6 +195,9 @@ pub struct ValidationReport {
     /// When the validation failed: the single-parameter changes that would bring each failed
     /// check within tolerance (a hint from the sensitivities, not a fit).
     pub explanation: Option<crate::calibrate::explain::Explanation>,
+    /// The deterministic route's comparison, when a track geometry was given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deterministic: Option<crate::deterministic::DeterministicResult>,
 }
 
 impl ValidationReport {

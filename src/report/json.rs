@@ -13,9 +13,11 @@
 //! | `_s` | s |
 //! | `_pct` | % |
 //! | `_mm` | mm |
-//! | `_m` | m |
+//! | `_m` | m (chainage, offsets, wavelengths, track covered) |
 //! | `_km` | km |
 //! | `_min` | min |
+//! | `_deg` | degrees (phases) |
+//! | `_m2_per_rad_per_m` | m^2/(rad/m) (track PSD, the paper's convention) |
 //!
 //! Objects keyed by channel (`{"axle1":..,"axle2":..,"frame1":..,"frame2":..}`) take the
 //! unit of the key that holds them (`"rms_mps2": {"axle1": 0.96, ...}`). Numbers are written
@@ -26,18 +28,21 @@
 //! before it is replaced), `outcome` (`"pass"`, `"fail"` or `"inconclusive"`), `passed` (the
 //! outcome is a pass), `units`, `run` (with `config`: the effective config as an object,
 //! besides `config_toml` and `config_digest`), `inputs`, `sequences`, `rejected`,
-//! `comparison` (groups, verdict, intervals, settings), `warnings`, `plots`, and when the
+//! `comparison` (groups, verdict, intervals, settings), `warnings`, `plots`, when the
 //! validation failed `explanation` (the single-parameter hints of
-//! [`crate::calibrate::explain`]).
+//! [`crate::calibrate::explain`]), and `deterministic` when a track geometry was given
+//! (`validate --track-geometry`: alignment, per-sequence
+//! `channels.<ch>.{correlation, rms_deviation_pct}`, transmissibility, verdict). Correlations
+//! and coherences are dimensionless and carry no suffix.
 //!
-//! Schema history: 2 added the suffixes `_m`, `_km`, `_min`, and the three-way verdict (`comparison.verdict.outcome`, `rule`,
+//! Schema history: 2 added the suffixes `_m`, `_km`, `_min`, `_deg`, `_m2_per_rad_per_m`, and the three-way verdict (`comparison.verdict.outcome`, `rule`,
 //! `rule_text`, `campaign_tail`, `inconclusive_reasons`; per check `outcome`,
 //! `deviation_ci95_pct`, `deviation_campaign_ci95_pct`, `rule_out_pct`, `failure`,
 //! `more_data`), the intervals of every level's deviation (`deviation_ci95_pct`), of the
 //! measured means (`mean_ci95_mps2`) and of the equivalent track (`eta_eq_ci95_mm`,
 //! `eta_eq_mean_ci95_mm`, `sigma_eq_mean_ci95_mm`), each group's `coverage`, and
-//! `comparison.intervals` (how the intervals were made), and the optional `explanation`. An
-//! interval is `[lo, hi]`, or `null` where none was computed.
+//! `comparison.intervals` (how the intervals were made), and the optional `explanation` and
+//! `deterministic`. An interval is `[lo, hi]`, or `null` where none was computed.
 
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
 use serde::Serialize;
@@ -49,8 +54,10 @@ pub const SCHEMA_VERSION: u32 = 2;
 pub const GENERATOR: &str = "bogieval";
 
 /// Key suffixes and their units, as written under `"units"`.
-pub const UNIT_SUFFIXES: [(&str, &str); 10] = [
+pub const UNIT_SUFFIXES: [(&str, &str); 12] = [
     ("_mps2", "m/s^2"),
+    ("_deg", "degrees"),
+    ("_m2_per_rad_per_m", "m^2/(rad/m)"),
     ("_mps2sq_per_hz", "(m/s^2)^2/Hz"),
     ("_kmh", "km/h"),
     ("_hz", "Hz"),
@@ -97,6 +104,8 @@ struct Document<'a> {
     /// Only when the validation failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     explanation: Option<&'a crate::calibrate::explain::Explanation>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    deterministic: Option<&'a crate::deterministic::DeterministicResult>,
 }
 
 /// The JSON text.
@@ -110,7 +119,8 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         passed: r.comparison.verdict.passed,
         units: Units {
             convention: "the unit of a number is the suffix of its key; keys without a suffix \
-                         are counts, names, flags or indices",
+                         are counts, names, flags, indices or dimensionless ratios \
+                         (correlations, coherences, transmissibilities)",
             suffixes: UNIT_SUFFIXES.into_iter().collect(),
         },
         run: RunJson {
@@ -124,6 +134,7 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         warnings: &r.warnings,
         plots: &r.plots,
         explanation: r.explanation.as_ref(),
+        deterministic: r.deterministic.as_ref(),
     };
     let mut s =
         serde_json::to_string_pretty(&doc).map_err(|e| ReportError::render("JSON report", e))?;

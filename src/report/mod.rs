@@ -20,6 +20,8 @@
 pub mod calibration;
 mod csv_out;
 mod data;
+mod deterministic;
+pub mod deterministic_plots;
 mod doc;
 pub mod explain;
 pub mod html;
@@ -37,6 +39,7 @@ pub use data::{
     GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow, RmsCurve, RunInfo, SequenceRow,
     Spectrum, SpeedProfile, ValidationReport,
 };
+pub use deterministic_plots::estimate_figure;
 pub use html::HtmlReport;
 pub use json::{JsonReport, SCHEMA_VERSION};
 pub use junit::JunitReport;

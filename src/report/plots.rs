@@ -15,6 +15,9 @@
 //! - `plots/tornado_failed_groups.svg`: when the validation failed, the elasticities of the
 //!   failed groups' simulated RMS to each parameter ([`super::explain`]).
 //!
+//! - with a track geometry, the deterministic route's figures (see
+//!   [`super::deterministic_plots`]).
+//!
 //! A figure whose inputs are empty is left out.
 
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
@@ -34,6 +37,8 @@ pub enum FigurePlace {
     Inputs,
     /// In the "what would explain it" section of a failed validation (the tornado plot).
     Explain,
+    /// In the deterministic comparison's section.
+    Deterministic,
 }
 
 /// One drawn figure.
@@ -75,7 +80,7 @@ const RMS_LABEL: &str = "RMS acceleration (m/s²)";
 
 /// Palette indices: measured in black (it must stand out on the sky-blue bars), QN1 blue,
 /// QN2 vermillion, in every figure.
-const MEASURED_COLOR: usize = 6;
+pub(super) const MEASURED_COLOR: usize = 6;
 /// The measured min-max range beside the interval: bluish green, apart from the levels'
 /// blue and vermillion and the interval's black.
 const RANGE_COLOR: usize = 2;
@@ -105,7 +110,7 @@ pub fn slug(s: &str) -> String {
     if t.is_empty() { "x".into() } else { t }
 }
 
-fn channel_title(c: Channel) -> &'static str {
+pub(super) fn channel_title(c: Channel) -> &'static str {
     match c {
         Channel::Axle1 => "axle-box 1",
         Channel::Axle2 => "axle-box 2",
@@ -179,6 +184,7 @@ pub fn figure_refs(r: &ValidationReport) -> Vec<FigureRef> {
             title: format!("speed over time, {}", p.file),
         });
     }
+    out.extend(super::deterministic_plots::figure_refs(r));
     out
 }
 
@@ -200,6 +206,7 @@ pub fn figures(r: &ValidationReport) -> Result<Vec<Figure>, ReportError> {
     for (i, p) in r.plots.speed_profiles.iter().enumerate() {
         out.push(speed_figure(i, p, r)?);
     }
+    out.extend(super::deterministic_plots::figures(r)?);
     Ok(out)
 }
 

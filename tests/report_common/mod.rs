@@ -366,6 +366,7 @@ pub fn build_report(n117: usize, n137: usize, plot_points: usize) -> ValidationR
             psds,
         },
         explanation: None,
+        deterministic: None,
     }
 }
 

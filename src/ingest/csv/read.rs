@@ -17,6 +17,7 @@ struct Columns {
     names: Vec<String>,
 }
 
+/// A cell without surrounding spaces or quotes.
 pub(crate) fn clean(cell: &str) -> &str {
     let c = cell.trim();
     c.strip_prefix('"')
