@@ -4,7 +4,9 @@
 //! [`crate::Recording`]); a unit is a factor: value in the unit x factor = value in m/s^2 (or
 //! km/h). Spellings are matched case-sensitively where case carries meaning (`g` the gravity
 //! unit, `G` accepted for it as DAQ software writes it; `mg` milli-g, never "mega-g"), with the
-//! spaces, `^` and Unicode superscripts that DAQ exports put in them ignored.
+//! spaces, `^`, brackets and Unicode superscripts that DAQ exports put in them ignored (`[g]`,
+//! `(m/s²)`, `m/s**2`, `m/s/s`). Time units (`s`, `ms`, `us`/`µs`, `min`, `h`) are for the
+//! relative time columns of CSV exports.
 
 /// Standard gravity, m/s^2 (the conventional value, CGPM 1901).
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
@@ -67,13 +69,50 @@ pub const SPEED_UNITS: [SpeedUnit; 4] = [
     },
 ];
 
-/// The spelling with spaces, `^`, `*` and superscript digits folded: `m/s²`, `m/s^2`, `m s^-2`
-/// and `m/s2` all become `m/s2`.
+/// A time unit and its factor to s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeUnit {
+    /// The canonical spelling (`s`, `ms`, `us`, `min`, `h`).
+    pub name: &'static str,
+    /// Value in this unit x `to_s` = value in s.
+    pub to_s: f64,
+}
+
+/// The time units bogieval knows, canonical spelling first.
+pub const TIME_UNITS: [TimeUnit; 6] = [
+    TimeUnit {
+        name: "s",
+        to_s: 1.0,
+    },
+    TimeUnit {
+        name: "ms",
+        to_s: 1e-3,
+    },
+    TimeUnit {
+        name: "us",
+        to_s: 1e-6,
+    },
+    TimeUnit {
+        name: "ns",
+        to_s: 1e-9,
+    },
+    TimeUnit {
+        name: "min",
+        to_s: 60.0,
+    },
+    TimeUnit {
+        name: "h",
+        to_s: 3600.0,
+    },
+];
+
+/// The spelling with spaces, `^`, `*`, brackets and superscript digits folded: `m/s²`,
+/// `m/s^2`, `m s^-2`, `[m/s2]` and `m/(s^2)` all become `m/s2`; `m/s/s` too.
 fn fold(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for ch in s.trim().chars() {
         match ch {
-            ' ' | '^' | '*' | '\u{b7}' => {}
+            ' ' | '^' | '*' | '\u{b7}' | '[' | ']' | '(' | ')' | '{' | '}' | '"' | '\'' => {}
             '\u{b2}' => out.push('2'),
             '\u{207b}' => out.push('-'),
             _ => out.push(ch),
@@ -81,6 +120,9 @@ fn fold(s: &str) -> String {
     }
     // "m s-2" and "ms-2" (SI exponent form) are m/s^2; so is "mm s-2".
     if let Some(base) = out.strip_suffix("s-2") {
+        return format!("{base}/s2");
+    }
+    if let Some(base) = out.strip_suffix("/s/s") {
         return format!("{base}/s2");
     }
     out
@@ -103,7 +145,7 @@ pub fn parse_accel_unit(s: &str) -> Option<AccelUnit> {
 pub fn parse_speed_unit(s: &str) -> Option<SpeedUnit> {
     let f = fold(s).to_ascii_lowercase();
     let canonical = match f.as_str() {
-        "km/h" | "kmh" | "kph" | "km/hr" | "kmph" => "km/h",
+        "km/h" | "kmh" | "kph" | "km/hr" | "kmph" | "kmh-1" | "km/std" => "km/h",
         "m/s" | "mps" | "m/sec" | "ms-1" => "m/s",
         "kn" | "kt" | "kts" | "knot" | "knots" => "knots",
         "mph" | "mi/h" => "mph",
@@ -111,6 +153,32 @@ pub fn parse_speed_unit(s: &str) -> Option<SpeedUnit> {
     };
     SPEED_UNITS.iter().copied().find(|u| u.name == canonical)
 }
+
+/// The time unit a spelling names (a CSV time column's unit), or `None` when it names none.
+/// Case matters where it carries meaning (`ms` milliseconds, never "Ms"); `µs` and `μs` (micro
+/// sign and Greek mu) are `us`.
+pub fn parse_time_unit(s: &str) -> Option<TimeUnit> {
+    let f = fold(s);
+    let canonical = match f.as_str() {
+        "s" | "S" | "sec" | "secs" | "second" | "seconds" | "Sec" | "Sekunden" => "s",
+        "ms" | "msec" | "millisecond" | "milliseconds" => "ms",
+        "us" | "\u{b5}s" | "\u{3bc}s" | "usec" | "microsecond" | "microseconds" => "us",
+        "ns" | "nsec" | "nanosecond" | "nanoseconds" => "ns",
+        "min" | "mins" | "minute" | "minutes" => "min",
+        "h" | "hr" | "hour" | "hours" => "h",
+        _ => return None,
+    };
+    TIME_UNITS.iter().copied().find(|u| u.name == canonical)
+}
+
+/// Whether a spelling names any unit bogieval knows (acceleration, speed or time): how a CSV
+/// reader tells a units row from a row of names.
+pub fn is_known_unit(s: &str) -> bool {
+    parse_accel_unit(s).is_some() || parse_speed_unit(s).is_some() || parse_time_unit(s).is_some()
+}
+
+/// The accepted time spellings, for error messages.
+pub const TIME_SPELLINGS: &str = "s (sec), ms, us (\u{b5}s), ns, min, h";
 
 /// The accepted acceleration spellings, for error messages.
 pub const ACCEL_SPELLINGS: &str = "m/s^2 (m/s2, m/s\u{b2}, m s-2), g, mg, mm/s^2";
@@ -142,6 +210,28 @@ mod tests {
         for s in ["", "m/s", "km/h", "Mg", "gram", "V"] {
             assert_eq!(parse_accel_unit(s), None, "{s}");
         }
+        // As DAQ exports write them: in brackets, with `**`, as m/s/s, in parentheses.
+        for s in ["[m/s\u{b2}]", "(m/s^2)", "m/s**2", "m/s/s", "m/(s^2)", "[m/s2]"] {
+            assert_eq!(parse_accel_unit(s).map(|u| u.name), Some("m/s^2"), "{s}");
+        }
+        assert_eq!(parse_accel_unit("[g]").unwrap().name, "g");
+        assert_eq!(parse_accel_unit("(mg)").unwrap().name, "mg");
+    }
+
+    #[test]
+    fn time_spellings() {
+        assert_eq!(parse_time_unit("s").unwrap().to_s, 1.0);
+        assert_eq!(parse_time_unit("[s]").unwrap().name, "s");
+        assert_eq!(parse_time_unit("sec").unwrap().name, "s");
+        assert_eq!(parse_time_unit("ms").unwrap().to_s, 1e-3);
+        assert_eq!(parse_time_unit("\u{b5}s").unwrap().name, "us");
+        assert_eq!(parse_time_unit("\u{3bc}s").unwrap().name, "us");
+        assert_eq!(parse_time_unit("min").unwrap().to_s, 60.0);
+        for s in ["", "g", "m/s", "Ms", "days"] {
+            assert_eq!(parse_time_unit(s), None, "{s}");
+        }
+        assert!(is_known_unit("km/h") && is_known_unit("[g]") && is_known_unit("ms"));
+        assert!(!is_known_unit("AB1_Z") && !is_known_unit("Time") && !is_known_unit("V"));
     }
 
     #[test]
@@ -155,5 +245,7 @@ mod tests {
         for s in ["", "g", "m/s^2", "mi"] {
             assert_eq!(parse_speed_unit(s), None, "{s}");
         }
+        assert_eq!(parse_speed_unit("[km/h]").unwrap().name, "km/h");
+        assert_eq!(parse_speed_unit("km h-1").unwrap().name, "km/h");
     }
 }

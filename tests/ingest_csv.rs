@@ -6,7 +6,7 @@ use bogieval::ingest::{IngestError, ReadOptions, read_recording};
 use bogieval::{Config, Recording};
 
 fn read(text: &str) -> Result<Recording, IngestError> {
-    icsv::read(text.as_bytes(), "rec.csv", &Config::default().channels)
+    icsv::read(text.as_bytes(), "rec.csv", &Config::default())
 }
 
 fn err(text: &str) -> String {
@@ -172,7 +172,7 @@ fn unit_g_and_mapped_names() {
     cfg.channels.axle1_column = "A1".into();
     cfg.channels.time_column = "t".into();
     let text = rows(10, ",").replacen("time_s,axle1", "\"t\",\"A1\"", 1);
-    let rec = icsv::read(text.as_bytes(), "g.csv", &cfg.channels).unwrap();
+    let rec = icsv::read(text.as_bytes(), "g.csv", &cfg).unwrap();
     assert_eq!(rec.accel.axle1[2], (2.0f64 * 9.80665) as f32);
 }
 

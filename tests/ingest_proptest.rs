@@ -38,7 +38,7 @@ proptest! {
         let (delimiter, decimal_comma) = [(b',', false), (b';', false), (b';', true), (b'\t', false)][style];
         let mut out = Vec::new();
         icsv::write(&rec, &mut out, &CsvWriteOptions { delimiter, decimal_comma, ..Default::default() }).unwrap();
-        let back = icsv::read(&out[..], "p.csv", &Config::default().channels).unwrap();
+        let back = icsv::read(&out[..], "p.csv", &Config::default()).unwrap();
         prop_assert_eq!(back.len(), n);
         prop_assert!((back.sample_rate_hz - rate).abs() <= 1e-6 * rate, "rate {} vs {}", back.sample_rate_hz, rate);
         prop_assert!(back.flags.is_empty());
@@ -197,8 +197,8 @@ mod damaged {
         #[test]
         fn arbitrary_csv_never_panics(lines in prop::collection::vec("[0-9a-z_,;\t .#\"-]{0,40}", 0..40)) {
             let text = format!("time_s,axle1,axle2,frame1,frame2\n{}", lines.join("\n"));
-            let _ = icsv::read(text.as_bytes(), "a.csv", &Config::default().channels);
-            let _ = icsv::read(lines.join("\r\n").as_bytes(), "a.csv", &Config::default().channels);
+            let _ = icsv::read(text.as_bytes(), "a.csv", &Config::default());
+            let _ = icsv::read(lines.join("\r\n").as_bytes(), "a.csv", &Config::default());
         }
 
         /// Arbitrary text as NMEA: a log or a clean error, never a panic.

@@ -139,7 +139,7 @@ fn csv_every_delimiter() {
             },
         )
         .unwrap();
-        let back = icsv::read(&out[..], "rt.csv", &cfg.channels).unwrap();
+        let back = icsv::read(&out[..], "rt.csv", &cfg).unwrap();
         assert!(back.flags.is_empty());
         assert_same(&rec, &back, 0.5 / 2048.0);
     }

@@ -67,7 +67,7 @@ proptest! {
         let (delimiter, decimal_comma) = [(b',', false), (b';', true), (b'\t', false)][style];
         let mut out = Vec::new();
         icsv::write(&rec, &mut out, &CsvWriteOptions { delimiter, decimal_comma, ..Default::default() }).unwrap();
-        let back = icsv::read(&out[..], "p.csv", &Config::default().channels).unwrap();
+        let back = icsv::read(&out[..], "p.csv", &Config::default()).unwrap();
         prop_assert_eq!(back.len(), n);
         prop_assert!((back.sample_rate_hz - rate).abs() <= 1e-6 * rate);
         for c in CHANNELS {

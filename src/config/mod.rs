@@ -408,6 +408,11 @@ pub struct ChannelsConfig {
     pub accel_unit: AccelUnit,
     /// Added to GPS times (separate GPS files) to put them on the recording's clock, s.
     pub gps_time_offset_s: f64,
+    /// Sample rate, Hz, of a CSV file without a time column (rows `1 / rate_hz` s apart; the
+    /// command-line `--rate` sets it). Unset: such a file needs a `Sample rate` line before its
+    /// header. A file with a time column takes its rate from the times.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate_hz: Option<f64>,
     /// Channel map of axle-box 1 (`[channels.axle1]`); overrides the shorthand keys.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub axle1: Option<ChannelMap>,
@@ -537,6 +542,7 @@ impl Default for ChannelsConfig {
             speed_column: "speed_kmh".into(),
             accel_unit: AccelUnit::MetresPerSecond2,
             gps_time_offset_s: 0.0,
+            rate_hz: None,
             axle1: None,
             axle2: None,
             frame1: None,

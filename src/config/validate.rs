@@ -270,6 +270,15 @@ impl Config {
             "channels.gps_time_offset_s",
             self.channels.gps_time_offset_s,
         )?;
+        if let Some(r) = self.channels.rate_hz
+            && !(r.is_finite() && r > 0.0 && r <= crate::ingest::MAX_RATE_HZ)
+        {
+            return Err(invalid(
+                "channels.rate_hz",
+                r,
+                &format!("a sample rate > 0 and <= {} Hz", crate::ingest::MAX_RATE_HZ),
+            ));
+        }
         for (key, name) in [
             ("channels.axle1_topic", &self.channels.axle1_topic),
             ("channels.axle2_topic", &self.channels.axle2_topic),

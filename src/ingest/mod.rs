@@ -2,10 +2,10 @@
 //! (CSV `time_s, speed_kmh` or NMEA 0183).
 //!
 //! Formats are found by [`registry`] (content first, then extension). bogieval's own MCAP
-//! layout and CSV have readers of their own; every format of named signals (TDMS, MDF4, ROS 2
-//! and protobuf MCAP, CSV with a channel map) implements [`source::SignalFile`] and goes
-//! through [`assemble`]: the channel map, units, signs, resampling of mixed rates. [`inspect`]
-//! says what a file holds and suggests the map.
+//! layout has a reader of its own; every format of named signals (TDMS, MDF4, ROS 2 and
+//! protobuf MCAP, CSV) implements [`source::SignalFile`] and goes through [`assemble`]: the
+//! channel map, units, signs, resampling of mixed rates. [`inspect`] says what a file holds
+//! and suggests the map.
 //!
 //! Conventions (see `recording` for the time base): accelerations are converted to m/s^2
 //! (`channels.accel_unit = "g"` multiplies by 9.80665) and stored as f32; speeds are km/h
@@ -35,7 +35,7 @@ pub mod registry;
 pub mod source;
 
 pub use error::IngestError;
-pub use grid::MAX_GAP_S;
+pub use grid::{MAX_GAP_S, MAX_RATE_HZ};
 pub use mcap::NotStreamed;
 pub use registry::{Format, detect_format};
 
@@ -61,12 +61,6 @@ pub struct ReadOptions {
     /// A separate GPS file (CSV `time_s, speed_kmh` or NMEA) whose speeds replace the
     /// recording's own.
     pub gps: Option<PathBuf>,
-}
-
-/// Whether the config has any `[channels.<q>]` table (CSV files are then read as named
-/// signals, so the tables apply).
-pub(crate) fn has_channel_map(cfg: &Config) -> bool {
-    Quantity::ALL.iter().any(|&q| cfg.channels.map(q).is_some())
 }
 
 /// The format of the file at `path` in lower case for reports (`mcap`, `csv`, `tdms`),
@@ -138,7 +132,7 @@ impl Opened {
 }
 
 /// Stream a recording into `sink` without holding it: MCAP (both routes), formats of named
-/// signals, CSV with a channel map; not with a separate GPS file. `Err` means: read it with
+/// signals, CSV; not with a separate GPS file. `Err` means: read it with
 /// [`read_recording`] instead (which also gives any error); the sink's state is then to be
 /// thrown away.
 pub fn stream_recording(
@@ -152,10 +146,9 @@ pub fn stream_recording(
     }
     let source = path.display().to_string();
     let opened = open(path, &source).map_err(|_| NotStreamed("cannot open"))?;
-    let map = match opened.format {
-        Format::Csv if !has_channel_map(cfg) => return Err(NotStreamed("CSV")),
-        _ => opened.map(&source).map_err(|_| NotStreamed("cannot map"))?,
-    };
+    let map = opened
+        .map(&source)
+        .map_err(|_| NotStreamed("cannot map"))?;
     let release = |upto: usize| release_pages(&map, upto);
     let release_all = || release_pages(&map, map.len());
     match opened.format {
@@ -185,8 +178,8 @@ pub fn stream_recording(
             }
         }
         Format::Csv => {
-            let f = csv::columns::CsvColumns::open(&map, &source, &cfg.channels.time_column)
-                .map_err(|_| NotStreamed("cannot open"))?;
+            let f =
+                csv::open_for_read(&map, &source, cfg).map_err(|_| NotStreamed("cannot open"))?;
             assemble::stream(&f, &source, cfg, opts.strict, sink, &release_all)
         }
         Format::Signals(fmt) => {
@@ -238,13 +231,12 @@ pub fn read_recording(
                 }
             }
         }
-        Format::Csv if has_channel_map(cfg) => {
+        Format::Csv => {
             signals_read = true;
             let map = opened.map(&source)?;
-            let f = csv::columns::CsvColumns::open(&map, &source, &cfg.channels.time_column)?;
+            let f = csv::open_for_read(&map, &source, cfg)?;
             assemble::read(&f, &source, cfg, opts.strict)?
         }
-        Format::Csv => csv::read(opened.file, &source, &cfg.channels)?,
         Format::Signals(fmt) => {
             signals_read = true;
             let map = opened.map(&source)?;
@@ -259,18 +251,12 @@ pub fn read_recording(
         if signals_read {
             rec.warnings.push(assemble::no_speed_warning(&source));
         } else {
-            let what = match opened.format {
-                Format::Csv => format!(
-                    "no `{}` column, or every cell of it empty (set `channels.speed_column` if it has another name)",
-                    cfg.channels.speed_column
-                ),
-                _ => format!(
-                    "no messages on `{}` (set [channels.speed] source, or `channels.speed_topic`, if the speed has another topic)",
-                    cfg.channels
-                        .map(Quantity::Speed)
-                        .map_or(cfg.channels.speed_topic.as_str(), |m| m.source.trim())
-                ),
-            };
+            let what = format!(
+                "no messages on `{}` (set [channels.speed] source, or `channels.speed_topic`, if the speed has another topic)",
+                cfg.channels
+                    .map(Quantity::Speed)
+                    .map_or(cfg.channels.speed_topic.as_str(), |m| m.source.trim())
+            );
             rec.warnings.push(format!(
                 "{source}: no GPS speed: {what}; without speed no sequence can be found: give a separate GPS log (`--gps FILE`, CSV or NMEA)"
             ));

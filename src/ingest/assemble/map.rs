@@ -199,7 +199,16 @@ fn default_names(cfg: &ChannelsConfig, q: Quantity) -> Vec<String> {
     v
 }
 
-fn table(q: Quantity) -> String {
+/// The names the map looks a quantity up by: the table's `source`, else the defaults (for a
+/// CSV reader, which finds its header row by them).
+pub(crate) fn names_tried(cfg: &ChannelsConfig, q: Quantity) -> Vec<String> {
+    match cfg.map(q) {
+        Some(m) => vec![m.source.trim().to_string()],
+        None => default_names(cfg, q),
+    }
+}
+
+pub(crate) fn table(q: Quantity) -> String {
     format!("[channels.{}]", q.name())
 }
 

@@ -1,183 +1,780 @@
 //! A CSV file's columns as named signals ([`SignalFile`]): every column but the time column is
-//! a signal named by its header, its samples time-stamped by the time column. This is how a
-//! CSV file meets the channel map (`[channels.axle1] source = "AB1_Z"`, `unit`, `sign`) and
-//! `bogieval inspect`; without a map, [`super::read`] reads bogieval's own columns as before.
+//! a signal named by its header cell. This is the one CSV reader: with or without a
+//! `[channels]` table, a CSV file goes through [`crate::ingest::assemble`] like every other
+//! format of named signals (`source`, `unit` and `sign` from the map; without a table the
+//! `*_column` keys and the default names).
 //!
-//! The text rules are [`super::read`]'s (header after blank and `#` lines, delimiter from the
-//! header, decimal comma with `;`, cells in quotes); an empty cell is no sample (a sparse speed
-//! column; in an acceleration column it makes a gap, NaN-filled and flagged). Times are the
-//! time column's seconds from its first row, so the file has no absolute start. CSV has no
-//! unit metadata: units come from the map, else the defaults.
+//! What a file may hold (see [`super::layout`] for how the parts are found): metadata lines
+//! before the header, a units row under it (each column's unit, unless the map gives one; a
+//! header cell `AB1_Z [g]` gives one too), then data rows. The time is a column of seconds
+//! (`channels.time_column`, else a column named `time`, `t`, `Zeit`, `timestamp`, ... or whose
+//! first cell is a timestamp; in s unless its unit says `ms`, `us`, `min`, `h`), a column of
+//! timestamps ([`super::time`]; the file then has an absolute start), or no column at all, the
+//! rows then `1 / rate` apart with the rate from `channels.rate_hz` (`--rate`) or a `Sample
+//! rate` metadata line. Rows are put on the grid of the rate their times give (snapped to a
+//! whole number of Hz within 1e-4; [`super::time::estimate_rate`]), each row within 0.2 samples
+//! of its sample; whole samples skipped are a gap (NaN-filled and flagged downstream), and
+//! the data goes on as uniform blocks. An empty cell is no sample: in a speed column, no GPS
+//! update on that row; in an acceleration column, a NaN (flagged).
+//!
+//! Speed: 1 pass, flat memory. The text is cut into batches of whole lines that are parsed in
+//! parallel (rayon) while the previous batch goes on to the assembler; only the wanted columns
+//! are parsed. Every error names the line (and column), as the first bad line in the file.
 
-use super::read::{
-    cell_count_problem, clean, detect_delimiter, looks_like_data, parse_num, short,
-    time_order_problem,
-};
+use super::layout::{self, Layout, names_any, rate_from};
+use super::read::{cell_count_problem, clean_bytes, parse_num_bytes, short};
+use super::time::{Clock, RATE_PROBE_ROWS, estimate_rate, parse_timestamp};
+use crate::channel::CHANNELS;
+use crate::config::{ChannelsConfig, Quantity};
 use crate::ingest::IngestError;
-use crate::ingest::json::parse_number;
+use crate::ingest::assemble::map::{self, names_tried, table, trim_rate};
+use crate::ingest::clock::format_utc_ns;
 use crate::ingest::source::{Piece, PieceSink, ReadEnd, SignalFile, SignalInfo};
+use crate::units;
 
-/// Rows gathered per signal before a piece is handed over.
-const ROWS_PER_PIECE: usize = 4096;
+/// Bytes of text per batch (cut at a line end).
+const BATCH_BYTES: usize = 1 << 20;
+
+/// Header cells that name a time column when `channels.time_column` is not in the header
+/// (compared without case, a bracketed unit after them ignored).
+const TIME_NAMES: &[&str] = &[
+    "time", "t", "zeit", "timestamp", "time stamp", "datetime", "date/time", "date time",
+    "time_s", "zeit_s", "abs time", "absolute time", "relative time", "time_abs", "time_rel",
+    "date",
+];
+
+/// How the rows are timed.
+#[derive(Debug, Clone, PartialEq)]
+enum Timing {
+    /// A column of times in a unit (`to_s`: value x to_s = s).
+    Seconds { col: usize, to_s: f64 },
+    /// A column of timestamps.
+    Stamps { col: usize },
+    /// No time column: rows `1 / rate_hz` apart.
+    Rows { rate_hz: f64 },
+}
 
 /// An opened CSV file (see the module docs).
 #[derive(Debug)]
 pub struct CsvColumns<'a> {
     source: String,
-    /// The text after the header row.
-    body: &'a [u8],
-    /// 1-based line number of the header.
-    header_line: usize,
-    delim: char,
-    decimal_comma: bool,
-    names: Vec<String>,
-    time: usize,
+    bytes: &'a [u8],
+    layout: Layout,
+    timing: Timing,
     /// Column of each signal.
     columns: Vec<usize>,
     signals: Vec<SignalInfo>,
+    /// The column the map reads the speed from, if any (its cells must be finite).
+    speed_col: Option<usize>,
+    properties: Vec<(String, String)>,
+    start_ns: Option<i128>,
+    warnings: Vec<String>,
 }
 
-/// The next line of `b` from `at`: (line without its end, offset after it).
-fn next_line(b: &[u8], at: usize) -> Option<(&[u8], usize)> {
-    if at >= b.len() {
-        return None;
-    }
-    let end = b[at..]
-        .iter()
-        .position(|&c| c == b'\n')
-        .map_or(b.len(), |k| at + k);
-    let mut line = &b[at..end];
-    if line.last() == Some(&b'\r') {
-        line = &line[..line.len() - 1];
-    }
-    Some((line, end + 1))
+/// A header cell's unit in brackets at its end (`AB1_Z [g]`, `Time (s)`), if it is one.
+fn header_unit(cell: &str) -> Option<&str> {
+    let c = cell.trim_end();
+    let open = match c.chars().last()? {
+        ']' => '[',
+        ')' => '(',
+        _ => return None,
+    };
+    let i = c.rfind(open)?;
+    let inner = &c[i + 1..c.len() - 1];
+    (i > 0 && units::is_known_unit(inner)).then_some(inner.trim())
 }
 
-fn text<'b>(source: &str, line: &'b [u8], lineno: usize) -> Result<&'b str, IngestError> {
-    std::str::from_utf8(line).map_err(|e| IngestError::Text {
-        file: source.to_string(),
-        line: lineno,
-        column: None,
-        found: format!("bytes that are not UTF-8 text ({e})"),
-        expected: "a text file (UTF-8 or ASCII)".into(),
-    })
+fn is_time_name(cell: &str) -> bool {
+    let base = match header_unit(cell) {
+        Some(_) => cell[..cell.rfind(['[', '(']).unwrap_or(cell.len())].trim(),
+        None => cell.trim(),
+    };
+    let b = base.to_lowercase();
+    TIME_NAMES.contains(&b.as_str()) || b.starts_with("time ")
 }
 
-fn skip(l: &str) -> bool {
-    l.trim().is_empty() || l.trim_start().starts_with('#')
+fn label(names: &[String], i: usize) -> String {
+    format!("{} (`{}`)", i + 1, names[i])
 }
 
 impl<'a> CsvColumns<'a> {
-    /// Open the CSV text `bytes` (named `source`); `time_column` names the time column
-    /// (`channels.time_column`, matched without regard to case).
-    pub fn open(bytes: &'a [u8], source: &str, time_column: &str) -> Result<Self, IngestError> {
-        let mut at = 0;
-        let mut lineno = 0;
-        let header = loop {
-            let Some((line, next)) = next_line(bytes, at) else {
-                return Err(IngestError::format(
-                    source,
-                    if lineno == 0 {
-                        "empty file: expected a header row and data rows"
-                    } else {
-                        "no header row: the file holds only comments or blank lines"
-                    },
-                ));
-            };
-            lineno += 1;
-            at = next;
-            let l = text(source, line, lineno)?;
-            let l = if lineno == 1 {
-                l.trim_start_matches('\u{feff}')
+    /// Open the CSV text `bytes` (named `source`), finding its parts by the names `cfg`'s
+    /// channel map looks for (see the module docs).
+    pub fn open(bytes: &'a [u8], source: &str, cfg: &ChannelsConfig) -> Result<Self, IngestError> {
+        let accel_names = CHANNELS.map(|c| names_tried(cfg, Quantity::Accel(c)));
+        let mut expected = vec![cfg.time_column.clone()];
+        for c in CHANNELS {
+            let q = Quantity::Accel(c);
+            expected.push(cfg.map(q).map_or(cfg.column(q), |m| m.source.trim()).to_string());
+        }
+        let l = layout::find(bytes, source, &accel_names, &expected.join(", "))?;
+        let names = &l.names;
+        let unit_row = l.units.as_ref().map(|(_, u)| u);
+        let unit_of = |i: usize| -> Option<(String, usize)> {
+            if let Some(u) = unit_row.and_then(|u| u.get(i)).filter(|u| !u.is_empty()) {
+                return Some((u.clone(), l.units.as_ref().expect("a units row").0.no));
+            }
+            header_unit(&names[i]).map(|u| (u.to_string(), l.header.no))
+        };
+        let mut warnings = Vec::new();
+        let mut properties = vec![(
+            "header".to_string(),
+            if l.by_names {
+                format!("line {}, found by the map's column names", l.header.no)
             } else {
-                l
-            };
-            if !skip(l) {
-                break l;
+                format!(
+                    "line {}, the row above the data (the map's column names are not all in the file)",
+                    l.header.no
+                )
+            },
+        )];
+        let meta_rate = l
+            .metadata
+            .iter()
+            .find_map(|(k, v)| rate_from(k, v).map(|r| (r, k.clone(), v.clone())));
+        let time_col = names
+            .iter()
+            .position(|n| n.eq_ignore_ascii_case(cfg.time_column.trim()))
+            .or_else(|| names.iter().position(|n| is_time_name(n)))
+            .or_else(|| {
+                let first = l.first_data.as_ref()?;
+                (0..names.len()).find(|&i| {
+                    first
+                        .get(i)
+                        .is_some_and(|c| parse_timestamp(c.as_bytes()).is_some())
+                })
+            });
+        let timing = match time_col {
+            Some(col) => {
+                let stamps = l
+                    .first_data
+                    .as_ref()
+                    .and_then(|d| d.get(col))
+                    .is_some_and(|c| parse_timestamp(c.as_bytes()).is_some());
+                if let Some(r) = cfg.rate_hz {
+                    warnings.push(format!(
+                        "channels.rate_hz (--rate) = {} Hz is not used: the file has a time column, `{}`, which gives the rate",
+                        trim_rate(r),
+                        names[col]
+                    ));
+                }
+                if stamps {
+                    properties.push((
+                        "time column".into(),
+                        format!("`{}`, timestamps (UTC where they give no zone)", names[col]),
+                    ));
+                    Timing::Stamps { col }
+                } else {
+                    let (to_s, unit) = match unit_of(col) {
+                        None => (1.0, "s".to_string()),
+                        Some((u, line)) => match units::parse_time_unit(&u) {
+                            Some(t) => (t.to_s, t.name.to_string()),
+                            None => {
+                                return Err(IngestError::Text {
+                                    file: source.to_string(),
+                                    line,
+                                    column: Some(label(names, col)),
+                                    found: format!("unit `{}` for the time column", short(&u)),
+                                    expected: format!(
+                                        "a time unit: {}",
+                                        units::TIME_SPELLINGS
+                                    ),
+                                });
+                            }
+                        },
+                    };
+                    properties.push((
+                        "time column".into(),
+                        format!("`{}`, {unit} from the first row's", names[col]),
+                    ));
+                    Timing::Seconds { col, to_s }
+                }
+            }
+            None => {
+                let rate = match (cfg.rate_hz, &meta_rate) {
+                    (Some(r), Some((m, k, v))) => {
+                        if (r - m).abs() > 1e-9 * r {
+                            warnings.push(format!(
+                                "channels.rate_hz (--rate) = {} Hz overrides the file's `{k}` = `{v}`",
+                                trim_rate(r)
+                            ));
+                        }
+                        properties.push((
+                            "sample rate".into(),
+                            format!("{} Hz, from channels.rate_hz (--rate)", trim_rate(r)),
+                        ));
+                        r
+                    }
+                    (Some(r), None) => {
+                        properties.push((
+                            "sample rate".into(),
+                            format!("{} Hz, from channels.rate_hz (--rate)", trim_rate(r)),
+                        ));
+                        r
+                    }
+                    (None, Some((m, k, v))) => {
+                        properties.push((
+                            "sample rate".into(),
+                            format!("{} Hz, from the metadata `{k}` = `{v}`", trim_rate(*m)),
+                        ));
+                        *m
+                    }
+                    (None, None) => {
+                        return Err(IngestError::MissingChannel {
+                            file: source.to_string(),
+                            channel: "time".into(),
+                            source_name: format!("column `{}`", cfg.time_column),
+                            problem: format!(
+                                "not found in the header on line {}; present are columns {}; set `channels.time_column` to the time column's name, or for a file without one give its sample rate (`--rate HZ`, `channels.rate_hz`, or a `Sample rate` line before the header)",
+                                l.header.no,
+                                present(names)
+                            ),
+                        });
+                    }
+                };
+                if !(rate.is_finite() && rate > 0.0 && rate <= crate::ingest::MAX_RATE_HZ) {
+                    return Err(IngestError::format(
+                        source,
+                        format!(
+                            "sample rate {rate} Hz, expected a rate > 0 and <= {} Hz",
+                            crate::ingest::MAX_RATE_HZ
+                        ),
+                    ));
+                }
+                Timing::Rows { rate_hz: rate }
             }
         };
-        let delim = detect_delimiter(header) as char;
-        let decimal_comma = delim == ';';
-        let names: Vec<String> = header.split(delim).map(|c| clean(c).to_string()).collect();
-        if looks_like_data(&names, decimal_comma) {
-            return Err(IngestError::Text {
-                file: source.to_string(),
-                line: lineno,
-                column: None,
-                found: format!("no header row (`{}` looks like data)", short(header)),
-                expected: format!("a header naming the columns, `{time_column}` among them"),
-            });
+        if let Some((u, _)) = &l.units {
+            properties.push(("units row".into(), u.no.to_string()));
         }
-        let time = names
-            .iter()
-            .position(|n| n.eq_ignore_ascii_case(time_column.trim()))
-            .ok_or_else(|| IngestError::MissingChannel {
-                file: source.to_string(),
-                channel: "time".into(),
-                source_name: format!("column `{time_column}`"),
-                problem: format!(
-                    "not found in the header on line {lineno}; present are columns {} (set `channels.time_column` to the time column's name)",
-                    names
-                        .iter()
-                        .map(|n| format!("`{n}`"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            })?;
+        let tcol = match timing {
+            Timing::Seconds { col, .. } | Timing::Stamps { col } => Some(col),
+            Timing::Rows { .. } => None,
+        };
         let columns: Vec<usize> = (0..names.len())
-            .filter(|&i| i != time && !names[i].is_empty())
+            .filter(|&i| Some(i) != tcol && !names[i].is_empty())
             .collect();
-        let signals = columns
+        let rate = match timing {
+            Timing::Rows { rate_hz } => Some(rate_hz),
+            _ => None,
+        };
+        let signals: Vec<SignalInfo> = columns
             .iter()
             .map(|&i| SignalInfo {
                 name: names[i].clone(),
+                unit: unit_of(i).map(|(u, _)| u),
+                rate_hz: rate,
                 properties: vec![("column".into(), (i + 1).to_string())],
                 ..SignalInfo::default()
             })
             .collect();
+        let speed_col = map::lookup(&signals, cfg, Quantity::Speed, source)
+            .ok()
+            .flatten()
+            .map(|s| columns[s]);
+        let start_ns = match timing {
+            Timing::Stamps { col } => l
+                .first_data
+                .as_ref()
+                .and_then(|d| d.get(col))
+                .and_then(|c| parse_timestamp(c.as_bytes()))
+                .map(i128::from),
+            _ => None,
+        };
+        let mut props = properties;
+        props.extend(l.metadata.iter().cloned());
         Ok(CsvColumns {
             source: source.to_string(),
-            body: &bytes[at.min(bytes.len())..],
-            header_line: lineno,
-            delim,
-            decimal_comma,
-            names,
-            time,
+            bytes,
+            layout: l,
+            timing,
             columns,
             signals,
+            speed_col,
+            properties: props,
+            start_ns,
+            warnings,
         })
     }
 
-    fn err(&self, line: usize, col: Option<usize>, found: String, expected: &str) -> IngestError {
-        IngestError::Text {
-            file: self.source.clone(),
-            line,
-            column: col.map(|i| format!("{} (`{}`)", i + 1, self.names[i])),
+    /// The metadata lines before the header, (key, value) as written.
+    pub fn metadata(&self) -> &[(String, String)] {
+        &self.layout.metadata
+    }
+
+    /// Check what a read under `cfg` needs that [`CsvColumns::open`] leaves to the map, in the
+    /// CSV's own words (with the line): every acceleration column named in the header, and the
+    /// unit of each mapped column one bogieval knows for its quantity (unless the map's `unit`
+    /// says it).
+    pub fn check(&self, cfg: &ChannelsConfig) -> Result<(), IngestError> {
+        let names = &self.layout.names;
+        for q in Quantity::ALL {
+            let found = map::lookup(&self.signals, cfg, q, &self.source);
+            let tried = names_tried(cfg, q);
+            if let Quantity::Accel(_) = q
+                && found.is_err()
+                && !names.iter().any(|n| names_any(n, &tried))
+            {
+                let want = cfg.map(q).map_or(cfg.column(q), |m| m.source.trim());
+                let from = if cfg.map(q).is_some() {
+                    format!(", from {}", table(q))
+                } else {
+                    String::new()
+                };
+                let near = map::nearest(&self.signals, want, 3);
+                let near = if near.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; nearest: {}",
+                        near.iter()
+                            .map(|&i| format!("`{}`", self.signals[i].name))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                };
+                return Err(IngestError::MissingChannel {
+                    file: self.source.clone(),
+                    channel: q.name().to_string(),
+                    source_name: format!("column `{want}`{from}"),
+                    problem: format!(
+                        "not found in the header on line {}; present are columns {}{near}",
+                        self.layout.header.no,
+                        present(names)
+                    ),
+                });
+            }
+            let Ok(Some(s)) = found else { continue };
+            let info = &self.signals[s];
+            let Some(u) = info.unit.as_deref() else {
+                continue;
+            };
+            if cfg.map(q).is_some_and(|m| m.unit.is_some()) {
+                continue;
+            }
+            let (ok, kind, spellings) = match q {
+                Quantity::Speed => (
+                    units::parse_speed_unit(u).is_some(),
+                    "a speed unit",
+                    units::SPEED_SPELLINGS,
+                ),
+                Quantity::Accel(_) => (
+                    units::parse_accel_unit(u).is_some(),
+                    "an acceleration unit",
+                    units::ACCEL_SPELLINGS,
+                ),
+            };
+            if !ok {
+                let col = self.columns[s];
+                let line = match &self.layout.units {
+                    Some((l, cells)) if cells.get(col).is_some_and(|c| !c.is_empty()) => l.no,
+                    _ => self.layout.header.no,
+                };
+                return Err(IngestError::Text {
+                    file: self.source.clone(),
+                    line,
+                    column: Some(label(names, col)),
+                    found: format!(
+                        "unit `{}` (the column is read as `{}`), which bogieval does not know",
+                        short(u),
+                        q.name()
+                    ),
+                    expected: format!(
+                        "{kind}: {spellings}; if the values are in one of these, say which with `unit = \"...\"` in {}",
+                        table(q)
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+fn present(names: &[String]) -> String {
+    names
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A problem on a line of a batch, before the batch's first line number is known.
+#[derive(Debug)]
+struct LineError {
+    /// 0-based line in the batch.
+    rel: usize,
+    column: Option<usize>,
+    found: String,
+    expected: String,
+}
+
+/// One batch of lines, parsed.
+#[derive(Debug, Default)]
+struct Parsed {
+    /// Lines in the batch.
+    lines: usize,
+    /// 0-based line in the batch of each row.
+    row_line: Vec<u32>,
+    /// Each row's time, ns (empty for [`Timing::Rows`]).
+    t: Vec<i64>,
+    /// Per wanted column, per row (NaN for an empty cell).
+    v: Vec<Vec<f64>>,
+    /// The first bad line; the rows before it are in the batch.
+    err: Option<LineError>,
+}
+
+/// Cut `body` into batches of whole lines, each about [`BATCH_BYTES`].
+fn batches(body: &[u8]) -> Vec<&[u8]> {
+    let mut out = Vec::new();
+    let mut at = 0;
+    while at < body.len() {
+        let mut end = (at + BATCH_BYTES).min(body.len());
+        if end < body.len() {
+            end = body[end..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(body.len(), |k| end + k + 1);
+        }
+        out.push(&body[at..end]);
+        at = end;
+    }
+    out
+}
+
+impl CsvColumns<'_> {
+    fn decimal_comma(&self) -> bool {
+        self.layout.decimal_comma
+    }
+
+    /// Parse one batch: the cells of the wanted columns `cols` of every data row.
+    fn parse(&self, text: &[u8], cols: &[usize]) -> Parsed {
+        let ncells = self.layout.names.len();
+        let delim = self.layout.delim;
+        let comma = self.decimal_comma();
+        let mut p = Parsed {
+            v: vec![Vec::with_capacity(text.len() / 32); cols.len()],
+            ..Parsed::default()
+        };
+        let bad_utf8 = std::str::from_utf8(text).err().map(|e| e.valid_up_to());
+        let (tcol, to_s, stamps) = match self.timing {
+            Timing::Seconds { col, to_s } => (Some(col), to_s, false),
+            Timing::Stamps { col } => (Some(col), 1.0, true),
+            Timing::Rows { .. } => (None, 1.0, false),
+        };
+        let mut cells: Vec<&[u8]> = Vec::with_capacity(ncells + 1);
+        let mut at = 0;
+        let mut rel = 0usize;
+        let number_expected = if comma {
+            "a number (decimal point or decimal comma)"
+        } else {
+            "a number"
+        };
+        let err = |rel, column, found: String, expected: &str| LineError {
+            rel,
+            column,
             found,
             expected: expected.to_string(),
+        };
+        while at < text.len() {
+            let end = text[at..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(text.len(), |k| at + k);
+            let mut line = &text[at..end];
+            let line_start = at;
+            at = end + 1;
+            let this = rel;
+            rel += 1;
+            p.lines = rel;
+            if line.last() == Some(&b'\r') {
+                line = &line[..line.len() - 1];
+            }
+            if let Some(bad) = bad_utf8
+                && bad < line_start + line.len() + 1
+            {
+                let e = std::str::from_utf8(&text[line_start..end]).unwrap_err();
+                p.err = Some(err(
+                    this,
+                    None,
+                    format!("bytes that are not UTF-8 text ({e})"),
+                    "a text file (UTF-8 or ASCII)",
+                ));
+                return p;
+            }
+            let trimmed = line.trim_ascii_start();
+            if trimmed.is_empty() || trimmed[0] == b'#' || line.trim_ascii().is_empty() {
+                continue;
+            }
+            cells.clear();
+            cells.extend(line.split(|&b| b == delim));
+            if cells.len() != ncells {
+                let l = String::from_utf8_lossy(line);
+                let (found, expected) = cell_count_problem(&l, cells.len(), ncells, delim as char);
+                p.err = Some(err(this, None, found, &expected));
+                return p;
+            }
+            if let Some(tc) = tcol {
+                let cell = clean_bytes(cells[tc]);
+                let ns = if stamps {
+                    match parse_timestamp(cell) {
+                        Some(ns) => ns,
+                        None => {
+                            p.err = Some(err(
+                                this,
+                                Some(tc),
+                                format!(
+                                    "`{}` is not a timestamp",
+                                    short(&String::from_utf8_lossy(cell))
+                                ),
+                                "a timestamp as on the first row (`YYYY-MM-DD hh:mm:ss.ffffff`)",
+                            ));
+                            return p;
+                        }
+                    }
+                } else {
+                    let Some(t) = parse_num_bytes(cell, comma) else {
+                        p.err = Some(err(
+                            this,
+                            Some(tc),
+                            format!(
+                                "`{}` is not a number",
+                                short(&String::from_utf8_lossy(cell))
+                            ),
+                            number_expected,
+                        ));
+                        return p;
+                    };
+                    let ns = t * to_s * 1e9;
+                    if !(ns.is_finite() && ns.abs() < 9.2e18) {
+                        p.err = Some(err(
+                            this,
+                            Some(tc),
+                            format!("time `{t}`"),
+                            "a finite time in s",
+                        ));
+                        return p;
+                    }
+                    ns.round() as i64
+                };
+                p.t.push(ns);
+            }
+            for (k, &c) in cols.iter().enumerate() {
+                let cell = clean_bytes(cells[c]);
+                let v = if cell.is_empty() {
+                    f64::NAN
+                } else {
+                    match parse_num_bytes(cell, comma) {
+                        Some(v) => v,
+                        None => {
+                            p.err = Some(err(
+                                this,
+                                Some(c),
+                                format!(
+                                    "`{}` is not a number",
+                                    short(&String::from_utf8_lossy(cell))
+                                ),
+                                number_expected,
+                            ));
+                            p.t.truncate(p.row_line.len());
+                            for col in &mut p.v {
+                                col.truncate(p.row_line.len());
+                            }
+                            return p;
+                        }
+                    }
+                };
+                if Some(c) == self.speed_col && !v.is_finite() && !cell.is_empty() {
+                    p.err = Some(err(
+                        this,
+                        Some(c),
+                        format!("speed `{}`", short(&String::from_utf8_lossy(cell))),
+                        "a finite speed (leave the cell empty where the GPS had no update)",
+                    ));
+                    p.t.truncate(p.row_line.len());
+                    for col in &mut p.v {
+                        col.truncate(p.row_line.len());
+                    }
+                    return p;
+                }
+                p.v[k].push(v);
+            }
+            p.row_line.push(this as u32);
+        }
+        p
+    }
+}
+
+/// The sequential half of a read: rows onto the grid, blocks and speed samples to the sink.
+struct Feed<'s> {
+    source: &'s str,
+    names: &'s [String],
+    /// Per wanted signal: whether it is read sparsely (the speed column).
+    sparse: Vec<bool>,
+    tcol: Option<usize>,
+    stamps: bool,
+    rate_hz: f64,
+    clock: Option<Clock>,
+    /// Line number of the line before the next batch.
+    line_base: usize,
+    /// Data rows so far (the next row's sample in [`Timing::Rows`]).
+    rows: usize,
+    /// The current run of contiguous samples: its first sample and values per signal.
+    run_k0: i64,
+    run_len: usize,
+    run: Vec<Vec<f64>>,
+    sp_t: Vec<Vec<i128>>,
+    sp_v: Vec<Vec<f64>>,
+}
+
+impl Feed<'_> {
+    fn text_err(&self, line: usize, column: Option<usize>, found: String, expected: String) -> IngestError {
+        IngestError::Text {
+            file: self.source.to_string(),
+            line,
+            column: column.map(|i| label(self.names, i)),
+            found,
+            expected,
         }
     }
 
-    fn number(&self, cell: &str, line: usize, col: usize) -> Result<f64, IngestError> {
-        // The JSON reader's number parser first (correctly rounded, as the standard
-        // library's, and faster); anything it does not take whole goes the usual way.
-        if let Some((v, n)) = parse_number(cell.as_bytes())
-            && n == cell.len()
-        {
-            return Ok(v);
+    fn show(&self) -> impl Fn(i64) -> String + use<> {
+        let stamps = self.stamps;
+        move |ns: i64| {
+            if stamps {
+                format_utc_ns(ns as i128)
+            } else {
+                format!("{} s", ns as f64 / 1e9)
+            }
         }
-        parse_num(cell, self.decimal_comma).ok_or_else(|| {
-            self.err(
-                line,
-                Some(col),
-                format!("`{}` is not a number", short(cell)),
-                if self.decimal_comma {
-                    "a number (decimal point or decimal comma)"
+    }
+
+    /// Hand over the run and the speed samples gathered.
+    fn flush(&mut self, sink: &mut dyn PieceSink) -> Result<(), IngestError> {
+        if self.run_len > 0 {
+            let clock = self.clock.as_ref().expect("a clock once rows are placed");
+            let t_ns = clock.time_of(self.run_k0);
+            for (w, vals) in self.run.iter_mut().enumerate() {
+                if self.sparse[w] {
+                    continue;
+                }
+                sink.piece(
+                    w,
+                    Piece::Block {
+                        t_ns,
+                        rate_hz: self.rate_hz,
+                        values: vals,
+                    },
+                )?;
+                vals.clear();
+            }
+            self.run_k0 += self.run_len as i64;
+            self.run_len = 0;
+        }
+        for w in 0..self.sparse.len() {
+            if !self.sp_t[w].is_empty() {
+                sink.piece(
+                    w,
+                    Piece::Stamped {
+                        t_ns: &self.sp_t[w],
+                        values: &self.sp_v[w],
+                    },
+                )?;
+                self.sp_t[w].clear();
+                self.sp_v[w].clear();
+            }
+        }
+        Ok(())
+    }
+
+    /// Set the clock from the first rows' times (the rate probe).
+    fn start_clock(&mut self, p: &[Parsed]) -> Result<(), IngestError> {
+        if self.clock.is_some() {
+            return Ok(());
+        }
+        if self.tcol.is_none() {
+            self.clock = Some(Clock::new(0, self.rate_hz).expect("checked at open"));
+            return Ok(());
+        }
+        let mut probe: Vec<i64> = Vec::new();
+        let mut last_line = self.line_base;
+        let mut base = self.line_base;
+        'all: for b in p {
+            for (r, &t) in b.t.iter().enumerate() {
+                if probe.last().is_some_and(|&l| t <= l) || probe.len() >= RATE_PROBE_ROWS {
+                    break 'all;
+                }
+                probe.push(t);
+                last_line = base + b.row_line[r] as usize + 1;
+            }
+            base += b.lines;
+        }
+        let Some(&t0) = probe.first() else {
+            return Ok(());
+        };
+        // Fewer than two rows in order: the next row's order error (or too few rows) says it.
+        let rate = estimate_rate(&probe).map_or(1.0, |r| r.0);
+        let clock = Clock::new(t0, rate).map_err(|e| {
+            let (found, expected) = e.words();
+            self.text_err(last_line, self.tcol, found, expected)
+        })?;
+        self.rate_hz = rate;
+        self.clock = Some(clock);
+        Ok(())
+    }
+
+    /// Put a batch's rows on the grid and hand them over.
+    fn feed(&mut self, p: Parsed, sink: &mut dyn PieceSink) -> Result<(), IngestError> {
+        let show = self.show();
+        let n = p.row_line.len();
+        for r in 0..n {
+            let line = self.line_base + p.row_line[r] as usize + 1;
+            let (k, t_ns) = match self.tcol {
+                Some(tc) => {
+                    let clock = self.clock.as_mut().expect("started");
+                    let k = clock.place(p.t[r], line, &show).map_err(|e| {
+                        let (found, expected) = e.words();
+                        IngestError::Text {
+                            file: self.source.to_string(),
+                            line,
+                            column: Some(label(self.names, tc)),
+                            found,
+                            expected,
+                        }
+                    })?;
+                    (k, p.t[r] as i128)
+                }
+                None => {
+                    let k = self.rows as i64;
+                    (k, self.clock.as_ref().expect("started").time_of(k))
+                }
+            };
+            self.rows += 1;
+            if self.run_len > 0 && k != self.run_k0 + self.run_len as i64 {
+                self.flush(sink)?;
+            }
+            if self.run_len == 0 {
+                self.run_k0 = k;
+            }
+            for (w, col) in p.v.iter().enumerate() {
+                let v = col[r];
+                if self.sparse[w] {
+                    if !v.is_nan() {
+                        self.sp_t[w].push(t_ns);
+                        self.sp_v[w].push(v);
+                    }
                 } else {
-                    "a number"
-                },
-            )
-        })
+                    self.run[w].push(v);
+                }
+            }
+            self.run_len += 1;
+        }
+        self.flush(sink)?;
+        if let Some(e) = p.err {
+            let line = self.line_base + e.rel + 1;
+            return Err(self.text_err(line, e.column, e.found, e.expected));
+        }
+        self.line_base += p.lines;
+        Ok(())
     }
 }
 
@@ -185,8 +782,8 @@ impl SignalFile for CsvColumns<'_> {
     fn format_name(&self) -> String {
         format!(
             "CSV (`{}`-separated{})",
-            self.delim.escape_default(),
-            if self.decimal_comma {
+            (self.layout.delim as char).escape_default(),
+            if self.decimal_comma() {
                 ", decimal comma accepted"
             } else {
                 ""
@@ -195,14 +792,11 @@ impl SignalFile for CsvColumns<'_> {
     }
 
     fn start_ns(&self) -> Option<i128> {
-        None
+        self.start_ns
     }
 
     fn properties(&self) -> Vec<(String, String)> {
-        vec![
-            ("header line".into(), self.header_line.to_string()),
-            ("time column".into(), self.names[self.time].clone()),
-        ]
+        self.properties.clone()
     }
 
     fn signals(&self) -> &[SignalInfo] {
@@ -211,79 +805,70 @@ impl SignalFile for CsvColumns<'_> {
 
     fn read(&self, wanted: &[usize], sink: &mut dyn PieceSink) -> Result<ReadEnd, IngestError> {
         let cols: Vec<usize> = wanted.iter().map(|&w| self.columns[w]).collect();
-        let mut t_buf: Vec<Vec<i128>> = vec![Vec::new(); wanted.len()];
-        let mut v_buf: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
-        let flush = |t_buf: &mut Vec<Vec<i128>>,
-                     v_buf: &mut Vec<Vec<f64>>,
-                     sink: &mut dyn PieceSink|
-         -> Result<(), IngestError> {
-            for (k, (t, v)) in t_buf.iter_mut().zip(v_buf.iter_mut()).enumerate() {
-                if !t.is_empty() {
-                    sink.piece(k, Piece::Stamped { t_ns: t, values: v })?;
-                    t.clear();
-                    v.clear();
-                }
-            }
-            Ok(())
+        let (tcol, stamps, rate_hz) = match self.timing {
+            Timing::Seconds { col, .. } => (Some(col), false, 0.0),
+            Timing::Stamps { col } => (Some(col), true, 0.0),
+            Timing::Rows { rate_hz } => (None, false, rate_hz),
         };
-        let mut lineno = self.header_line;
-        let mut at = 0;
-        let mut prev: Option<(f64, usize)> = None;
-        let mut t_first: Option<f64> = None;
-        let mut rows = 0usize;
-        let mut cells: Vec<&str> = Vec::with_capacity(self.names.len());
-        while let Some((line, next)) = next_line(self.body, at) {
-            at = next;
-            lineno += 1;
-            let l = text(&self.source, line, lineno)?;
-            if skip(l) {
-                continue;
-            }
-            cells.clear();
-            cells.extend(l.split(self.delim));
-            if cells.len() != self.names.len() {
-                let (found, expected) =
-                    cell_count_problem(l, cells.len(), self.names.len(), self.delim);
-                return Err(self.err(lineno, None, found, &expected));
-            }
-            let t = self.number(clean(cells[self.time]), lineno, self.time)?;
-            if !t.is_finite() {
-                return Err(self.err(
-                    lineno,
-                    Some(self.time),
-                    format!("time `{t}`"),
-                    "a finite time in s",
-                ));
-            }
-            if let Some((pt, pl)) = prev
-                && let Some(found) = time_order_problem(t, pt, pl)
-            {
-                return Err(self.err(
-                    lineno,
-                    Some(self.time),
-                    found,
-                    "times increasing from row to row",
-                ));
-            }
-            prev = Some((t, lineno));
-            let t0 = *t_first.get_or_insert(t);
-            let t_ns = ((t - t0) * 1e9).round() as i128;
-            for (k, &c) in cols.iter().enumerate() {
-                let cell = clean(cells[c]);
-                if cell.is_empty() {
-                    continue;
+        let mut feed = Feed {
+            source: &self.source,
+            names: &self.layout.names,
+            sparse: cols.iter().map(|&c| Some(c) == self.speed_col).collect(),
+            tcol,
+            stamps,
+            rate_hz,
+            clock: None,
+            line_base: self.layout.body_after_line,
+            rows: 0,
+            run_k0: 0,
+            run_len: 0,
+            run: vec![Vec::new(); cols.len()],
+            sp_t: vec![Vec::new(); cols.len()],
+            sp_v: vec![Vec::new(); cols.len()],
+        };
+        let all = batches(&self.bytes[self.layout.body..]);
+        let per_round = (2 * rayon::current_num_threads()).max(2);
+        let parse_round = |k: usize| -> Vec<Parsed> {
+            use rayon::prelude::*;
+            let from = (k * per_round).min(all.len());
+            let to = ((k + 1) * per_round).min(all.len());
+            all[from..to]
+                .par_iter()
+                .map(|b| self.parse(b, &cols))
+                .collect()
+        };
+        let rounds = all.len().div_ceil(per_round);
+        let mut current = parse_round(0);
+        feed.start_clock(&current)?;
+        for k in 0..rounds {
+            let mut next: Vec<Parsed> = Vec::new();
+            let fed = rayon::in_place_scope(|s| {
+                if k + 1 < rounds {
+                    s.spawn(|_| next = parse_round(k + 1));
                 }
-                let v = self.number(cell, lineno, c)?;
-                t_buf[k].push(t_ns);
-                v_buf[k].push(v);
-            }
-            rows += 1;
-            if rows.is_multiple_of(ROWS_PER_PIECE) {
-                flush(&mut t_buf, &mut v_buf, sink)?;
-            }
+                let mut r = Ok(());
+                for p in std::mem::take(&mut current) {
+                    r = feed.feed(p, sink);
+                    if r.is_err() {
+                        break;
+                    }
+                }
+                r
+            });
+            fed?;
+            current = next;
         }
-        flush(&mut t_buf, &mut v_buf, sink)?;
-        Ok(ReadEnd::default())
+        if feed.rows < 2 {
+            return Err(IngestError::TooFewSamples {
+                file: self.source.clone(),
+                channel: "all".into(),
+                found: feed.rows,
+            });
+        }
+        Ok(ReadEnd {
+            damage: None,
+            warnings: self.warnings.clone(),
+        })
     }
 }
 
@@ -297,46 +882,93 @@ mod tests {
     impl PieceSink for Keep {
         fn piece(&mut self, s: usize, p: Piece<'_>) -> Result<(), IngestError> {
             match p {
-                Piece::Stamped { t_ns, values } => {
-                    self.0.push((s, t_ns.to_vec(), values.to_vec()));
-                    Ok(())
-                }
-                Piece::Block { .. } => unreachable!("CSV gives time stamps"),
+                Piece::Stamped { t_ns, values } => self.0.push((s, t_ns.to_vec(), values.to_vec())),
+                Piece::Block {
+                    t_ns,
+                    rate_hz,
+                    values,
+                } => self.0.push((
+                    s,
+                    (0..values.len())
+                        .map(|i| t_ns + (i as f64 * 1e9 / rate_hz).round() as i128)
+                        .collect(),
+                    values.to_vec(),
+                )),
             }
+            Ok(())
+        }
+    }
+
+    fn cfg(time: &str) -> ChannelsConfig {
+        ChannelsConfig {
+            time_column: time.into(),
+            ..ChannelsConfig::default()
         }
     }
 
     #[test]
-    fn columns_are_signals_stamped_by_the_time_column() {
+    fn columns_are_signals_on_the_time_columns_grid() {
         let text = "# exported\r\nTime;AB1_Z;Speed\r\n10,0;0,5;\r\n10,5;-0,25;120,5\r\n";
-        let f = CsvColumns::open(text.as_bytes(), "x.csv", "time").unwrap();
+        let mut c = cfg("time");
+        c.speed_column = "Speed".into();
+        let f = CsvColumns::open(text.as_bytes(), "x.csv", &c).unwrap();
         let names: Vec<&str> = f.signals().iter().map(|s| s.name.as_str()).collect();
         assert_eq!(names, ["AB1_Z", "Speed"]);
         let mut k = Keep::default();
         f.read(&[1, 0], &mut k).unwrap();
         assert_eq!(k.0.len(), 2);
-        assert_eq!(k.0[0], (0, vec![500_000_000], vec![120.5]));
-        assert_eq!(k.0[1], (1, vec![0, 500_000_000], vec![0.5, -0.25]));
+        assert_eq!(k.0[0], (1, vec![10_000_000_000, 10_500_000_000], vec![0.5, -0.25]));
+        assert_eq!(k.0[1], (0, vec![10_500_000_000], vec![120.5]));
     }
 
     #[test]
     fn bad_rows_name_line_and_column() {
-        let f = CsvColumns::open(b"t,a\n0,1\n1,x\n", "x.csv", "t").unwrap();
+        let f = CsvColumns::open(b"t,a\n0,1\n1,x\n", "x.csv", &cfg("t")).unwrap();
         let e = f.read(&[0], &mut Keep::default()).unwrap_err().to_string();
         assert!(
             e.contains("line 3") && e.contains("`a`") && e.contains("`x`"),
             "{e}"
         );
-        let f = CsvColumns::open(b"t,a\n1,1\n0,1\n", "x.csv", "t").unwrap();
+        let f = CsvColumns::open(b"t,a\n1,1\n0,1\n", "x.csv", &cfg("t")).unwrap();
         let e = f.read(&[0], &mut Keep::default()).unwrap_err().to_string();
         assert!(e.contains("line 3") && e.contains("backwards"), "{e}");
-        let e = CsvColumns::open(b"x,a\n1,1\n", "x.csv", "time_s")
+        let e = CsvColumns::open(b"x,a\n1,1\n", "x.csv", &cfg("time_s"))
             .unwrap_err()
             .to_string();
         assert!(e.contains("`time_s`") && e.contains("`x`, `a`"), "{e}");
-        let e = CsvColumns::open(b"1,2\n", "x.csv", "t")
+        let e = CsvColumns::open(b"1,2\n", "x.csv", &cfg("t"))
             .unwrap_err()
             .to_string();
         assert!(e.contains("looks like data"), "{e}");
+    }
+
+    #[test]
+    fn rows_without_a_time_column_at_a_given_rate() {
+        let text = "Sample rate;4 Hz\nA;B\n[g];[km/h]\n1;\n2;50\n3;\n";
+        let f = CsvColumns::open(text.as_bytes(), "x.csv", &cfg("time_s")).unwrap();
+        assert_eq!(f.signals()[0].unit.as_deref(), Some("[g]"));
+        assert_eq!(f.signals()[0].rate_hz, Some(4.0));
+        let mut k = Keep::default();
+        f.read(&[0, 1], &mut k).unwrap();
+        assert_eq!(k.0[0], (0, vec![0, 250_000_000, 500_000_000], vec![1.0, 2.0, 3.0]));
+        // `B` is not the speed column under this map: read as a block, NaN where empty.
+        assert!(k.0[1].2[0].is_nan() && k.0[1].2[1] == 50.0);
+        assert!(f.properties().iter().any(|(k, v)| k == "sample rate" && v.contains("`Sample rate`")));
+    }
+
+    #[test]
+    fn timestamps_give_an_absolute_start() {
+        let text = "timestamp,a\n2025-06-15 10:00:00.000,1\n2025-06-15 10:00:00.250,2\n2025-06-15T10:00:00.5,3\n2025-06-15 10:00:01.250,4\n";
+        let f = CsvColumns::open(text.as_bytes(), "x.csv", &cfg("time_s")).unwrap();
+        let t0 = parse_timestamp(b"2025-06-15 10:00:00").unwrap() as i128;
+        assert_eq!(f.start_ns(), Some(t0));
+        let mut k = Keep::default();
+        f.read(&[0], &mut k).unwrap();
+        // Two blocks: a gap of two samples at 4 Hz.
+        assert_eq!(
+            k.0[0],
+            (0, vec![t0, t0 + 250_000_000, t0 + 500_000_000], vec![1.0, 2.0, 3.0])
+        );
+        assert_eq!(k.0[1], (0, vec![t0 + 1_250_000_000], vec![4.0]));
     }
 }

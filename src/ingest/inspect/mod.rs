@@ -295,7 +295,7 @@ pub fn inspect_path(path: &Path, cfg: &Config) -> Result<Inspection, IngestError
             }
         },
         Format::Csv => {
-            let f = CsvColumns::open(&map, &source, &cfg.channels.time_column)?;
+            let f = CsvColumns::open(&map, &source, &cfg.channels)?;
             inspect_signals_releasing(&f, &source, cfg, &release)
         }
         Format::Signals(fmt) => {
