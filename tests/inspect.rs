@@ -271,7 +271,9 @@ fn a_csv_export_reads_through_the_suggested_map_as_through_its_columns() {
     assert!(ins.format.starts_with("CSV"), "{}", ins.format);
     assert_eq!(ins.signals.len(), 5);
     assert_eq!(ins.signals[0].name, "AB1_Z");
-    assert_eq!(ins.signals[0].timing, "time-stamped");
+    // The CSV reader puts the rows on the time column's grid itself and hands over blocks.
+    assert_eq!(ins.signals[0].timing, "uniform");
+    assert!(ins.properties.iter().any(|p| p.key == "time column"));
     assert!((ins.signals[0].rate_hz.unwrap() - 2048.0).abs() < 1e-6);
     assert!(ins.start_utc.is_none());
     let cfg = cfg_from(&ins);

@@ -66,9 +66,15 @@ pub struct CsvColumns<'a> {
     signals: Vec<SignalInfo>,
     /// The column the map reads the speed from, if any (its cells must be finite).
     speed_col: Option<usize>,
+    /// Columns read as sparse samples (an empty cell is no sample): the speed column, and
+    /// any column whose unit is a speed unit.
+    sparse: Vec<bool>,
     properties: Vec<(String, String)>,
     start_ns: Option<i128>,
     warnings: Vec<String>,
+    /// Whether a read's warnings carry the metadata lines (a read for a report; `inspect`
+    /// shows them as the file's properties instead).
+    pub(crate) note_metadata: bool,
 }
 
 /// A header cell's unit in brackets at its end (`AB1_Z [g]`, `Time (s)`), if it is one.
@@ -272,6 +278,12 @@ impl<'a> CsvColumns<'a> {
             .ok()
             .flatten()
             .map(|s| columns[s]);
+        let sparse = (0..names.len())
+            .map(|i| {
+                Some(i) == speed_col
+                    || unit_of(i).is_some_and(|(u, _)| units::parse_speed_unit(&u).is_some())
+            })
+            .collect();
         let start_ns = match timing {
             Timing::Stamps { col } => l
                 .first_data
@@ -291,15 +303,38 @@ impl<'a> CsvColumns<'a> {
             columns,
             signals,
             speed_col,
+            sparse,
             properties: props,
             start_ns,
             warnings,
+            note_metadata: false,
         })
     }
 
     /// The metadata lines before the header, (key, value) as written.
     pub fn metadata(&self) -> &[(String, String)] {
         &self.layout.metadata
+    }
+
+    /// The metadata as one note for the report's input table.
+    fn metadata_note(&self) -> String {
+        let items: Vec<String> = self
+            .layout
+            .metadata
+            .iter()
+            .map(|(k, v)| {
+                if v.is_empty() {
+                    format!("`{k}`")
+                } else {
+                    format!("`{k}` = `{v}`")
+                }
+            })
+            .collect();
+        format!(
+            "metadata before the header (line {}): {}",
+            self.layout.header.no,
+            items.join("; ")
+        )
     }
 
     /// Check what a read under `cfg` needs that [`CsvColumns::open`] leaves to the map, in the
@@ -813,7 +848,7 @@ impl SignalFile for CsvColumns<'_> {
         let mut feed = Feed {
             source: &self.source,
             names: &self.layout.names,
-            sparse: cols.iter().map(|&c| Some(c) == self.speed_col).collect(),
+            sparse: cols.iter().map(|&c| self.sparse[c]).collect(),
             tcol,
             stamps,
             rate_hz,
@@ -865,9 +900,13 @@ impl SignalFile for CsvColumns<'_> {
                 found: feed.rows,
             });
         }
+        let mut warnings = self.warnings.clone();
+        if self.note_metadata && !self.layout.metadata.is_empty() {
+            warnings.push(self.metadata_note());
+        }
         Ok(ReadEnd {
             damage: None,
-            warnings: self.warnings.clone(),
+            warnings,
         })
     }
 }

@@ -37,8 +37,9 @@ pub fn open_for_read<'a>(
     source: &str,
     cfg: &Config,
 ) -> Result<CsvColumns<'a>, IngestError> {
-    let f = CsvColumns::open(bytes, source, &cfg.channels)?;
+    let mut f = CsvColumns::open(bytes, source, &cfg.channels)?;
     f.check(&cfg.channels)?;
+    f.note_metadata = true;
     Ok(f)
 }
 

@@ -1,0 +1,133 @@
+//! CSV files in the shapes data acquisition software exports (`tests/data/formats/csv_*.csv`,
+//! written by `generate_csv.py` from `source.mcap` with Python's own formatting): a DIAdem-like
+//! header + units row with decimal commas in Windows-1252, a catman/Dewesoft-like block of
+//! metadata lines over a header without a time column, and ISO timestamps. Each, read through
+//! its map, holds the source's samples (to the decimals it was written with) and gives the
+//! source's sequences and RMS, streamed and whole.
+
+use bogieval::Config;
+use bogieval::channel::CHANNELS;
+use bogieval::ingest::inspect::inspect_path;
+use bogieval::ingest::{ReadOptions, read_recording};
+use bogieval::pipeline::{measure, measure_path};
+use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats")
+}
+
+fn expected() -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir().join("expected_csv.json")).unwrap())
+        .unwrap()
+}
+
+fn map_of(name: &str) -> Config {
+    let p = dir().join(name.replace(".csv", ".toml"));
+    Config::load_or_default(Some(&p)).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+const TOPICS: [&str; 4] = [
+    "/accel/axle1",
+    "/accel/axle2",
+    "/accel/frame1",
+    "/accel/frame2",
+];
+
+#[test]
+fn every_shape_holds_the_source_and_gives_its_sequences() {
+    let ex = expected();
+    let src_path = dir().join("source.mcap");
+    let cfg0 = Config::default();
+    let src = read_recording(&src_path, &cfg0, &ReadOptions::default()).unwrap();
+    let m0 = measure(&src, &cfg0).unwrap();
+    assert_eq!(m0.sequences.len(), 2, "the source's two 20 s sequences");
+    assert_eq!(src.len(), ex["samples"].as_u64().unwrap() as usize);
+    for (name, e) in ex["files"].as_object().unwrap() {
+        let cfg = map_of(name);
+        let path = dir().join(name);
+        let rec = read_recording(&path, &cfg, &ReadOptions::default())
+            .unwrap_or_else(|err| panic!("{name}: {err}"));
+        assert_eq!(rec.sample_rate_hz, 2048.0, "{name}");
+        assert_eq!(rec.len(), src.len(), "{name}");
+        assert!(rec.flags.is_empty(), "{name}: {:?}", rec.flags);
+        // Each column against the source: the written decimals' half step, in m/s^2.
+        for (k, c) in CHANNELS.into_iter().enumerate() {
+            let col = e["columns"]
+                .as_object()
+                .unwrap()
+                .values()
+                .find(|v| v[0] == TOPICS[k])
+                .unwrap();
+            let (scale, step) = (col[1].as_f64().unwrap(), col[2].as_f64().unwrap());
+            let tol = step / scale * 1.001 + 1e-6;
+            let worst = rec
+                .accel
+                .get(c)
+                .iter()
+                .zip(src.accel.get(c))
+                .map(|(a, b)| (a - b).abs() as f64)
+                .fold(0.0, f64::max);
+            assert!(worst <= tol, "{name} {c}: worst {worst} > {tol}");
+        }
+        assert_eq!(rec.speed.len(), src.speed.len(), "{name}: 1 Hz GPS");
+        for (a, b) in rec.speed.iter().zip(&src.speed) {
+            assert!((a.t_s - b.t_s).abs() < 1e-6 && (a.speed_kmh - b.speed_kmh).abs() < 1e-4, "{name}: {a:?} {b:?}");
+        }
+        if let Some(start) = e.get("start_utc") {
+            let ins = inspect_path(&path, &cfg).unwrap();
+            assert_eq!(ins.start_utc.as_deref(), start.as_str(), "{name}");
+        }
+        let m = measure(&rec, &cfg).unwrap();
+        let (streamed, _, _) =
+            measure_path(&path, &cfg, &ReadOptions::default()).unwrap_or_else(|| panic!("{name}: not streamed"));
+        for mm in [&m, &streamed] {
+            assert_eq!(mm.sequences.len(), m0.sequences.len(), "{name}");
+            for (s, s0) in mm.sequences.iter().zip(&m0.sequences) {
+                assert_eq!((s.t_start_s, s.speed_kmh), (s0.t_start_s, s0.speed_kmh), "{name}");
+                for c in CHANNELS {
+                    let dev = (s.rms.get(c) - s0.rms.get(c)).abs() / s0.rms.get(c);
+                    assert!(dev < 1e-6, "{name} {c} at {} s: {dev:e}", s.t_start_s);
+                }
+            }
+        }
+        for (s, w) in m.sequences.iter().zip(&streamed.sequences) {
+            assert_eq!(s.rms, w.rms, "{name}: streamed = whole");
+        }
+        println!("{name}: {} sequences as the source", m.sequences.len());
+    }
+}
+
+#[test]
+fn inspect_keeps_the_metadata_and_suggests_a_map_that_reads_the_file() {
+    let path = dir().join("csv_catman.csv");
+    let ins = inspect_path(&path, &Config::default()).unwrap();
+    let get = |k: &str| {
+        ins.properties
+            .iter()
+            .find(|p| p.key == k)
+            .map(|p| p.value.as_str())
+    };
+    assert_eq!(get("Test"), Some("Minden-Deutz bogie, run 7"));
+    assert_eq!(get("Start"), Some("2026-05-04 08:00:00"));
+    assert!(get("sample rate").unwrap().contains("2048 Hz, from the metadata `Sample rate`"));
+    assert_eq!(ins.signals.len(), 5);
+    assert_eq!(ins.signals[2].unit.as_deref(), Some("[mg]"));
+    // The speed column is sparse: 50 fixes, not a sample per row.
+    assert_eq!(ins.signals[4].samples, 50);
+    let rec = read_recording(&path, &map_of("csv_catman.csv"), &ReadOptions::default()).unwrap();
+    assert_eq!(rec.len(), 102_400);
+    assert!(
+        rec.warnings.iter().any(|w| w.contains("`Test` = `Minden-Deutz bogie, run 7`")),
+        "the metadata goes to the report's input table: {:?}",
+        rec.warnings
+    );
+    // The DIAdem-like export's names are plain enough for the suggested map to read it.
+    let path = dir().join("csv_diadem.csv");
+    let ins = inspect_path(&path, &Config::default()).unwrap();
+    let cfg = Config::from_toml_str(&ins.suggested_toml, "suggested")
+        .unwrap_or_else(|e| panic!("{e}\n{}", ins.suggested_toml));
+    let rec = read_recording(&path, &cfg, &ReadOptions::default()).unwrap();
+    let want = read_recording(&path, &map_of("csv_diadem.csv"), &ReadOptions::default()).unwrap();
+    assert_eq!(rec.accel, want.accel);
+    assert_eq!(rec.speed, want.speed);
+}
