@@ -801,6 +801,20 @@ fn csv_corpus() {
     let semi = text.replace(',', ";").replace('.', ",");
     let f = st.put("semicolon-comma.csv", semi);
     cases.push(seq_case("csv: `;` with decimal comma", &f, 0, &[]).seqs(2));
+    // As DAQ software exports it: metadata lines before the header, a units row under it.
+    let (head, rows) = text.split_once('\n').unwrap();
+    let daq = format!(
+        "Test,bad-inputs corpus\nStart,2026-12-12 23:59:40\n\n{head}\ns,m/s^2,m/s^2,m/s^2,m/s^2,km/h\n{rows}"
+    );
+    let f = st.put("metadata-units.csv", daq);
+    cases.push(seq_case("csv: metadata lines and a units row", &f, 0, &[]).seqs(2));
+    let f = corpus("csv-no-time-no-rate.csv");
+    cases.push(case(
+        "csv: no time column, `--rate` given",
+        &["sequences", "--format", "json", "--rate", "2048", &f],
+        0,
+        &["metadata before the header", "`Test` = `run 7`"],
+    ));
 
     for (name, words) in [
         ("csv-empty.csv", &["csv-empty.csv", "empty file"][..]),
@@ -850,6 +864,45 @@ fn csv_corpus() {
         (
             "csv-decimal-comma.csv",
             &["csv-decimal-comma.csv", "line 2", "ambiguous", "`;`"],
+        ),
+        (
+            "csv-unknown-unit.csv",
+            &[
+                "csv-unknown-unit.csv",
+                "line 2, column 3 (`axle2`)",
+                "unit `gee`",
+                "an acceleration unit",
+                "[channels.axle2]",
+            ],
+        ),
+        (
+            "csv-preamble-no-header.csv",
+            &[
+                "csv-preamble-no-header.csv",
+                "line 5",
+                "no header row above the data",
+                "lines 1-3",
+            ],
+        ),
+        (
+            "csv-timestamp-backwards.csv",
+            &[
+                "csv-timestamp-backwards.csv",
+                "line 5, column 1 (`timestamp`)",
+                "time goes backwards",
+                "2026-05-04T08:00:00.000500Z",
+                "on line 4",
+            ],
+        ),
+        (
+            "csv-no-time-no-rate.csv",
+            &[
+                "csv-no-time-no-rate.csv",
+                "`time_s`",
+                "line 2",
+                "--rate",
+                "sample rate",
+            ],
         ),
     ] {
         cases.push(seq_case(&format!("csv: {name}"), &corpus(name), 2, words));
