@@ -2,7 +2,7 @@
 # Time and peak memory of `bogieval sequences` on recordings of every format, and of the
 # assembler (the path every format of named signals takes) against the MCAP fast path.
 #
-#   benches/formats.sh [--runs N] [--no-build] [--csv] [--no-double] [FILE[=CONFIG] ...]
+#   benches/formats.sh [--runs N] [--no-build] [--csv] [--shapes] [--no-double] [FILE[=CONFIG] ...]
 #
 #   FILE[=CONFIG]  recordings of any format bogieval reads, each with its own config (a
 #                  [channels] map) if it needs one; several files of the same recording in
@@ -12,6 +12,9 @@
 #   --csv          also that campaign written as CSV with a DAQ's column names and read
 #                  through the [channels] map `bogieval inspect` suggests for it (CSV columns
 #                  streamed as named signals, through the assembler)
+#   --shapes       also that campaign as CSV in the shapes of three exporters, each with its
+#                  map (tests/data/formats/generate_csv.py: DIAdem-like units row and decimal
+#                  commas, catman-like metadata block without a time column, ISO timestamps)
 #   --no-double    skip `cargo bench --bench assemble` (the in-memory format test double
 #                  against the MCAP fast path, on the MCAP campaign)
 #   --runs N       repetitions (default 3; the table shows the median)
@@ -21,15 +24,16 @@
 # binary. Exit: 0 every run finished; 1 a run failed or the files disagree; 2 usage error.
 set -euo pipefail
 
-runs=3 build=1 csv=0 double=1
+runs=3 build=1 csv=0 shapes=0 double=1
 files=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --runs) runs="${2:?--runs needs a number}"; shift ;;
     --no-build) build=0 ;;
     --csv) csv=1 ;;
+    --shapes) shapes=1 ;;
     --no-double) double=0 ;;
-    -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "formats.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
     *) files+=("$1") ;;
   esac
@@ -53,7 +57,7 @@ fi
 ensure_gnu_time
 
 # The 1 h campaign, made and named as benches/compare.sh does (so the two share it).
-if [ "${#files[@]}" = 0 ] || [ "$csv" = 1 ]; then
+if [ "${#files[@]}" = 0 ] || [ "$csv" = 1 ] || [ "$shapes" = 1 ]; then
   gen_key="$(fixture_key "$bin" "$repo")"
   mcap="$cache/campaign-3600s-seed1-${gen_key}.mcap"
   profile="$(python3 "$repo/benches/peer/schedule.py" 3600)"
@@ -67,8 +71,8 @@ if [ "${#files[@]}" = 0 ] || [ "$csv" = 1 ]; then
     mv "$part" "$mcap"
   fi
   [ "${#files[@]}" = 0 ] && files+=("$mcap")
-  if [ "$csv" = 1 ]; then
-    daq="$cache/campaign-3600s-seed1-${gen_key}-daq.csv"
+  daq="$cache/campaign-3600s-seed1-${gen_key}-daq.csv"
+  if [ "$csv" = 1 ] || [ "$shapes" = 1 ]; then
     if [ ! -s "$daq" ]; then
       say "   generating $daq (the same campaign as a CSV export with its own column names)"
       names="$cache/daq-names.toml"
@@ -79,9 +83,24 @@ if [ "${#files[@]}" = 0 ] || [ "$csv" = 1 ]; then
       rm -f "${part%.csv}.truth.json"
       mv "$part" "$daq"
     fi
+  fi
+  if [ "$csv" = 1 ]; then
     map="$cache/daq-map.toml"
     "$bin" inspect "$daq" --format json | python3 -c 'import json,sys; print(json.load(sys.stdin)["suggested_toml"])' > "$map"
     files+=("$daq=$map")
+  fi
+  if [ "$shapes" = 1 ]; then
+    gen_csv="$repo/tests/data/formats/generate_csv.py"
+    shape_dir="$cache/shapes-${gen_key}-$(sha256sum "$gen_csv" | cut -c1-8)"
+    if [ ! -s "$shape_dir/csv_iso.toml" ]; then
+      say "   generating the three exporter shapes of $daq in $shape_dir"
+      rm -rf "$shape_dir.part"; mkdir -p "$shape_dir.part"
+      python3 "$gen_csv" "$daq" "$shape_dir.part" >&2
+      rm -rf "$shape_dir"; mv "$shape_dir.part" "$shape_dir"
+    fi
+    for shape in diadem catman iso; do
+      files+=("$shape_dir/csv_$shape.csv=$shape_dir/csv_$shape.toml")
+    done
   fi
 fi
 

@@ -178,9 +178,10 @@ pub fn stream_recording(
             }
         }
         Format::Csv => {
-            let f =
-                csv::open_for_read(&map, &source, cfg).map_err(|_| NotStreamed("cannot open"))?;
-            assemble::stream(&f, &source, cfg, opts.strict, sink, &release_all)
+            let f = csv::open_for_read(&map, &source, cfg)
+                .map_err(|_| NotStreamed("cannot open"))?
+                .releasing(&release);
+            assemble::stream(&f, &source, cfg, opts.strict, sink, &|| {})
         }
         Format::Signals(fmt) => {
             let f = (fmt.open)(&map, &source).map_err(|_| NotStreamed("cannot open"))?;

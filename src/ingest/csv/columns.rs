@@ -55,7 +55,6 @@ enum Timing {
 }
 
 /// An opened CSV file (see the module docs).
-#[derive(Debug)]
 pub struct CsvColumns<'a> {
     source: String,
     bytes: &'a [u8],
@@ -75,6 +74,20 @@ pub struct CsvColumns<'a> {
     /// Whether a read's warnings carry the metadata lines (a read for a report; `inspect`
     /// shows them as the file's properties instead).
     pub(crate) note_metadata: bool,
+    /// Called with a byte offset once the text before it is read for good (a memory-mapped
+    /// file gives those pages back: 1 MB of CSV text is only about 25 000 rows).
+    release: Option<&'a (dyn Fn(usize) + Sync)>,
+}
+
+impl std::fmt::Debug for CsvColumns<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CsvColumns")
+            .field("source", &self.source)
+            .field("layout", &self.layout)
+            .field("timing", &self.timing)
+            .field("signals", &self.signals)
+            .finish_non_exhaustive()
+    }
 }
 
 /// A header cell's unit in brackets at its end (`AB1_Z [g]`, `Time (s)`), if it is one.
@@ -308,7 +321,14 @@ impl<'a> CsvColumns<'a> {
             start_ns,
             warnings,
             note_metadata: false,
+            release: None,
         })
+    }
+
+    /// Call `release` with a byte offset of the file as a read gets past it (see the field).
+    pub fn releasing(mut self, release: &'a (dyn Fn(usize) + Sync)) -> Self {
+        self.release = Some(release);
+        self
     }
 
     /// The metadata lines before the header, (key, value) as written.
@@ -481,15 +501,20 @@ impl CsvColumns<'_> {
         self.layout.decimal_comma
     }
 
-    /// Parse one batch: the cells of the wanted columns `cols` of every data row.
-    fn parse(&self, text: &[u8], cols: &[usize]) -> Parsed {
+    /// Parse one batch: the cells of the wanted columns `cols` of every data row, into `p`
+    /// (a spent batch whose buffers are used again: a read allocates a bounded number).
+    fn parse(&self, text: &[u8], cols: &[usize], mut p: Parsed) -> Parsed {
         let ncells = self.layout.names.len();
         let delim = self.layout.delim;
         let comma = self.decimal_comma();
-        let mut p = Parsed {
-            v: vec![Vec::with_capacity(text.len() / 32); cols.len()],
-            ..Parsed::default()
-        };
+        p.lines = 0;
+        p.row_line.clear();
+        p.t.clear();
+        p.err = None;
+        p.v.resize_with(cols.len(), Vec::new);
+        for v in &mut p.v {
+            v.clear();
+        }
         let bad_utf8 = std::str::from_utf8(text).err().map(|e| e.valid_up_to());
         let (tcol, to_s, stamps) = match self.timing {
             Timing::Seconds { col, to_s } => (Some(col), to_s, false),
@@ -758,7 +783,7 @@ impl Feed<'_> {
     }
 
     /// Put a batch's rows on the grid and hand them over.
-    fn feed(&mut self, p: Parsed, sink: &mut dyn PieceSink) -> Result<(), IngestError> {
+    fn feed(&mut self, p: &mut Parsed, sink: &mut dyn PieceSink) -> Result<(), IngestError> {
         let show = self.show();
         let n = p.row_line.len();
         for r in 0..n {
@@ -804,7 +829,7 @@ impl Feed<'_> {
             self.run_len += 1;
         }
         self.flush(sink)?;
-        if let Some(e) = p.err {
+        if let Some(e) = p.err.take() {
             let line = self.line_base + e.rel + 1;
             return Err(self.text_err(line, e.column, e.found, e.expected));
         }
@@ -863,26 +888,32 @@ impl SignalFile for CsvColumns<'_> {
         };
         let all = batches(&self.bytes[self.layout.body..]);
         let per_round = (2 * rayon::current_num_threads()).max(2);
-        let parse_round = |k: usize| -> Vec<Parsed> {
+        // Round k + 1 is parsed (in parallel) while round k is fed to the sink; the batches
+        // of round k - 1 lend their buffers.
+        let parse_round = |k: usize, spare: &mut Vec<Parsed>| -> Vec<Parsed> {
             use rayon::prelude::*;
             let from = (k * per_round).min(all.len());
             let to = ((k + 1) * per_round).min(all.len());
+            let bufs: Vec<Parsed> = (from..to).map(|_| spare.pop().unwrap_or_default()).collect();
             all[from..to]
                 .par_iter()
-                .map(|b| self.parse(b, &cols))
+                .zip(bufs)
+                .map(|(b, p)| self.parse(b, &cols, p))
                 .collect()
         };
         let rounds = all.len().div_ceil(per_round);
-        let mut current = parse_round(0);
+        let mut spare: Vec<Parsed> = Vec::new();
+        let mut current = parse_round(0, &mut spare);
         feed.start_clock(&current)?;
         for k in 0..rounds {
             let mut next: Vec<Parsed> = Vec::new();
+            let mut lend = std::mem::take(&mut spare);
             let fed = rayon::in_place_scope(|s| {
                 if k + 1 < rounds {
-                    s.spawn(|_| next = parse_round(k + 1));
+                    s.spawn(|_| next = parse_round(k + 1, &mut lend));
                 }
                 let mut r = Ok(());
-                for p in std::mem::take(&mut current) {
+                for p in &mut current {
                     r = feed.feed(p, sink);
                     if r.is_err() {
                         break;
@@ -891,6 +922,13 @@ impl SignalFile for CsvColumns<'_> {
                 r
             });
             fed?;
+            if let Some(release) = self.release {
+                let to = ((k + 1) * per_round).min(all.len());
+                let done: usize = all[..to].iter().map(|b| b.len()).sum();
+                release(self.layout.body + done);
+            }
+            spare = lend;
+            spare.append(&mut current);
             current = next;
         }
         if feed.rows < 2 {

@@ -295,8 +295,9 @@ pub fn inspect_path(path: &Path, cfg: &Config) -> Result<Inspection, IngestError
             }
         },
         Format::Csv => {
-            let f = CsvColumns::open(&map, &source, &cfg.channels)?;
-            inspect_signals_releasing(&f, &source, cfg, &release)
+            let upto = |u: usize| super::release_pages(&map, u);
+            let f = CsvColumns::open(&map, &source, &cfg.channels)?.releasing(&upto);
+            inspect_signals_releasing(&f, &source, cfg, &|| {})
         }
         Format::Signals(fmt) => {
             inspect_signals_releasing(&*(fmt.open)(&map, &source)?, &source, cfg, &release)

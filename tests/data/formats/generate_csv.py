@@ -30,12 +30,16 @@ formatting (not bogieval's writer), each with the map that reads it (`<name>.tom
 
 `expected_csv.json` says, for each file, how each column relates to the source (so the Rust
 test can check every sample without repeating this script) and the map it is read with.
+
+`generate_csv.py PLAIN.csv DIR` writes the three shapes of any recording given as a plain CSV
+(`bogieval fixture --out PLAIN.csv`; `time_s`, four accelerations, a sparse speed) into DIR,
+streaming: `benches/formats.sh --shapes` makes its 1 h files so.
 """
 import datetime as dt
 import json
 import os
+import sys
 
-from mcap.reader import make_reader
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.join(HERE, "source.mcap")
@@ -46,7 +50,10 @@ TOPICS = ["/accel/axle1", "/accel/axle2", "/accel/frame1", "/accel/frame2"]
 
 
 def read_source():
-    """The four channels (lists of floats) and the GPS samples (sample index, km/h)."""
+    """The source's rows: (sample index, [axle1, axle2, frame1, frame2] in m/s^2, speed in km/h
+    or None), in order."""
+    from mcap.reader import make_reader
+
     acc = {t: [] for t in TOPICS}
     gps = []
     with open(SOURCE, "rb") as f:
@@ -57,23 +64,41 @@ def read_source():
                 acc[channel.topic].append((data["t0_ns"], data["values"]))
             elif channel.topic == "/gps/speed":
                 gps.append((msg.log_time, data["speed_kmh"]))
-    out = {}
+    cols = {}
     for topic, blocks in acc.items():
         blocks.sort()
         n = 0
         for t0, values in blocks:  # contiguous, as the fixture writes them
             assert t0 == round(n * 1e9 / RATE), (topic, t0, n)
             n += len(values)
-        out[topic] = [v for _, vals in blocks for v in vals]
-    n = len(out[TOPICS[0]])
-    assert all(len(v) == n for v in out.values())
+        cols[topic] = [v for _, vals in blocks for v in vals]
+    n = len(cols[TOPICS[0]])
+    assert all(len(v) == n for v in cols.values())
     speed = {}
     for t_ns, v in gps:
         i = round(t_ns * RATE / 1e9)
         if i < n:  # a CSV row needs acceleration samples
             assert abs(i * 1e9 / RATE - t_ns) < 1e3, t_ns
             speed[i] = v
-    return out, n, speed
+    rows = [(i, [cols[t][i] for t in TOPICS], speed.get(i)) for i in range(n)]
+    return rows, n
+
+
+def rows_from_csv(path):
+    """The rows of a plain CSV (`time_s`, four accelerations in m/s^2, a sparse speed in km/h,
+    by position), as `bogieval fixture --out X.csv` writes them: for a long recording (the
+    bench's hour), streamed. Rows missing from the file (a gap) come back as None values."""
+    with open(path) as f:
+        f.readline()
+        nxt = 0
+        for line in f:
+            c = line.rstrip("\n").split(",")
+            i = round(float(c[0]) * RATE)
+            while nxt < i:
+                yield nxt, None, None
+                nxt += 1
+            yield i, [float(x) for x in c[1:5]], (float(c[5]) if c[5] else None)
+            nxt = i + 1
 
 
 def fixed(x, decimals, comma=False):
@@ -83,18 +108,16 @@ def fixed(x, decimals, comma=False):
     return s.replace(".", ",") if comma else s
 
 
-def write_diadem(acc, n, speed):
-    rows = ["Time;AB1_Z;AB2_Z;BF1_Z;BF2_Z;Speed", "s;m/s\u00b2;m/s\u00b2;g;g;km/h"]
-    for i in range(n):
-        cells = [fixed(i / RATE, 6, True),
-                 fixed(acc["/accel/axle1"][i], 3, True),
-                 fixed(acc["/accel/axle2"][i], 3, True),
-                 fixed(acc["/accel/frame1"][i] / G, 6, True),
-                 fixed(acc["/accel/frame2"][i] / G, 6, True),
-                 fixed(speed[i], 6, True) if i in speed else ""]
-        rows.append(";".join(cells))
-    with open(os.path.join(HERE, "csv_diadem.csv"), "wb") as f:
-        f.write(("\r\n".join(rows) + "\r\n").encode("cp1252"))
+def write_diadem(rows, out_dir):
+    with open(os.path.join(out_dir, "csv_diadem.csv"), "wb") as f:
+        f.write("Time;AB1_Z;AB2_Z;BF1_Z;BF2_Z;Speed\r\ns;m/s\u00b2;m/s\u00b2;g;g;km/h\r\n".encode("cp1252"))
+        for i, a, sp in rows:
+            if a is None:
+                continue  # a gap: the rows are not there
+            cells = [fixed(i / RATE, 6, True), fixed(a[0], 3, True), fixed(a[1], 3, True),
+                     fixed(a[2] / G, 6, True), fixed(a[3] / G, 6, True),
+                     fixed(sp, 6, True) if sp is not None else ""]
+            f.write((";".join(cells) + "\r\n").encode("cp1252"))
     return {
         "columns": {"AB1_Z": ["/accel/axle1", 1.0, 0.0005], "AB2_Z": ["/accel/axle2", 1.0, 0.0005],
                     "BF1_Z": ["/accel/frame1", 1.0 / G, 5e-7], "BF2_Z": ["/accel/frame2", 1.0 / G, 5e-7]},
@@ -102,8 +125,8 @@ def write_diadem(acc, n, speed):
     }
 
 
-def write_catman(acc, n, speed):
-    rows = [
+def write_catman(rows, out_dir):
+    head = [
         "catman Export\tbogieval test data",
         "Test\tMinden-Deutz bogie, run 7",
         "Start\t" + START.strftime("%Y-%m-%d %H:%M:%S"),
@@ -113,15 +136,15 @@ def write_catman(acc, n, speed):
         "AB1_Z\tAB2_Z\tFR1_Z\tFR2_Z\tGPS_Speed",
         "[m/s\u00b2]\t[m/s\u00b2]\t[mg]\t[mg]\t[km/h]",
     ]
-    for i in range(n):
-        cells = [fixed(acc["/accel/axle1"][i], 3),
-                 fixed(acc["/accel/axle2"][i], 3),
-                 fixed(acc["/accel/frame1"][i] / G * 1e3, 2),
-                 fixed(acc["/accel/frame2"][i] / G * 1e3, 2),
-                 fixed(speed[i], 6) if i in speed else ""]
-        rows.append("\t".join(cells))
-    with open(os.path.join(HERE, "csv_catman.csv"), "w", encoding="utf-8", newline="\n") as f:
-        f.write("\n".join(rows) + "\n")
+    with open(os.path.join(out_dir, "csv_catman.csv"), "w", encoding="utf-8", newline="\n") as f:
+        f.write("\n".join(head) + "\n")
+        for _i, a, sp in rows:
+            if a is None:
+                f.write("\t\t\t\t\n")  # a gap: no time column, so empty cells hold the place
+                continue
+            cells = [fixed(a[0], 3), fixed(a[1], 3), fixed(a[2] / G * 1e3, 2),
+                     fixed(a[3] / G * 1e3, 2), fixed(sp, 6) if sp is not None else ""]
+            f.write("\t".join(cells) + "\n")
     return {
         "columns": {"AB1_Z": ["/accel/axle1", 1.0, 0.0005], "AB2_Z": ["/accel/axle2", 1.0, 0.0005],
                     "FR1_Z": ["/accel/frame1", 1e3 / G, 0.005], "FR2_Z": ["/accel/frame2", 1e3 / G, 0.005]},
@@ -129,17 +152,17 @@ def write_catman(acc, n, speed):
     }
 
 
-def write_iso(acc, n, speed):
+def write_iso(rows, out_dir):
     names = ["axle box 1 (m/s^2)", "axle box 2 (m/s^2)", "frame 1 (m/s^2)", "frame 2 (m/s^2)"]
-    rows = ["Timestamp," + ",".join(names) + ",speed (m/s)"]
-    for i in range(n):
-        t = START + dt.timedelta(microseconds=round(i * 1e6 / RATE))
-        cells = [t.strftime("%Y-%m-%d %H:%M:%S.%f")]
-        cells += [fixed(acc[topic][i], 3) for topic in TOPICS]
-        cells.append(fixed(speed[i] / 3.6, 6) if i in speed else "")
-        rows.append(",".join(cells))
-    with open(os.path.join(HERE, "csv_iso.csv"), "w", encoding="utf-8", newline="\n") as f:
-        f.write("\n".join(rows) + "\n")
+    with open(os.path.join(out_dir, "csv_iso.csv"), "w", encoding="utf-8", newline="\n") as f:
+        f.write("Timestamp," + ",".join(names) + ",speed (m/s)\n")
+        for i, a, sp in rows:
+            if a is None:
+                continue
+            t = START + dt.timedelta(microseconds=round(i * 1e6 / RATE))
+            cells = [t.strftime("%Y-%m-%d %H:%M:%S.%f")] + [fixed(x, 3) for x in a]
+            cells.append(fixed(sp / 3.6, 6) if sp is not None else "")
+            f.write(",".join(cells) + "\n")
     return {
         "columns": {names[k]: [TOPICS[k], 1.0, 0.0005] for k in range(4)},
         "map": {"axle1": names[0], "axle2": names[1], "frame1": names[2], "frame2": names[3],
@@ -148,17 +171,29 @@ def write_iso(acc, n, speed):
     }
 
 
+SHAPES = [("csv_diadem.csv", write_diadem), ("csv_catman.csv", write_catman), ("csv_iso.csv", write_iso)]
+
+
+def write_map(out_dir, name, e):
+    with open(os.path.join(out_dir, name.replace(".csv", ".toml")), "w") as f:
+        f.write(f"# The channel map that reads {name} (tests/data/formats/generate_csv.py).\n")
+        for q, src in e["map"].items():
+            f.write(f"[channels.{q}]\nsource = {json.dumps(src)}\n")
+
+
 def main():
-    acc, n, speed = read_source()
+    if len(sys.argv) == 3:
+        # benches/formats.sh: the shapes of a long recording given as a plain CSV, into a folder.
+        src, out_dir = sys.argv[1], sys.argv[2]
+        for name, write in SHAPES:
+            write_map(out_dir, name, write(rows_from_csv(src), out_dir))
+        return
+    rows, n = read_source()
     expected = {"source": "source.mcap", "rate_hz": RATE, "samples": n, "g": G, "files": {}}
-    for name, write in [("csv_diadem.csv", write_diadem), ("csv_catman.csv", write_catman),
-                        ("csv_iso.csv", write_iso)]:
-        e = write(acc, n, speed)
+    for name, write in SHAPES:
+        e = write(rows, HERE)
         expected["files"][name] = e
-        with open(os.path.join(HERE, name.replace(".csv", ".toml")), "w") as f:
-            f.write(f"# The channel map that reads {name} (tests/data/formats/generate_csv.py).\n")
-            for q, src in e["map"].items():
-                f.write(f"[channels.{q}]\nsource = {json.dumps(src)}\n")
+        write_map(HERE, name, e)
     with open(os.path.join(HERE, "expected_csv.json"), "w") as f:
         json.dump(expected, f, indent=1)
         f.write("\n")
