@@ -1028,8 +1028,8 @@ mod tests {
         let mut k = Keep::default();
         f.read(&[0, 1], &mut k).unwrap();
         assert_eq!(k.0[0], (0, vec![0, 250_000_000, 500_000_000], vec![1.0, 2.0, 3.0]));
-        // `B` is not the speed column under this map: read as a block, NaN where empty.
-        assert!(k.0[1].2[0].is_nan() && k.0[1].2[1] == 50.0);
+        // `B` is in km/h: read as a speed, an empty cell no sample.
+        assert_eq!(k.0[1], (1, vec![250_000_000], vec![50.0]));
         assert!(f.properties().iter().any(|(k, v)| k == "sample rate" && v.contains("`Sample rate`")));
     }
 
