@@ -131,3 +131,55 @@ fn inspect_keeps_the_metadata_and_suggests_a_map_that_reads_the_file() {
     assert_eq!(rec.accel, want.accel);
     assert_eq!(rec.speed, want.speed);
 }
+
+/// A CSV at a rate that is not a whole number of Hz (5120/3 Hz), its times as our writer
+/// gives them and rounded to the microsecond as exporters do: streamed (not read whole first),
+/// with the MCAP twin's sequences and RMS.
+#[test]
+fn a_rate_that_is_not_whole_streams_with_the_twins_sequences() {
+    use bogieval::fixture::make::{WriteOptions, write_fixture};
+    use bogieval::fixture::{Effects, FixtureOptions, SpeedProfile};
+    let fs = 5120.0 / 3.0;
+    let mut cfg = Config::default();
+    cfg.simulation.output_rate_hz = fs;
+    cfg.simulation.internal_rate_hz = fs * (16384.0 / fs).ceil();
+    let o = FixtureOptions {
+        profile: SpeedProfile::parse("0-45:117").unwrap(),
+        seed: 11,
+        effects: Effects::default(),
+        ..FixtureOptions::default()
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let mcap = tmp.path().join("twin.mcap");
+    let csv = tmp.path().join("twin-csv.csv");
+    write_fixture(&cfg, &o, &mcap, &WriteOptions::default()).unwrap();
+    write_fixture(&cfg, &o, &csv, &WriteOptions::default()).unwrap();
+    // The same rows, times to the microsecond.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut us = String::new();
+    for (i, line) in text.lines().enumerate() {
+        match line.split_once(',') {
+            Some((t, rest)) if i > 0 => {
+                us.push_str(&format!("{:.6},{rest}\n", t.parse::<f64>().unwrap()))
+            }
+            _ => us.push_str(&format!("{line}\n")),
+        }
+    }
+    let csv_us = tmp.path().join("twin-us.csv");
+    std::fs::write(&csv_us, us).unwrap();
+    let ro = ReadOptions::default();
+    let m0 = measure(&read_recording(&mcap, &cfg, &ro).unwrap(), &cfg).unwrap();
+    assert_eq!(m0.sequences.len(), 2);
+    for path in [&csv, &csv_us] {
+        let (m, _, _) = measure_path(path, &cfg, &ro).expect("streamed");
+        assert!((m.sample_rate_hz - fs).abs() < 1e-6 * fs, "{}", m.sample_rate_hz);
+        assert_eq!(m.sequences.len(), m0.sequences.len());
+        for (s, s0) in m.sequences.iter().zip(&m0.sequences) {
+            assert!((s.t_start_s - s0.t_start_s).abs() < 1e-3);
+            for c in CHANNELS {
+                let dev = (s.rms.get(c) - s0.rms.get(c)).abs() / s0.rms.get(c);
+                assert!(dev < 1e-5, "{} {c}: {dev:e}", path.display());
+            }
+        }
+    }
+}

@@ -752,7 +752,7 @@ impl Feed<'_> {
             return Ok(());
         }
         if self.tcol.is_none() {
-            self.clock = Some(Clock::new(0, self.rate_hz).expect("checked at open"));
+            self.clock = Some(Clock::new(0, self.rate_hz, true).expect("checked at open"));
             return Ok(());
         }
         let mut probe: Vec<i64> = Vec::new();
@@ -772,8 +772,8 @@ impl Feed<'_> {
             return Ok(());
         };
         // Fewer than two rows in order: the next row's order error (or too few rows) says it.
-        let rate = estimate_rate(&probe).map_or(1.0, |r| r.0);
-        let clock = Clock::new(t0, rate).map_err(|e| {
+        let (rate, exact) = estimate_rate(&probe).unwrap_or((1.0, true));
+        let clock = Clock::new(t0, rate, exact).map_err(|e| {
             let (found, expected) = e.words();
             self.text_err(last_line, self.tcol, found, expected)
         })?;

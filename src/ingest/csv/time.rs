@@ -200,24 +200,41 @@ impl TimeProblem {
     }
 }
 
+/// Rows between two refinements of a rate that is not a whole number of Hz.
+const REFINE_ROWS: i64 = 1024;
+
 /// Puts rows on the grid `t0 + k / rate`: each row's time must lie within 0.2 samples of a
 /// sample after the previous row's; whole samples skipped are a gap.
+///
+/// A rate that is not a whole number of Hz is only known to the precision of the first rows'
+/// times (about 3e-8 for 4096 rows of 5120/3 Hz written to the microsecond), which puts rows
+/// hours in off their sample; so the rate rows are placed by is refined from the span every
+/// [`REFINE_ROWS`] rows, as the grid does for one-sample layouts, while the rate handed on
+/// (`rate_hz`, fixed before the first block) stays the first estimate. The recording's time
+/// axis is then off the file's by that estimate's error (0.1 ms an hour in that case).
 #[derive(Debug, Clone)]
 pub(crate) struct Clock {
     pub t0_ns: i64,
     pub rate_hz: f64,
+    /// The rate rows are placed by.
+    place_hz: f64,
+    /// Whether `rate_hz` is exact (a whole number, or given), so never refined.
+    exact: bool,
     /// The last row's sample, time and line.
     last: Option<(i64, i64, usize)>,
 }
 
 impl Clock {
-    pub(crate) fn new(t0_ns: i64, rate_hz: f64) -> Result<Clock, TimeProblem> {
+    /// A clock at `rate_hz`, exact (given, or snapped to a whole number) or not (refined).
+    pub(crate) fn new(t0_ns: i64, rate_hz: f64, exact: bool) -> Result<Clock, TimeProblem> {
         if !(rate_hz.is_finite() && rate_hz > 0.0 && rate_hz <= MAX_RATE_HZ) {
             return Err(TimeProblem::BadRate { found_hz: rate_hz });
         }
         Ok(Clock {
             t0_ns,
             rate_hz,
+            place_hz: rate_hz,
+            exact,
             last: None,
         })
     }
@@ -239,7 +256,7 @@ impl Clock {
                 equal: ns == pns,
             });
         }
-        let pos = (ns - self.t0_ns) as f64 * self.rate_hz / 1e9;
+        let pos = (ns - self.t0_ns) as f64 * self.place_hz / 1e9;
         let k = pos.round();
         let off = pos - k;
         let k = k as i64;
@@ -247,8 +264,11 @@ impl Clock {
             return Err(TimeProblem::OffGrid {
                 t: show(ns),
                 offset: off,
-                rate_hz: self.rate_hz,
+                rate_hz: self.place_hz,
             });
+        }
+        if !self.exact && k > 0 && k % REFINE_ROWS == 0 && ns > self.t0_ns {
+            self.place_hz = k as f64 * 1e9 / (ns - self.t0_ns) as f64;
         }
         if let Some((pk, _, _)) = self.last {
             let gap_s = (k - pk - 1) as f64 / self.rate_hz;
@@ -335,7 +355,7 @@ mod tests {
     #[test]
     fn the_clock_names_what_is_wrong() {
         let show = |ns: i64| format!("{} s", ns as f64 / 1e9);
-        let mut c = Clock::new(0, 100.0).unwrap();
+        let mut c = Clock::new(0, 100.0, true).unwrap();
         assert_eq!(c.place(0, 2, show), Ok(0));
         assert_eq!(c.place(10_000_000, 3, show), Ok(1));
         assert_eq!(c.place(40_000_000, 4, show), Ok(4));
@@ -350,7 +370,26 @@ mod tests {
         assert_eq!(e.words().0, "time 0.0549 s lies 0.490 samples off the 100 Hz grid");
         let e = c.place(4_000_000_000_000, 5, show).unwrap_err();
         assert!(e.words().0.starts_with("a gap of 3999.950 s"), "{e:?}");
-        assert!(Clock::new(0, 1e9).is_err());
+        assert!(Clock::new(0, 1e9, true).is_err());
         assert_eq!(c.time_of(3), 30_000_000);
+    }
+
+    #[test]
+    fn a_rate_that_is_not_whole_holds_for_four_hours_of_microsecond_times() {
+        let rate = 5120.0 / 3.0;
+        let t = |i: i64| ((i as f64 * 1e6 / rate).round() as i64) * 1000;
+        let probe: Vec<i64> = (0..RATE_PROBE_ROWS as i64).map(t).collect();
+        let (est, snapped) = estimate_rate(&probe).unwrap();
+        assert!(!snapped && (est - rate).abs() < 1e-6 * rate, "{est}");
+        let mut c = Clock::new(0, est, snapped).unwrap();
+        let show = |ns: i64| format!("{ns}");
+        let n = (4.0 * 3600.0 * rate) as i64;
+        for i in 0..n {
+            assert_eq!(c.place(t(i), i as usize, show), Ok(i), "row {i}");
+        }
+        // Without the refinement the first estimate's error puts the end off its sample.
+        let mut fixed = Clock::new(0, est, true).unwrap();
+        let ends_off = (0..n).any(|i| fixed.place(t(i), 0, show).is_err());
+        assert!(ends_off, "estimate {est} Hz, true {rate} Hz");
     }
 }
