@@ -17,8 +17,9 @@
 //! A separate GPS file's times, plus `channels.gps_time_offset_s`, are put on the recording's
 //! time base: a GPS CSV's `time_s` is taken as s from the recording's first sample; NMEA times
 //! are UTC, so with an MCAP recording (absolute `log_time`, ns since the Unix epoch) they are
-//! aligned by subtracting the recording's start, and with a CSV recording (relative time only)
-//! the first fix is taken as the recording's start, with a warning saying so.
+//! aligned by subtracting the recording's start (so too with a CSV recording of timestamps),
+//! and with a recording of relative time only (a CSV time column in s) the first fix is taken
+//! as the recording's start, with a warning saying so.
 
 pub mod assemble;
 mod block_map;

@@ -7,10 +7,9 @@
 //!   ROS 2 (CDR), protobuf and JSON messages ([`MCAP_SIGNALS`]) and from there through the
 //!   channel map like any file of named signals. The choice is made per file by
 //!   [`mcap_route`], from the topics the map names (see there).
-//! - **CSV** (`.csv`, `.txt`, `.tsv`; text has no magic): bogieval's own reader
-//!   ([`super::csv`]) when the config has no `[channels.<q>]` table; with one, the columns are
-//!   read as named signals ([`super::csv::columns`]) so that `source`, `unit` and `sign` apply
-//!   as in every other format.
+//! - **CSV** (`.csv`, `.txt`, `.tsv`; text has no magic): the columns are read as named
+//!   signals ([`super::csv::columns`]), with or without a `[channels.<q>]` table, so that
+//!   `source`, `unit` and `sign` apply as in every other format.
 //! - **Formats of named signals** ([`SIGNAL_FORMATS`]): each a [`SignalFormat`] line giving its
 //!   name, extensions, magic test and `open`; the file then goes through
 //!   [`super::assemble`].
