@@ -536,10 +536,7 @@ impl CsvColumns<'_> {
             expected: expected.to_string(),
         };
         while at < text.len() {
-            let end = text[at..]
-                .iter()
-                .position(|&b| b == b'\n')
-                .map_or(text.len(), |k| at + k);
+            let end = memchr::memchr(b'\n', &text[at..]).map_or(text.len(), |k| at + k);
             let mut line = &text[at..end];
             let line_start = at;
             at = end + 1;
@@ -566,7 +563,12 @@ impl CsvColumns<'_> {
                 continue;
             }
             cells.clear();
-            cells.extend(line.split(|&b| b == delim));
+            let mut from = 0;
+            for k in memchr::memchr_iter(delim, line) {
+                cells.push(&line[from..k]);
+                from = k + 1;
+            }
+            cells.push(&line[from..]);
             if cells.len() != ncells {
                 let l = String::from_utf8_lossy(line);
                 let (found, expected) = cell_count_problem(&l, cells.len(), ncells, delim as char);
