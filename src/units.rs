@@ -211,7 +211,14 @@ mod tests {
             assert_eq!(parse_accel_unit(s), None, "{s}");
         }
         // As DAQ exports write them: in brackets, with `**`, as m/s/s, in parentheses.
-        for s in ["[m/s\u{b2}]", "(m/s^2)", "m/s**2", "m/s/s", "m/(s^2)", "[m/s2]"] {
+        for s in [
+            "[m/s\u{b2}]",
+            "(m/s^2)",
+            "m/s**2",
+            "m/s/s",
+            "m/(s^2)",
+            "[m/s2]",
+        ] {
             assert_eq!(parse_accel_unit(s).map(|u| u.name), Some("m/s^2"), "{s}");
         }
         assert_eq!(parse_accel_unit("[g]").unwrap().name, "g");

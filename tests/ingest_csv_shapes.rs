@@ -71,19 +71,26 @@ fn every_shape_holds_the_source_and_gives_its_sequences() {
         }
         assert_eq!(rec.speed.len(), src.speed.len(), "{name}: 1 Hz GPS");
         for (a, b) in rec.speed.iter().zip(&src.speed) {
-            assert!((a.t_s - b.t_s).abs() < 1e-6 && (a.speed_kmh - b.speed_kmh).abs() < 1e-4, "{name}: {a:?} {b:?}");
+            assert!(
+                (a.t_s - b.t_s).abs() < 1e-6 && (a.speed_kmh - b.speed_kmh).abs() < 1e-4,
+                "{name}: {a:?} {b:?}"
+            );
         }
         if let Some(start) = e.get("start_utc") {
             let ins = inspect_path(&path, &cfg).unwrap();
             assert_eq!(ins.start_utc.as_deref(), start.as_str(), "{name}");
         }
         let m = measure(&rec, &cfg).unwrap();
-        let (streamed, _, _) =
-            measure_path(&path, &cfg, &ReadOptions::default()).unwrap_or_else(|| panic!("{name}: not streamed"));
+        let (streamed, _, _) = measure_path(&path, &cfg, &ReadOptions::default())
+            .unwrap_or_else(|| panic!("{name}: not streamed"));
         for mm in [&m, &streamed] {
             assert_eq!(mm.sequences.len(), m0.sequences.len(), "{name}");
             for (s, s0) in mm.sequences.iter().zip(&m0.sequences) {
-                assert_eq!((s.t_start_s, s.speed_kmh), (s0.t_start_s, s0.speed_kmh), "{name}");
+                assert_eq!(
+                    (s.t_start_s, s.speed_kmh),
+                    (s0.t_start_s, s0.speed_kmh),
+                    "{name}"
+                );
                 for c in CHANNELS {
                     let dev = (s.rms.get(c) - s0.rms.get(c)).abs() / s0.rms.get(c);
                     assert!(dev < 1e-6, "{name} {c} at {} s: {dev:e}", s.t_start_s);
@@ -109,7 +116,11 @@ fn inspect_keeps_the_metadata_and_suggests_a_map_that_reads_the_file() {
     };
     assert_eq!(get("Test"), Some("Minden-Deutz bogie, run 7"));
     assert_eq!(get("Start"), Some("2026-05-04 08:00:00"));
-    assert!(get("sample rate").unwrap().contains("2048 Hz, from the metadata `Sample rate`"));
+    assert!(
+        get("sample rate")
+            .unwrap()
+            .contains("2048 Hz, from the metadata `Sample rate`")
+    );
     assert_eq!(ins.signals.len(), 5);
     assert_eq!(ins.signals[2].unit.as_deref(), Some("[mg]"));
     // The speed column is sparse: 50 fixes, not a sample per row.
@@ -117,7 +128,9 @@ fn inspect_keeps_the_metadata_and_suggests_a_map_that_reads_the_file() {
     let rec = read_recording(&path, &map_of("csv_catman.csv"), &ReadOptions::default()).unwrap();
     assert_eq!(rec.len(), 102_400);
     assert!(
-        rec.warnings.iter().any(|w| w.contains("`Test` = `Minden-Deutz bogie, run 7`")),
+        rec.warnings
+            .iter()
+            .any(|w| w.contains("`Test` = `Minden-Deutz bogie, run 7`")),
         "the metadata goes to the report's input table: {:?}",
         rec.warnings
     );
@@ -172,7 +185,11 @@ fn a_rate_that_is_not_whole_streams_with_the_twins_sequences() {
     assert_eq!(m0.sequences.len(), 2);
     for path in [&csv, &csv_us] {
         let (m, _, _) = measure_path(path, &cfg, &ro).expect("streamed");
-        assert!((m.sample_rate_hz - fs).abs() < 1e-6 * fs, "{}", m.sample_rate_hz);
+        assert!(
+            (m.sample_rate_hz - fs).abs() < 1e-6 * fs,
+            "{}",
+            m.sample_rate_hz
+        );
         assert_eq!(m.sequences.len(), m0.sequences.len());
         for (s, s0) in m.sequences.iter().zip(&m0.sequences) {
             assert!((s.t_start_s - s0.t_start_s).abs() < 1e-3);

@@ -147,9 +147,7 @@ pub fn stream_recording(
     }
     let source = path.display().to_string();
     let opened = open(path, &source).map_err(|_| NotStreamed("cannot open"))?;
-    let map = opened
-        .map(&source)
-        .map_err(|_| NotStreamed("cannot map"))?;
+    let map = opened.map(&source).map_err(|_| NotStreamed("cannot map"))?;
     let release = |upto: usize| release_pages(&map, upto);
     let release_all = || release_pages(&map, map.len());
     match opened.format {

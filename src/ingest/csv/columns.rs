@@ -38,8 +38,21 @@ const BATCH_BYTES: usize = 1 << 20;
 /// Header cells that name a time column when `channels.time_column` is not in the header
 /// (compared without case, a bracketed unit after them ignored).
 const TIME_NAMES: &[&str] = &[
-    "time", "t", "zeit", "timestamp", "time stamp", "datetime", "date/time", "date time",
-    "time_s", "zeit_s", "abs time", "absolute time", "relative time", "time_abs", "time_rel",
+    "time",
+    "t",
+    "zeit",
+    "timestamp",
+    "time stamp",
+    "datetime",
+    "date/time",
+    "date time",
+    "time_s",
+    "zeit_s",
+    "abs time",
+    "absolute time",
+    "relative time",
+    "time_abs",
+    "time_rel",
     "date",
 ];
 
@@ -124,7 +137,11 @@ impl<'a> CsvColumns<'a> {
         let mut expected = vec![cfg.time_column.clone()];
         for c in CHANNELS {
             let q = Quantity::Accel(c);
-            expected.push(cfg.map(q).map_or(cfg.column(q), |m| m.source.trim()).to_string());
+            expected.push(
+                cfg.map(q)
+                    .map_or(cfg.column(q), |m| m.source.trim())
+                    .to_string(),
+            );
         }
         let l = layout::find(bytes, source, &accel_names, &expected.join(", "))?;
         let names = &l.names;
@@ -194,10 +211,7 @@ impl<'a> CsvColumns<'a> {
                                     line,
                                     column: Some(label(names, col)),
                                     found: format!("unit `{}` for the time column", short(&u)),
-                                    expected: format!(
-                                        "a time unit: {}",
-                                        units::TIME_SPELLINGS
-                                    ),
+                                    expected: format!("a time unit: {}", units::TIME_SPELLINGS),
                                 });
                             }
                         },
@@ -689,7 +703,13 @@ struct Feed<'s> {
 }
 
 impl Feed<'_> {
-    fn text_err(&self, line: usize, column: Option<usize>, found: String, expected: String) -> IngestError {
+    fn text_err(
+        &self,
+        line: usize,
+        column: Option<usize>,
+        found: String,
+        expected: String,
+    ) -> IngestError {
         IngestError::Text {
             file: self.source.to_string(),
             line,
@@ -896,7 +916,9 @@ impl SignalFile for CsvColumns<'_> {
             use rayon::prelude::*;
             let from = (k * per_round).min(all.len());
             let to = ((k + 1) * per_round).min(all.len());
-            let bufs: Vec<Parsed> = (from..to).map(|_| spare.pop().unwrap_or_default()).collect();
+            let bufs: Vec<Parsed> = (from..to)
+                .map(|_| spare.pop().unwrap_or_default())
+                .collect();
             all[from..to]
                 .par_iter()
                 .zip(bufs)
@@ -996,7 +1018,10 @@ mod tests {
         let mut k = Keep::default();
         f.read(&[1, 0], &mut k).unwrap();
         assert_eq!(k.0.len(), 2);
-        assert_eq!(k.0[0], (1, vec![10_000_000_000, 10_500_000_000], vec![0.5, -0.25]));
+        assert_eq!(
+            k.0[0],
+            (1, vec![10_000_000_000, 10_500_000_000], vec![0.5, -0.25])
+        );
         assert_eq!(k.0[1], (0, vec![10_500_000_000], vec![120.5]));
     }
 
@@ -1029,10 +1054,17 @@ mod tests {
         assert_eq!(f.signals()[0].rate_hz, Some(4.0));
         let mut k = Keep::default();
         f.read(&[0, 1], &mut k).unwrap();
-        assert_eq!(k.0[0], (0, vec![0, 250_000_000, 500_000_000], vec![1.0, 2.0, 3.0]));
+        assert_eq!(
+            k.0[0],
+            (0, vec![0, 250_000_000, 500_000_000], vec![1.0, 2.0, 3.0])
+        );
         // `B` is in km/h: read as a speed, an empty cell no sample.
         assert_eq!(k.0[1], (1, vec![250_000_000], vec![50.0]));
-        assert!(f.properties().iter().any(|(k, v)| k == "sample rate" && v.contains("`Sample rate`")));
+        assert!(
+            f.properties()
+                .iter()
+                .any(|(k, v)| k == "sample rate" && v.contains("`Sample rate`"))
+        );
     }
 
     #[test]
@@ -1046,7 +1078,11 @@ mod tests {
         // Two blocks: a gap of two samples at 4 Hz.
         assert_eq!(
             k.0[0],
-            (0, vec![t0, t0 + 250_000_000, t0 + 500_000_000], vec![1.0, 2.0, 3.0])
+            (
+                0,
+                vec![t0, t0 + 250_000_000, t0 + 500_000_000],
+                vec![1.0, 2.0, 3.0]
+            )
         );
         assert_eq!(k.0[1], (0, vec![t0 + 1_250_000_000], vec![4.0]));
     }

@@ -80,7 +80,9 @@ pub(crate) fn skipped(l: &str) -> bool {
 }
 
 fn cells(l: &str, delim: u8) -> Vec<String> {
-    l.split(delim as char).map(|c| clean(c).to_string()).collect()
+    l.split(delim as char)
+        .map(|c| clean(c).to_string())
+        .collect()
 }
 
 /// Whether a line is data: every non-empty cell a number (a decimal comma with `;` or tab) or
@@ -113,12 +115,11 @@ fn key_value(l: &str) -> (String, String) {
     let l = l.trim();
     for sep in ['\t', ';', ','] {
         if let Some((k, v)) = l.split_once(sep) {
-            let rest: Vec<&str> = v
-                .split(sep)
-                .map(clean)
-                .filter(|c| !c.is_empty())
-                .collect();
-            return (clean(k).trim_end_matches(':').trim().to_string(), rest.join(" "));
+            let rest: Vec<&str> = v.split(sep).map(clean).filter(|c| !c.is_empty()).collect();
+            return (
+                clean(k).trim_end_matches(':').trim().to_string(),
+                rest.join(" "),
+            );
         }
     }
     for sep in [':', '='] {
@@ -232,7 +233,11 @@ pub(crate) fn find(
                         found: format!(
                             "no header row above the data: line{} {} hold{} no row of {} cells naming the columns",
                             if a == b { "" } else { "s" },
-                            if a == b { a.to_string() } else { format!("{a}-{b}") },
+                            if a == b {
+                                a.to_string()
+                            } else {
+                                format!("{a}-{b}")
+                            },
                             if a == b { "s" } else { "" },
                             data_cells.unwrap_or(0),
                         ),
@@ -365,19 +370,32 @@ mod tests {
 
     #[test]
     fn what_is_refused() {
-        let e = find(b"", "x.csv", &names(), "a, b").unwrap_err().to_string();
+        let e = find(b"", "x.csv", &names(), "a, b")
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "x.csv: empty file: expected a header row and data rows");
         let e = find(b"# c\n\n", "x.csv", &names(), "a, b")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("no header row: the file holds only comments"), "{e}");
+        assert!(
+            e.contains("no header row: the file holds only comments"),
+            "{e}"
+        );
         let e = find(b"1;2\n3;4\n", "x.csv", &names(), "a, b")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("line 1: no header row (`1;2` looks like data)"), "{e}");
-        let e = find(b"Sample rate;2048\nStart;now\n1;2;3\n", "x.csv", &names(), "a, b")
-            .unwrap_err()
-            .to_string();
+        assert!(
+            e.contains("line 1: no header row (`1;2` looks like data)"),
+            "{e}"
+        );
+        let e = find(
+            b"Sample rate;2048\nStart;now\n1;2;3\n",
+            "x.csv",
+            &names(),
+            "a, b",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             e.contains("line 3: no header row above the data: lines 1-2 hold no row of 3 cells"),
             "{e}"

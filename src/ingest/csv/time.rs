@@ -156,10 +156,24 @@ pub(crate) fn estimate_rate(ns: &[i64]) -> Option<(f64, bool)> {
 /// expected). `t` shows a time as the file has it.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum TimeProblem {
-    Order { t: String, prev: String, prev_line: usize, equal: bool },
-    OffGrid { t: String, offset: f64, rate_hz: f64 },
-    GapTooLong { t: String, gap_s: f64 },
-    BadRate { found_hz: f64 },
+    Order {
+        t: String,
+        prev: String,
+        prev_line: usize,
+        equal: bool,
+    },
+    OffGrid {
+        t: String,
+        offset: f64,
+        rate_hz: f64,
+    },
+    GapTooLong {
+        t: String,
+        gap_s: f64,
+    },
+    BadRate {
+        found_hz: f64,
+    },
 }
 
 impl TimeProblem {
@@ -312,13 +326,28 @@ mod tests {
         }
         assert_eq!(ts("2025-06-15 10:00:00.000488"), Some(base + 488_000));
         assert_eq!(ts("2025-06-15T10:00:00,5"), Some(base + 500_000_000));
-        assert_eq!(ts("2025-06-15T10:00:00.123456789"), Some(base + 123_456_789));
-        assert_eq!(ts("2024-02-29 00:00:00"), Some(days_from_civil(2024, 2, 29) * 86_400_000_000_000));
+        assert_eq!(
+            ts("2025-06-15T10:00:00.123456789"),
+            Some(base + 123_456_789)
+        );
+        assert_eq!(
+            ts("2024-02-29 00:00:00"),
+            Some(days_from_civil(2024, 2, 29) * 86_400_000_000_000)
+        );
         for s in [
-            "", "0.5", "2025-06-15", "2025-13-01 00:00:00", "2025-02-29 00:00:00",
-            "2025-06-15 24:00:00", "2025-06-15 10:00:60", "2025-06-15 10:00:00.",
-            "2025-06-15 10:00:00 UTC", "2025-06-15x10:00:00", "15.06.25 10:00:00",
-            "2025-06-15T10:00:00+2", "1e5",
+            "",
+            "0.5",
+            "2025-06-15",
+            "2025-13-01 00:00:00",
+            "2025-02-29 00:00:00",
+            "2025-06-15 24:00:00",
+            "2025-06-15 10:00:60",
+            "2025-06-15 10:00:00.",
+            "2025-06-15 10:00:00 UTC",
+            "2025-06-15x10:00:00",
+            "15.06.25 10:00:00",
+            "2025-06-15T10:00:00+2",
+            "1e5",
         ] {
             assert_eq!(ts(s), None, "{s}");
         }
@@ -367,7 +396,10 @@ mod tests {
         let e = c.place(40_000_000, 5, show).unwrap_err();
         assert!(e.words().0.starts_with("duplicated time"), "{e:?}");
         let e = c.place(54_900_000, 5, show).unwrap_err();
-        assert_eq!(e.words().0, "time 0.0549 s lies 0.490 samples off the 100 Hz grid");
+        assert_eq!(
+            e.words().0,
+            "time 0.0549 s lies 0.490 samples off the 100 Hz grid"
+        );
         let e = c.place(4_000_000_000_000, 5, show).unwrap_err();
         assert!(e.words().0.starts_with("a gap of 3999.950 s"), "{e:?}");
         assert!(Clock::new(0, 1e9, true).is_err());
