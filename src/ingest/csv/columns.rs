@@ -492,6 +492,22 @@ struct Parsed {
     err: Option<LineError>,
 }
 
+/// `p` ended at its first bad line: the rows before it kept, the error set.
+fn stop(mut p: Parsed, e: LineError) -> Parsed {
+    let n = p.row_line.len();
+    p.t.truncate(n);
+    for v in &mut p.v {
+        v.truncate(n);
+    }
+    p.err = Some(e);
+    p
+}
+
+/// A cell's bytes quoted in a message.
+fn quote(cell: &[u8]) -> String {
+    short(&String::from_utf8_lossy(cell))
+}
+
 /// Cut `body` into batches of whole lines, each about [`BATCH_BYTES`].
 fn batches(body: &[u8]) -> Vec<&[u8]> {
     let mut out = Vec::new();
@@ -564,13 +580,15 @@ impl CsvColumns<'_> {
                 && bad < line_start + line.len() + 1
             {
                 let e = std::str::from_utf8(&text[line_start..end]).unwrap_err();
-                p.err = Some(err(
-                    this,
-                    None,
-                    format!("bytes that are not UTF-8 text ({e})"),
-                    "a text file (UTF-8 or ASCII)",
-                ));
-                return p;
+                return stop(
+                    p,
+                    err(
+                        this,
+                        None,
+                        format!("bytes that are not UTF-8 text ({e})"),
+                        "a text file (UTF-8 or ASCII)",
+                    ),
+                );
             }
             let trimmed = line.trim_ascii_start();
             if trimmed.is_empty() || trimmed[0] == b'#' || line.trim_ascii().is_empty() {
@@ -586,8 +604,7 @@ impl CsvColumns<'_> {
             if cells.len() != ncells {
                 let l = String::from_utf8_lossy(line);
                 let (found, expected) = cell_count_problem(&l, cells.len(), ncells, delim as char);
-                p.err = Some(err(this, None, found, &expected));
-                return p;
+                return stop(p, err(this, None, found, &expected));
             }
             if let Some(tc) = tcol {
                 let cell = clean_bytes(cells[tc]);
@@ -595,40 +612,35 @@ impl CsvColumns<'_> {
                     match parse_timestamp(cell) {
                         Some(ns) => ns,
                         None => {
-                            p.err = Some(err(
-                                this,
-                                Some(tc),
-                                format!(
-                                    "`{}` is not a timestamp",
-                                    short(&String::from_utf8_lossy(cell))
+                            return stop(
+                                p,
+                                err(
+                                    this,
+                                    Some(tc),
+                                    format!("`{}` is not a timestamp", quote(cell)),
+                                    "a timestamp as on the first row (`YYYY-MM-DD hh:mm:ss.ffffff`)",
                                 ),
-                                "a timestamp as on the first row (`YYYY-MM-DD hh:mm:ss.ffffff`)",
-                            ));
-                            return p;
+                            );
                         }
                     }
                 } else {
                     let Some(t) = parse_num_bytes(cell, comma) else {
-                        p.err = Some(err(
-                            this,
-                            Some(tc),
-                            format!(
-                                "`{}` is not a number",
-                                short(&String::from_utf8_lossy(cell))
+                        return stop(
+                            p,
+                            err(
+                                this,
+                                Some(tc),
+                                format!("`{}` is not a number", quote(cell)),
+                                number_expected,
                             ),
-                            number_expected,
-                        ));
-                        return p;
+                        );
                     };
                     let ns = t * to_s * 1e9;
                     if !(ns.is_finite() && ns.abs() < 9.2e18) {
-                        p.err = Some(err(
-                            this,
-                            Some(tc),
-                            format!("time `{t}`"),
-                            "a finite time in s",
-                        ));
-                        return p;
+                        return stop(
+                            p,
+                            err(this, Some(tc), format!("time `{t}`"), "a finite time in s"),
+                        );
                     }
                     ns.round() as i64
                 };
@@ -642,35 +654,28 @@ impl CsvColumns<'_> {
                     match parse_num_bytes(cell, comma) {
                         Some(v) => v,
                         None => {
-                            p.err = Some(err(
-                                this,
-                                Some(c),
-                                format!(
-                                    "`{}` is not a number",
-                                    short(&String::from_utf8_lossy(cell))
+                            return stop(
+                                p,
+                                err(
+                                    this,
+                                    Some(c),
+                                    format!("`{}` is not a number", quote(cell)),
+                                    number_expected,
                                 ),
-                                number_expected,
-                            ));
-                            p.t.truncate(p.row_line.len());
-                            for col in &mut p.v {
-                                col.truncate(p.row_line.len());
-                            }
-                            return p;
+                            );
                         }
                     }
                 };
                 if Some(c) == self.speed_col && !v.is_finite() && !cell.is_empty() {
-                    p.err = Some(err(
-                        this,
-                        Some(c),
-                        format!("speed `{}`", short(&String::from_utf8_lossy(cell))),
-                        "a finite speed (leave the cell empty where the GPS had no update)",
-                    ));
-                    p.t.truncate(p.row_line.len());
-                    for col in &mut p.v {
-                        col.truncate(p.row_line.len());
-                    }
-                    return p;
+                    return stop(
+                        p,
+                        err(
+                            this,
+                            Some(c),
+                            format!("speed `{}`", quote(cell)),
+                            "a finite speed (leave the cell empty where the GPS had no update)",
+                        ),
+                    );
                 }
                 p.v[k].push(v);
             }
