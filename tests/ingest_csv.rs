@@ -224,3 +224,81 @@ fn absurd_rate_from_times_is_refused() {
     let e = err(&text);
     assert!(e.contains("times spaced for a sample rate of 1000000000 Hz, expected a sample rate up to 100000 Hz"), "{e}");
 }
+
+/// The same 40 rows at 100 Hz as DAQ software may write them.
+fn daq_rows(head: &str, time: impl Fn(usize) -> String, d: &str) -> String {
+    let mut s = head.to_string();
+    for i in 0..40 {
+        s.push_str(&format!("{}{d}{i}{d}1{d}2{d}3\n", time(i)));
+    }
+    s
+}
+
+#[test]
+fn units_from_a_units_row_or_the_header_cell() {
+    // Time in ms, axle1 in g from the units row.
+    let text = daq_rows(
+        "time_s;axle1;axle2;frame1;frame2\nms;g;m/s^2;m/s^2;m/s^2\n",
+        |i| format!("{}", i * 10),
+        ";",
+    );
+    let rec = read(&text).unwrap();
+    assert_eq!(rec.sample_rate_hz, 100.0);
+    assert_eq!(rec.accel.axle1[3], (3.0 * 9.80665f64) as f32);
+    assert_eq!(rec.accel.axle2[3], 1.0);
+    // Units in brackets in the header cells; the time column found by its name.
+    let text = daq_rows(
+        "Time [s],axle1 (mg),axle2,frame1,frame2\n",
+        |i| format!("{}", i as f64 / 100.0),
+        ",",
+    );
+    let mut cfg = Config::default();
+    cfg.channels.axle1_column = "axle1 (mg)".into();
+    let rec = icsv::read(text.as_bytes(), "b.csv", &cfg).unwrap();
+    assert_eq!(rec.accel.axle1[2], (2.0 * 9.80665e-3f64) as f32);
+    // A time unit bogieval does not know: the line and the column.
+    let text = daq_rows(
+        "time_s;axle1;axle2;frame1;frame2\nfortnights;g;g;g;g\n",
+        |i| i.to_string(),
+        ";",
+    );
+    let e = err(&text);
+    assert!(
+        e.contains("line 2, column 1 (`time_s`): unit `fortnights` for the time column, expected a time unit"),
+        "{e}"
+    );
+}
+
+#[test]
+fn rows_without_a_time_column() {
+    let head = "Sample interval: 10 ms\naxle1;axle2;frame1;frame2\n";
+    let mut text = head.to_string();
+    for i in 0..40 {
+        text.push_str(&format!("{i};1;2;3\n"));
+    }
+    let rec = read(&text).unwrap();
+    assert_eq!((rec.sample_rate_hz, rec.len()), (100.0, 40));
+    assert!(
+        rec.warnings
+            .iter()
+            .any(|w| w.contains("metadata before the header (line 2): `Sample interval` = `10 ms`")),
+        "{:?}",
+        rec.warnings
+    );
+    // channels.rate_hz (--rate) wins over the file's, and says so.
+    let mut cfg = Config::default();
+    cfg.channels.rate_hz = Some(200.0);
+    let rec = icsv::read(text.as_bytes(), "r.csv", &cfg).unwrap();
+    assert_eq!(rec.sample_rate_hz, 200.0);
+    assert!(
+        rec.warnings.iter().any(|w| w.contains(
+            "channels.rate_hz (--rate) = 200 Hz overrides the file's `Sample interval` = `10 ms`"
+        )),
+        "{:?}",
+        rec.warnings
+    );
+    // With a time column the rate is the times': channels.rate_hz is not used, and said so.
+    let rec = icsv::read(rows(40, ",").as_bytes(), "t.csv", &cfg).unwrap();
+    assert_eq!(rec.sample_rate_hz, 100.0);
+    assert!(rec.warnings.iter().any(|w| w.contains("is not used")));
+}
