@@ -297,6 +297,19 @@ fn rows_without_a_time_column() {
         "{:?}",
         rec.warnings
     );
+    // A tab-separated row of empty cells holds its place (a dropout), as NaN, flagged.
+    let mut tabbed = String::from("Sample rate\t100\naxle1\taxle2\tframe1\tframe2\n");
+    for i in 0..40 {
+        tabbed.push_str(&if i == 20 {
+            "\t\t\t\n".to_string()
+        } else {
+            format!("{i}\t1\t2\t3\n")
+        });
+    }
+    let rec = read(&tabbed).unwrap();
+    assert_eq!(rec.len(), 40);
+    assert!(rec.accel.axle1[20].is_nan() && rec.accel.axle1[21] == 21.0);
+    assert!(!rec.flags.is_empty());
     // With a time column the rate is the times': channels.rate_hz is not used, and said so.
     let rec = icsv::read(rows(40, ",").as_bytes(), "t.csv", &cfg).unwrap();
     assert_eq!(rec.sample_rate_hz, 100.0);

@@ -590,8 +590,12 @@ impl CsvColumns<'_> {
                     ),
                 );
             }
+            // Blank lines and comments are skipped; a line of delimiters only (a tab-separated
+            // row of empty cells) is a row.
             let trimmed = line.trim_ascii_start();
-            if trimmed.is_empty() || trimmed[0] == b'#' || line.trim_ascii().is_empty() {
+            if trimmed.first() == Some(&b'#')
+                || (trimmed.is_empty() && memchr::memchr(delim, line).is_none())
+            {
                 continue;
             }
             cells.clear();
