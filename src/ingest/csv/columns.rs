@@ -508,22 +508,20 @@ fn quote(cell: &[u8]) -> String {
     short(&String::from_utf8_lossy(cell))
 }
 
-/// Cut `body` into batches of whole lines, each about [`BATCH_BYTES`].
-fn batches(body: &[u8]) -> Vec<&[u8]> {
-    let mut out = Vec::new();
-    let mut at = 0;
-    while at < body.len() {
+/// The next `n` batches of whole lines of `body` from byte `at`, each about [`BATCH_BYTES`],
+/// and the offset after them. Cut as the read goes, not ahead: looking at the whole file's
+/// batch ends first would map all of its pages at once (a whole large folio per touch).
+fn batches(body: &[u8], mut at: usize, n: usize) -> (Vec<&[u8]>, usize) {
+    let mut out = Vec::with_capacity(n);
+    while at < body.len() && out.len() < n {
         let mut end = (at + BATCH_BYTES).min(body.len());
         if end < body.len() {
-            end = body[end..]
-                .iter()
-                .position(|&b| b == b'\n')
-                .map_or(body.len(), |k| end + k + 1);
+            end = memchr::memchr(b'\n', &body[end..]).map_or(body.len(), |k| end + k + 1);
         }
         out.push(&body[at..end]);
         at = end;
     }
-    out
+    (out, at)
 }
 
 impl CsvColumns<'_> {
@@ -917,33 +915,35 @@ impl SignalFile for CsvColumns<'_> {
             sp_t: vec![Vec::new(); cols.len()],
             sp_v: vec![Vec::new(); cols.len()],
         };
-        let all = batches(&self.bytes[self.layout.body..]);
+        let body = &self.bytes[self.layout.body..];
         let per_round = (2 * rayon::current_num_threads()).max(2);
         // Round k + 1 is parsed (in parallel) while round k is fed to the sink; the batches
         // of round k - 1 lend their buffers.
-        let parse_round = |k: usize, spare: &mut Vec<Parsed>| -> Vec<Parsed> {
+        let parse_round = |round: &[&[u8]], spare: &mut Vec<Parsed>| -> Vec<Parsed> {
             use rayon::prelude::*;
-            let from = (k * per_round).min(all.len());
-            let to = ((k + 1) * per_round).min(all.len());
-            let bufs: Vec<Parsed> = (from..to)
+            let bufs: Vec<Parsed> = round
+                .iter()
                 .map(|_| spare.pop().unwrap_or_default())
                 .collect();
-            all[from..to]
+            round
                 .par_iter()
                 .zip(bufs)
                 .map(|(b, p)| self.parse(b, &cols, p))
                 .collect()
         };
-        let rounds = all.len().div_ceil(per_round);
         let mut spare: Vec<Parsed> = Vec::new();
-        let mut current = parse_round(0, &mut spare);
+        let (first, mut cut) = batches(body, 0, per_round);
+        let mut current = parse_round(&first, &mut spare);
+        let mut fed_to = cut;
         feed.start_clock(&current)?;
-        for k in 0..rounds {
+        while !current.is_empty() {
+            let (round, after) = batches(body, cut, per_round);
+            cut = after;
             let mut next: Vec<Parsed> = Vec::new();
             let mut lend = std::mem::take(&mut spare);
             let fed = rayon::in_place_scope(|s| {
-                if k + 1 < rounds {
-                    s.spawn(|_| next = parse_round(k + 1, &mut lend));
+                if !round.is_empty() {
+                    s.spawn(|_| next = parse_round(&round, &mut lend));
                 }
                 let mut r = Ok(());
                 for p in &mut current {
@@ -956,10 +956,9 @@ impl SignalFile for CsvColumns<'_> {
             });
             fed?;
             if let Some(release) = self.release {
-                let to = ((k + 1) * per_round).min(all.len());
-                let done: usize = all[..to].iter().map(|b| b.len()).sum();
-                release(self.layout.body + done);
+                release(self.layout.body + fed_to);
             }
+            fed_to = cut;
             spare = lend;
             spare.append(&mut current);
             current = next;
