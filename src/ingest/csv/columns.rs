@@ -4,15 +4,15 @@
 //! format of named signals (`source`, `unit` and `sign` from the map; without a table the
 //! `*_column` keys and the default names).
 //!
-//! What a file may hold (see [`super::layout`] for how the parts are found): metadata lines
+//! What a file may hold (see `csv/layout.rs` for how the parts are found): metadata lines
 //! before the header, a units row under it (each column's unit, unless the map gives one; a
 //! header cell `AB1_Z [g]` gives one too), then data rows. The time is a column of seconds
 //! (`channels.time_column`, else a column named `time`, `t`, `Zeit`, `timestamp`, ... or whose
 //! first cell is a timestamp; in s unless its unit says `ms`, `us`, `min`, `h`), a column of
-//! timestamps ([`super::time`]; the file then has an absolute start), or no column at all, the
+//! timestamps (`csv/time.rs`; the file then has an absolute start), or no column at all, the
 //! rows then `1 / rate` apart with the rate from `channels.rate_hz` (`--rate`) or a `Sample
 //! rate` metadata line. Rows are put on the grid of the rate their times give (snapped to a
-//! whole number of Hz within 1e-4; [`super::time::estimate_rate`]), each row within 0.2 samples
+//! whole number of Hz within 1e-4), each row within 0.2 samples
 //! of its sample; whole samples skipped are a gap (NaN-filled and flagged downstream), and
 //! the data goes on as uniform blocks. An empty cell is no sample: in a speed column, no GPS
 //! update on that row; in an acceleration column, a NaN (flagged).

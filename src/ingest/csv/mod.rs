@@ -2,7 +2,7 @@
 //!
 //! One reader, [`columns::CsvColumns`]: a file's columns are named signals and go through
 //! [`crate::ingest::assemble`] like every other format's, with or without a `[channels]`
-//! table. What it accepts, in order down the file ([`layout`]): metadata lines (`Sample
+//! table. What it accepts, in order down the file (`csv/layout.rs`): metadata lines (`Sample
 //! rate;2048`, `Start;2025-06-15 10:00:00`, a test's name), the header row (found by the
 //! column names the map looks for), a units row (`s;g;g;g;g;km/h`), data rows. Lines starting
 //! with `#` and blank lines are skipped anywhere. The delimiter is detected from the header:
@@ -10,7 +10,7 @@
 //! accepted (`0,125`); with `,` it cannot be told from the delimiter, so a row with more cells
 //! than the header is refused as ambiguous. A UTF-8 BOM and CRLF line ends are accepted.
 //!
-//! Time ([`time`]): a time column in s (or the unit its units row gives), or timestamps
+//! Time (`csv/time.rs`): a time column in s (or the unit its units row gives), or timestamps
 //! (`2025-06-15 10:00:00.000488`, ISO 8601), or none with a sample rate from
 //! `channels.rate_hz` (`--rate`) or a metadata line. The sample rate comes from the times'
 //! spacing; a jump is a gap (NaN-filled and flagged), a time at or before the previous row's
