@@ -12,14 +12,16 @@
 //! timestamps (`csv/time.rs`; the file then has an absolute start), or no column at all, the
 //! rows then `1 / rate` apart with the rate from `channels.rate_hz` (`--rate`) or a `Sample
 //! rate` metadata line. Rows are put on the grid of the rate their times give (snapped to a
-//! whole number of Hz within 1e-4), each row within 0.2 samples
+//! whole number of Hz within 1e-4, else refined as the rows come), each row within 0.2 samples
 //! of its sample; whole samples skipped are a gap (NaN-filled and flagged downstream), and
-//! the data goes on as uniform blocks. An empty cell is no sample: in a speed column, no GPS
-//! update on that row; in an acceleration column, a NaN (flagged).
+//! the data goes on as uniform blocks. An empty cell is no sample: in a speed column (the
+//! mapped one, or any in a speed unit), no GPS update on that row; in an acceleration column,
+//! a NaN (flagged). A row of empty cells in a file without a time column keeps its place.
 //!
-//! Speed: 1 pass, flat memory. The text is cut into batches of whole lines that are parsed in
-//! parallel (rayon) while the previous batch goes on to the assembler; only the wanted columns
-//! are parsed. Every error names the line (and column), as the first bad line in the file.
+//! One pass, flat memory: the text is cut into batches of whole lines (about 1 MB) that are
+//! parsed in parallel (rayon) while the previous batch goes on to the assembler, their buffers
+//! used again, the mapped file's pages given back behind the read; only the wanted columns are
+//! parsed. Every error names the line (and column), as the first bad line in the file.
 
 use super::layout::{self, Layout, names_any, rate_from};
 use super::read::{cell_count_problem, clean_bytes, parse_num_bytes, short};
