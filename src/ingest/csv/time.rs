@@ -125,13 +125,16 @@ pub(crate) fn estimate_rate(ns: &[i64]) -> Option<(f64, bool)> {
     if first.len() < 2 {
         return None;
     }
-    let mut diffs: Vec<i64> = first.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut diffs: Vec<i128> = first
+        .windows(2)
+        .map(|w| w[1] as i128 - w[0] as i128)
+        .collect();
     diffs.sort_unstable();
     let dt_med = diffs[diffs.len() / 2] as f64;
     if dt_med <= 0.0 {
         return None;
     }
-    let span = (first[first.len() - 1] - first[0]) as f64;
+    let span = (first[first.len() - 1] as i128 - first[0] as i128) as f64;
     let k = (span / dt_med).round();
     let rate = k * 1e9 / span;
     let snapped = rate.round();
@@ -143,7 +146,7 @@ pub(crate) fn estimate_rate(ns: &[i64]) -> Option<(f64, bool)> {
     let mut m = first.len();
     while m < ns.len() {
         m = (m * 8).min(ns.len());
-        let span = (ns[m - 1] - ns[0]) as f64;
+        let span = (ns[m - 1] as i128 - ns[0] as i128) as f64;
         let k = (span * rate / 1e9).round();
         if k > 0.0 {
             rate = k * 1e9 / span;
@@ -270,7 +273,7 @@ impl Clock {
                 equal: ns == pns,
             });
         }
-        let pos = (ns - self.t0_ns) as f64 * self.place_hz / 1e9;
+        let pos = (ns as i128 - self.t0_ns as i128) as f64 * self.place_hz / 1e9;
         let k = pos.round();
         let off = pos - k;
         let k = k as i64;
@@ -282,10 +285,10 @@ impl Clock {
             });
         }
         if !self.exact && k > 0 && k % REFINE_ROWS == 0 && ns > self.t0_ns {
-            self.place_hz = k as f64 * 1e9 / (ns - self.t0_ns) as f64;
+            self.place_hz = k as f64 * 1e9 / (ns as i128 - self.t0_ns as i128) as f64;
         }
         if let Some((pk, _, _)) = self.last {
-            let gap_s = (k - pk - 1) as f64 / self.rate_hz;
+            let gap_s = (k as i128 - pk as i128 - 1) as f64 / self.rate_hz;
             if gap_s > MAX_GAP_S {
                 return Err(TimeProblem::GapTooLong { t: show(ns), gap_s });
             }
