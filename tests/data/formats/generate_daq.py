@@ -433,6 +433,24 @@ def mdf_entry(n, gps_t, gps_v):
             START_NS + int(round(gps_t[0] * 1e9)))]}
 
 
+def save_mdf(mdf, out, **kw):
+    """asammdf's `save`, with its file history block stamped at START instead of the time of
+    writing, so that the same inputs give the same bytes (the block is otherwise asammdf's own:
+    `add_history_block=False` only stops it adding a second one)."""
+    from asammdf import tool
+    from asammdf.blocks.v4_blocks import FileHistory
+
+    fh = FileHistory()
+    fh.abs_time = START_NS
+    fh.tz_offset = 0
+    fh.daylight_save_time = 0
+    fh.comment = (f"<FHcomment>\n    <TX>created</TX>\n    <tool_id>{tool.__tool__}</tool_id>\n"
+                  f"    <tool_vendor>{tool.__vendor__}</tool_vendor>\n"
+                  f"    <tool_version>{tool.__version__}</tool_version>\n</FHcomment>")
+    mdf.file_history.append(fh)
+    mdf.save(out, overwrite=True, add_history_block=False, **kw)
+
+
 def write_mdf(acc, gps_t, gps_v, manifest, out_dir=HERE, check=True):
     from asammdf import MDF
 
@@ -446,7 +464,7 @@ def write_mdf(acc, gps_t, gps_v, manifest, out_dir=HERE, check=True):
         mdf.append(accel, acq_name="Accelerations", comment="vertical accelerations")
         mdf.append(gnss, acq_name="GNSS", comment="GNSS receiver")
         out = os.path.join(out_dir, fname)
-        mdf.save(out, overwrite=True, compression=compression)
+        save_mdf(mdf, out, compression=compression)
         mdf.close()
         manifest[fname] = mdf_entry(n, gps_t, gps_v)
         if check:
@@ -465,7 +483,7 @@ def write_mdf_small_dz(acc, gps_t, gps_v, manifest):
     mdf.append(accel, acq_name="Accelerations")
     mdf.append(gnss, acq_name="GNSS")
     out = os.path.join(HERE, "mdf_dz_small.mf4")
-    mdf.save(out, overwrite=True, compression=2)
+    save_mdf(mdf, out, compression=2)
     mdf.close()
     entry = mdf_entry(n, gps_t[:2], gps_v[:2])
     manifest["mdf_dz_small.mf4"] = entry
@@ -493,7 +511,7 @@ def write_mdf_extra(acc, manifest):
     mdf.append([ab1, temp1], acq_name="Axlebox")
     mdf.append([temp2, stamped], acq_name="Receiver")
     out = os.path.join(HERE, "mdf_extra.mf4")
-    mdf.save(out, overwrite=True)
+    save_mdf(mdf, out)
     mdf.close()
     manifest["mdf_extra.mf4"] = {
         "format": "MDF 4.10", "start_ns": START_NS,

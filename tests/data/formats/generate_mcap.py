@@ -311,7 +311,8 @@ def write_protobuf(blocks, speed, exp):
                 g.ground.speed_knots = kmh / 1.852
                 g.ground.course_deg = 90.0
                 g.satellites = 9
-                w.write_message("/gnss", g, log_time=T0 + t + 80_000_000)
+                w.write_message("/gnss", g, log_time=T0 + t + 80_000_000,
+                                publish_time=T0 + t + 80_000_000)
         w.finish()
     fields = [
         dict(topic=topics[c][0], field="samples", source=c, sign=topics[c][1],
