@@ -448,3 +448,51 @@ fn our_mcap_layout_under_other_topic_names_reads_through_the_tables() {
     assert!(!whole.sequences.is_empty());
     assert_eq!(streamed.sequences, whole.sequences);
 }
+
+/// The committed test files of every format (tests/data/formats, written by the formats' own
+/// writers) whose names and unit metadata say what each signal is: `inspect`'s suggestion for
+/// each, as it is, reads the file into the source recording's sequences and RMS. (The ROS 2
+/// and protobuf files are left out on purpose: CDR and protobuf carry no units, and their
+/// frame channels are stored as counts and in g, so their maps need a `unit` the names cannot
+/// give.)
+#[test]
+fn the_suggested_map_of_each_format_test_file_reads_it_without_edits() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats");
+    let cfg = Config::default();
+    let read = |name: &str, cfg: &Config| {
+        let rec = read_recording(&dir.join(name), cfg, &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        bogieval::pipeline::measure(&rec, cfg).unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
+    let want = read("source.mcap", &cfg);
+    assert_eq!(want.sequences.len(), 2);
+    for name in [
+        "npt_segments.tdms",
+        "mdf_plain.mf4",
+        "mdf_dz.mf4",
+        "json_other.mcap",
+        "csv_diadem.csv",
+        "csv_catman.csv",
+        "csv_iso.csv",
+    ] {
+        let ins = inspect_path(&dir.join(name), &cfg).unwrap_or_else(|e| panic!("{name}: {e}"));
+        for s in &ins.suggestion {
+            assert!(
+                s.signal.is_some() && s.tied.is_empty(),
+                "{name}: nothing suggested for {}:\n{}",
+                s.quantity,
+                ins.suggested_toml
+            );
+        }
+        let got = read(name, &cfg_from(&ins));
+        assert_eq!(got.sequences.len(), want.sequences.len(), "{name}");
+        for (a, b) in got.sequences.iter().zip(&want.sequences) {
+            assert_eq!(a.t_start_s, b.t_start_s, "{name}");
+            for c in CHANNELS {
+                let (x, y) = (*a.rms.get(c), *b.rms.get(c));
+                // f32 storage, g and mg conversions and the exporters' decimals: 1e-6
+                assert!((x - y).abs() <= 1e-6 * y, "{name} {c}: {x} against {y}");
+            }
+        }
+    }
+}

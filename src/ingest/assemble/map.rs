@@ -121,14 +121,18 @@ fn find(signals: &[SignalInfo], source: &str, field: Option<&str>) -> Found {
 }
 
 /// Up to `n` signals whose names are nearest `want` (edit distance, ignoring case, on the
-/// whole name and on its last `/`-part), within a distance that still looks like a typo.
+/// whole name and on its last `/`-part, and last part against last part: a map written for
+/// `Accelerations/AB1_Z` finds the `AB1_Z` of a file without groups), within a distance that
+/// still looks like a typo of what is compared.
 pub fn nearest(signals: &[SignalInfo], want: &str, n: usize) -> Vec<usize> {
     let w = want.trim().to_lowercase();
-    let limit = (w.chars().count() / 2).max(3);
+    let w_last = last_part(&w);
+    let typo = |s: &str| (s.chars().count() / 2).max(3);
+    let (limit, limit_last) = (typo(&w), typo(w_last));
     let mut scored: Vec<(usize, usize)> = signals
         .iter()
         .enumerate()
-        .map(|(i, s)| {
+        .filter_map(|(i, s)| {
             let name = s.name.to_lowercase();
             let full = match &s.field {
                 Some(f) => format!("{name}.{}", f.to_lowercase()),
@@ -137,9 +141,14 @@ pub fn nearest(signals: &[SignalInfo], want: &str, n: usize) -> Vec<usize> {
             let d = edit_distance(&w, &name)
                 .min(edit_distance(&w, last_part(&name)))
                 .min(edit_distance(&w, &full));
-            (d, i)
+            let d_last = edit_distance(w_last, last_part(&name));
+            match (d <= limit, d_last <= limit_last) {
+                (false, false) => None,
+                (true, false) => Some((d, i)),
+                (false, true) => Some((d_last, i)),
+                (true, true) => Some((d.min(d_last), i)),
+            }
         })
-        .filter(|&(d, _)| d <= limit)
         .collect();
     scored.sort();
     let mut out: Vec<usize> = Vec::new();
@@ -439,5 +448,41 @@ impl Plan {
             add(r.signal, Quantity::Speed, r.factor);
         }
         (wanted, roles)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn named(names: &[&str]) -> Vec<SignalInfo> {
+        names
+            .iter()
+            .map(|n| SignalInfo {
+                name: n.to_string(),
+                field: None,
+                unit: None,
+                rate_hz: None,
+                samples: None,
+                start_ns: None,
+                properties: Vec::new(),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn nearest_names_compare_last_parts_too() {
+        let s = named(&["AB1_Z", "AB2_Z", "FR1_Z", "Speed", "Temperature"]);
+        // A TDMS-style map against an MDF-style file without groups.
+        let near = nearest(&s, "Accelerations/AB1_Z", 3);
+        assert_eq!(near.first(), Some(&0), "{near:?}");
+        assert!(!near.contains(&4), "{near:?}");
+        // A typo of the whole name still finds it; a name like none finds nothing.
+        assert_eq!(nearest(&s, "Sped", 1), vec![3]);
+        assert!(nearest(&s, "Accelerations/Pantograph_force", 3).is_empty());
+        // Groups against groups.
+        let g = named(&["Accelerations/AB1_Z", "GPS/Speed"]);
+        assert_eq!(nearest(&g, "AB1_Z", 1), vec![0]);
+        assert_eq!(nearest(&g, "GNSS/Speed", 1), vec![1]);
     }
 }

@@ -290,7 +290,20 @@ pub fn inspect_path(path: &Path, cfg: &Config) -> Result<Inspection, IngestError
     let release_upto = |upto: usize| super::release_pages(&map, upto);
     match opened.format {
         Format::Mcap => match registry::mcap_route(&map, &cfg.channels) {
-            McapRoute::Blocks => Ok(blocks::inspect(&map, &source, cfg, &release)),
+            McapRoute::Blocks => {
+                let ours = blocks::inspect(&map, &source, cfg, &release);
+                // A JSON file in another layout than ours (no topic the map names): what the
+                // generic reader makes of it is what the user needs to write a map.
+                match registry::MCAP_SIGNALS {
+                    Some(open) if ours.signals.is_empty() => {
+                        match open(&map, &source, Some(&release_upto)) {
+                            Ok(f) => inspect_signals_releasing(&*f, &source, cfg, &release),
+                            Err(_) => Ok(ours),
+                        }
+                    }
+                    _ => Ok(ours),
+                }
+            }
             McapRoute::Signals(open) => {
                 let f = open(&map, &source, Some(&release_upto))?;
                 inspect_signals_releasing(&*f, &source, cfg, &release)

@@ -7,8 +7,8 @@
 //! `bogie axlebox 1 imu linear acceleration z`) and scored:
 //!
 //! - an acceleration needs a place word (axle-box: `axle`, `axlebox`, `ab`, `achslager`,
-//!   `wheelset`, `radsatz`, `journal`; frame: `frame`, `bf`, `rahmen`, `drehgestell`, or `bogie`
-//!   without an axle-box word) and its number (`1`/`2`, `front`/`rear`, `lead`/`trail`); a
+//!   `wheelset`/`ws`, `radsatz`/`rs`, `journal`; frame: `frame`/`fr`, `bf`, `rahmen`,
+//!   `drehgestell`/`dg`, or `bogie` without an axle-box word) and its number (`1`/`2`, `front`/`rear`, `lead`/`trail`); a
 //!   vertical word (`z`, `vert`) or an acceleration unit counts for it, a horizontal word (`x`,
 //!   `y`, `lat`) against it;
 //! - the speed needs a speed word (`speed`, `velocity`, `geschwindigkeit`, `kmh`, `sog`) or a
@@ -77,6 +77,34 @@ pub fn words(s: &str) -> Vec<String> {
     out
 }
 
+/// `name` without the bracketed units exporters put in column names (`axle box 1 (m/s^2)`,
+/// `FR1_Z [g]`), whose digits and letters would otherwise read as words (the `2` of `m/s^2`
+/// as a second axle). A bracket that does not hold a known unit stays.
+pub fn without_units(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    let mut rest = name;
+    while let Some(open) = rest.find(['(', '[']) {
+        let close_ch = if rest[open..].starts_with('(') {
+            ')'
+        } else {
+            ']'
+        };
+        let Some(len) = rest[open + 1..].find(close_ch) else {
+            break;
+        };
+        let inner = rest[open + 1..open + 1 + len].trim();
+        let is_unit =
+            units::parse_accel_unit(inner).is_some() || units::parse_speed_unit(inner).is_some();
+        out.push_str(&rest[..open]);
+        if !is_unit {
+            out.push_str(&rest[open..open + len + 2]);
+        }
+        rest = &rest[open + len + 2..];
+    }
+    out.push_str(rest);
+    out
+}
+
 const AXLE: &[&str] = &[
     "axle",
     "axlebox",
@@ -84,17 +112,21 @@ const AXLE: &[&str] = &[
     "achse",
     "achslager",
     "wheelset",
+    "ws",
     "radsatz",
+    "rs",
     "journal",
     "jb",
 ];
 const FRAME: &[&str] = &[
     "frame",
+    "fr",
     "bf",
     "bogieframe",
     "rahmen",
     "drehgestell",
     "drehgestellrahmen",
+    "dg",
 ];
 const FIRST: &[&str] = &["1", "front", "lead", "leading", "vorne"];
 const SECOND: &[&str] = &["2", "rear", "trail", "trailing", "hinten"];
@@ -198,6 +230,12 @@ fn score(q: Quantity, w: &[String], s: &SignalSummary) -> Option<(i32, String)> 
             if pts == 0 {
                 return None;
             }
+            // A velocity vector's forward component (ROS: x ahead) is the speed; its other
+            // components are not.
+            if let Some(h) = any(w, &["y", "z", "lat", "lateral", "vert", "vertical", "up"]) {
+                why.push(format!("not forward `{h}`"));
+                pts -= 2;
+            }
             if let Some(g) = any(w, GNSS) {
                 why.push(format!("GNSS `{g}`"));
                 pts += 1;
@@ -250,7 +288,7 @@ pub fn suggest(infos: &[SignalInfo], sums: &[SignalSummary], cfg: &Config) -> Ve
     let word_lists: Vec<Vec<String>> = infos
         .iter()
         .map(|i| {
-            let mut w = words(&i.name);
+            let mut w = words(&without_units(&i.name));
             if let Some(f) = &i.field {
                 w.extend(words(f));
             }
@@ -388,5 +426,16 @@ mod tests {
             ["linear", "acceleration", "z"]
         );
         assert_eq!(words("GPS/Speed"), ["gps", "speed"]);
+    }
+
+    #[test]
+    fn bracketed_units_are_not_words() {
+        assert_eq!(without_units("axle box 1 (m/s^2)"), "axle box 1 ");
+        assert_eq!(without_units("FR2_Z [g]"), "FR2_Z ");
+        assert_eq!(without_units("speed (km/h) [m/s]"), "speed  ");
+        // Not a unit, or not closed: kept.
+        assert_eq!(without_units("frame (rear) 2"), "frame (rear) 2");
+        assert_eq!(without_units("axle (2"), "axle (2");
+        assert_eq!(without_units("a [g) b"), "a [g) b");
     }
 }
