@@ -40,6 +40,8 @@ import json
 import os
 import sys
 
+from formats_source import read_blocks, samples
+
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.join(HERE, "source.mcap")
@@ -52,26 +54,8 @@ TOPICS = ["/accel/axle1", "/accel/axle2", "/accel/frame1", "/accel/frame2"]
 def read_source():
     """The source's rows: (sample index, [axle1, axle2, frame1, frame2] in m/s^2, speed in km/h
     or None), in order."""
-    from mcap.reader import make_reader
-
-    acc = {t: [] for t in TOPICS}
-    gps = []
-    with open(SOURCE, "rb") as f:
-        for _schema, channel, msg in make_reader(f).iter_messages(log_time_order=True):
-            data = json.loads(msg.data)
-            if channel.topic in acc:
-                assert data["rate_hz"] == RATE
-                acc[channel.topic].append((data["t0_ns"], data["values"]))
-            elif channel.topic == "/gps/speed":
-                gps.append((msg.log_time, data["speed_kmh"]))
-    cols = {}
-    for topic, blocks in acc.items():
-        blocks.sort()
-        n = 0
-        for t0, values in blocks:  # contiguous, as the fixture writes them
-            assert t0 == round(n * 1e9 / RATE), (topic, t0, n)
-            n += len(values)
-        cols[topic] = [v for _, vals in blocks for v in vals]
+    blocks, gps = read_blocks(SOURCE)
+    cols = {t: samples(blocks[t.rsplit("/", 1)[-1]]) for t in TOPICS}
     n = len(cols[TOPICS[0]])
     assert all(len(v) == n for v in cols.values())
     speed = {}

@@ -43,7 +43,8 @@ import struct
 import sys
 
 import numpy as np
-from mcap.reader import make_reader
+
+from formats_source import read_blocks, samples
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.join(HERE, "source.mcap")
@@ -57,25 +58,11 @@ TOPIC_OF = {"AB1_Z": "/accel/axle1", "AB2_Z": "/accel/axle2", "FR1_Z": "/accel/f
 
 def read_source(source=SOURCE):
     """The source's four acceleration channels (f64 arrays) and the GPS (t_s, speed_kmh)."""
-    acc = {t: [] for t in TOPIC_OF.values()}
-    gps_t, gps_v = [], []
-    with open(source, "rb") as f:
-        for _schema, channel, msg in make_reader(f).iter_messages(log_time_order=True):
-            data = json.loads(msg.data)
-            if channel.topic in acc:
-                assert data["rate_hz"] == RATE
-                acc[channel.topic].append((data["t0_ns"], data["values"]))
-            elif channel.topic == "/gps/speed":
-                gps_t.append(msg.log_time / 1e9)
-                gps_v.append(data["speed_kmh"])
-    out = {}
-    for topic, blocks in acc.items():
-        blocks.sort()
-        n = 0
-        for t0, values in blocks:  # contiguous blocks, as the fixture writes them
-            assert t0 == round(n * 1e9 / RATE), (topic, t0, n)
-            n += len(values)
-        out[topic] = np.array([v for _, vals in blocks for v in vals], dtype=np.float64)
+    blocks, gps = read_blocks(source)
+    out = {t: np.array(samples(blocks[t.rsplit("/", 1)[-1]]), dtype=np.float64)
+           for t in TOPIC_OF.values()}
+    gps_t = [t / 1e9 for t, _ in gps]
+    gps_v = [v for _, v in gps]
     return out, np.array(gps_t), np.array(gps_v)
 
 

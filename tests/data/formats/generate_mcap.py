@@ -40,7 +40,7 @@ Files:
 import json
 import os
 
-from mcap.reader import make_reader
+from formats_source import read_blocks
 from mcap.writer import CompressionType, Writer as McapWriter
 from mcap_protobuf.writer import Writer as ProtobufWriter
 from mcap_ros2.writer import Writer as Ros2Writer
@@ -57,17 +57,7 @@ ACCEL = ["axle1", "axle2", "frame1", "frame2"]
 
 def load_source():
     """Blocks per channel [(t0_ns, [values])] and speed [(log_time, kmh)] of source.mcap."""
-    blocks = {c: [] for c in ACCEL}
-    speed = []
-    with open(os.path.join(HERE, "source.mcap"), "rb") as f:
-        for _, ch, m in make_reader(f).iter_messages():
-            d = json.loads(m.data)
-            name = ch.topic.rsplit("/", 1)[-1]
-            if name in blocks:
-                assert d["rate_hz"] == RATE
-                blocks[name].append((d["t0_ns"], d["values"]))
-            elif ch.topic == "/gps/speed":
-                speed.append((m.log_time, d["speed_kmh"]))
+    blocks, speed = read_blocks(os.path.join(HERE, "source.mcap"))
     return blocks, speed
 
 
