@@ -406,6 +406,18 @@ pub fn simulate_level(
     sample_rate_hz: f64,
     memo: &TrackMemo,
 ) -> Result<model::SimStats, CampaignError> {
+    let (_, filter) = band_pass(cfg, speed_kmh, quality, sample_rate_hz)?;
+    simulate_through(cfg, speed_kmh, quality, &filter, memo)
+}
+
+/// The wavelength band of `[filter]` at `speed_kmh` and the recordings' band-pass for it,
+/// designed at their sample rate; a design failure is reported against the level it was for.
+fn band_pass(
+    cfg: &Config,
+    speed_kmh: f64,
+    quality: Quality,
+    sample_rate_hz: f64,
+) -> Result<(Band, BandPass), CampaignError> {
     let band = Band::for_speed(
         speed_kmh,
         cfg.filter.wavelength_min_m,
@@ -418,7 +430,7 @@ pub fn simulate_level(
             message: e.to_string(),
         }
     })?;
-    simulate_through(cfg, speed_kmh, quality, &filter, memo)
+    Ok((band, filter))
 }
 
 /// [`simulate_level`] through a band-pass already designed.
@@ -446,18 +458,12 @@ fn simulate_group(
     sample_rate_hz: f64,
     memo: &TrackMemo,
 ) -> Result<SimulatedGroup, CampaignError> {
-    let band = Band::for_speed(
+    let (band, filter) = band_pass(
+        cfg,
         speed_kmh,
-        cfg.filter.wavelength_min_m,
-        cfg.filter.wavelength_max_m,
-    );
-    let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz).map_err(|e| {
-        CampaignError::Simulation {
-            speed_kmh,
-            quality: cfg.comparison.reference_quality,
-            message: e.to_string(),
-        }
-    })?;
+        cfg.comparison.reference_quality,
+        sample_rate_hz,
+    )?;
     let mut levels = Vec::new();
     let mut k_eta_sq = Vec::new();
     for &quality in &cfg.comparison.qualities {
@@ -803,10 +809,7 @@ fn rms_curves(
                     quality,
                     message,
                 };
-                let band =
-                    Band::for_speed(v, cfg.filter.wavelength_min_m, cfg.filter.wavelength_max_m);
-                let filter = BandPass::with_design_rate(band, &cfg.filter, sample_rate_hz)
-                    .map_err(|e| err(e.to_string()))?;
+                let (_, filter) = band_pass(cfg, v, quality, sample_rate_hz)?;
                 let mut req = SimRequest::from_config(cfg, v, quality);
                 req.realizations = cfg.simulation.realizations.min(CURVE_REALIZATIONS);
                 req.method = Method::Freq;
