@@ -35,13 +35,13 @@
 //! long wavelengths (the figures are in the README).
 
 use super::DeterministicError;
-use super::chainage::Chainage;
 use crate::channel::Channel;
 use crate::config::{Config, FilterConfig, FilterKind, Quality};
 use crate::model::BogieSystem;
 use crate::model::freq::input_phasors;
 use crate::model::track::TrackSpec;
 use crate::recording::Recording;
+use crate::segment::chainage::Chainage;
 use crate::segment::{self, quality};
 use crate::signal::convolve::convolve_centered_add;
 use crate::signal::interp::catmull_rom;
@@ -314,7 +314,8 @@ pub fn estimate_track(
     let d = &cfg.deterministic;
     let sys = BogieSystem::new(&cfg.vehicle)?;
     let (track, _) = segment::speed::build_track(&rec.speed, &cfg.segmentation);
-    let chainage = Chainage::from_speed(&track.samples, chainage_start_m)?;
+    let chainage = Chainage::from_speed(&track.samples, chainage_start_m)
+        .ok_or(DeterministicError::NoSpeed)?;
     let (lam_min, lam_max) = (cfg.filter.wavelength_min_m, cfg.filter.wavelength_max_m);
     let dx = d.estimate_dx_m;
     let wheelbase = 2.0 * sys.a_b;

@@ -7,7 +7,7 @@
 //!
 //! Steps of [`run`], for one recording and one geometry file:
 //! 1. [`profile`]: the geometry on a uniform grid, its gaps, the band it was filtered to.
-//! 2. [`chainage`]: axle 1's chainage from the integrated GPS speed plus `--chainage-start`.
+//! 2. [`crate::segment::chainage`]: axle 1's chainage from the integrated GPS speed plus `--chainage-start`.
 //! 3. The recording's 20 s sequences, exactly as the statistical route cuts them, each
 //!    band-passed over its context like the measurement ([`crate::pipeline::filter_lanes`]),
 //!    in the band of its speed for the wavelengths the measurement and the geometry share.
@@ -27,7 +27,6 @@
 //! sample; an offset `d` means true chainage = GPS chainage + d.
 
 pub mod align;
-pub mod chainage;
 pub mod compare;
 pub mod estimate;
 pub mod profile;
@@ -43,10 +42,10 @@ use crate::ingest::geometry::TrackGeometry;
 use crate::model::BogieSystem;
 use crate::pipeline::{filter_lanes, psd_nfft};
 use crate::recording::Recording;
+use crate::segment::chainage::Chainage;
 use crate::segment::{self, Sequence};
 use crate::signal::{Band, BandPass, CrossSpectra, welch_cross};
 use align::{AlignInput, Alignment, Credibility, STEP_M, SequenceSums};
-use chainage::Chainage;
 use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
@@ -248,7 +247,8 @@ pub fn run(
         })?;
     let seg = segment::segment(rec, cfg);
     let (track, _) = segment::speed::build_track(&rec.speed, &cfg.segmentation);
-    let chainage = Chainage::from_speed(&track.samples, opts.chainage_start_m)?;
+    let chainage = Chainage::from_speed(&track.samples, opts.chainage_start_m)
+        .ok_or(DeterministicError::NoSpeed)?;
     let mut warnings = profile.warnings.clone();
     for w in track.pieces.windows(2) {
         warnings.push(format!(

@@ -1,6 +1,7 @@
 //! Where a campaign's sequences lie along the track: the layout the predictive check replays.
 
 use crate::recording::SpeedSample;
+use crate::segment::chainage::Chainage;
 
 /// One sequence's place: which route (recording) it was measured on and the stretch of that
 /// route its leading axle covered.
@@ -51,52 +52,24 @@ impl GroupLayout {
 /// last, and integrated from the first sample's time (x = 0 there).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Odometer {
-    t_s: Vec<f64>,
-    v_mps: Vec<f64>,
-    /// Distance at each sample, m.
-    x_m: Vec<f64>,
+    chainage: Chainage,
+    /// The chainage at the first fix, m (chainage 0 is the recording's t = 0).
+    origin_m: f64,
 }
 
 impl Odometer {
     /// The odometer of a speed track (samples in time order, as the segmenter keeps them);
     /// `None` without samples.
     pub fn new(samples: &[SpeedSample]) -> Option<Odometer> {
-        let first = samples.first()?;
-        let mut t_s = vec![first.t_s];
-        let mut v_mps = vec![first.speed_kmh / 3.6];
-        let mut x_m = vec![0.0];
-        for s in &samples[1..] {
-            let (t0, v0, x0) = (
-                *t_s.last().unwrap(),
-                *v_mps.last().unwrap(),
-                *x_m.last().unwrap(),
-            );
-            // Not after the previous sample (a repeated time, or NaN): nothing to integrate.
-            if s.t_s.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater) {
-                continue;
-            }
-            let v = s.speed_kmh / 3.6;
-            x_m.push(x0 + 0.5 * (v0 + v) * (s.t_s - t0));
-            t_s.push(s.t_s);
-            v_mps.push(v);
-        }
-        Some(Odometer { t_s, v_mps, x_m })
+        let first = samples.iter().find(|s| s.t_s.is_finite())?;
+        let chainage = Chainage::from_speed(samples, 0.0)?;
+        let origin_m = chainage.at(first.t_s);
+        Some(Odometer { chainage, origin_m })
     }
 
     /// Distance at time `t` (s on the recording's clock), m; negative before the first sample.
     pub fn at(&self, t: f64) -> f64 {
-        let n = self.t_s.len();
-        if t <= self.t_s[0] {
-            return self.v_mps[0] * (t - self.t_s[0]);
-        }
-        if t >= self.t_s[n - 1] {
-            return self.x_m[n - 1] + self.v_mps[n - 1] * (t - self.t_s[n - 1]);
-        }
-        let i = self.t_s.partition_point(|&ti| ti <= t) - 1;
-        let (t0, t1) = (self.t_s[i], self.t_s[i + 1]);
-        let u = (t - t0) / (t1 - t0);
-        let v = self.v_mps[i] + u * (self.v_mps[i + 1] - self.v_mps[i]);
-        self.x_m[i] + 0.5 * (self.v_mps[i] + v) * (t - t0)
+        self.chainage.at(t) - self.origin_m
     }
 }
 

@@ -17,6 +17,7 @@
 //! The same steps run while a file is still being read ([`Segmenter`]); [`segment`] is the
 //! one-push case.
 
+pub mod chainage;
 mod group;
 pub mod quality;
 mod scan;

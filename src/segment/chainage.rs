@@ -1,4 +1,6 @@
-//! Where the leading axle is: chainage along the line from the integrated GPS speed.
+//! Where the leading axle is: chainage along the line from the integrated GPS speed (the
+//! deterministic route's position on the measured track, the predictive check's position of
+//! each sequence along its recording's route).
 //!
 //! `x(t) = start + integral of v dt` with v the GPS speed interpolated linearly between the
 //! kept samples (the speed track of `segment::speed`: glitches and duplicates dropped), so x is
@@ -8,7 +10,6 @@
 //! The piece arithmetic is that of the fixtures' speed schedules
 //! ([`crate::fixture::profile::Segment`]).
 
-use super::DeterministicError;
 use crate::fixture::profile::Segment;
 use crate::recording::SpeedSample;
 
@@ -29,13 +30,20 @@ pub struct Chainage {
 
 impl Chainage {
     /// The chainage from the kept GPS samples (time order), with `start_m` at the recording's
-    /// first sample (t = 0).
-    pub fn from_speed(
-        samples: &[SpeedSample],
-        start_m: f64,
-    ) -> Result<Chainage, DeterministicError> {
+    /// first sample (t = 0); `None` without samples. A sample not after the one before it (a
+    /// repeated time, or NaN) adds nothing and is passed over.
+    pub fn from_speed(samples: &[SpeedSample], start_m: f64) -> Option<Chainage> {
+        let mut kept: Vec<SpeedSample> = Vec::with_capacity(samples.len());
+        for &s in samples {
+            match kept.last() {
+                Some(p) if s.t_s.partial_cmp(&p.t_s) != Some(std::cmp::Ordering::Greater) => {}
+                None if !s.t_s.is_finite() => {}
+                _ => kept.push(s),
+            }
+        }
+        let samples = kept.as_slice();
         if samples.is_empty() {
-            return Err(DeterministicError::NoSpeed);
+            return None;
         }
         let segments: Vec<Segment> = samples
             .windows(2)
@@ -63,7 +71,7 @@ impl Chainage {
         };
         // Shift so that x(0) = start_m.
         c.start_m = start_m - c.at(0.0);
-        Ok(c)
+        Some(c)
     }
 
     /// Chainage of axle 1 at `t_s`, m.
@@ -154,7 +162,23 @@ mod tests {
         for (k, x) in walked.iter().enumerate() {
             assert_eq!(*x, c.at(-2.0 + k as f64 / 10.0), "{k}");
         }
-        assert!(Chainage::from_speed(&[], 0.0).is_err());
+        assert!(Chainage::from_speed(&[], 0.0).is_none());
+        // Repeated and NaN times add nothing.
+        let d = Chainage::from_speed(
+            &[
+                s(1.0, 36.0),
+                s(1.0, 90.0),
+                s(f64::NAN, 50.0),
+                s(11.0, 72.0),
+                s(21.0, 72.0),
+            ],
+            100.0,
+        )
+        .unwrap();
+        assert_eq!(
+            d,
+            Chainage::from_speed(&[s(1.0, 36.0), s(11.0, 72.0), s(21.0, 72.0)], 100.0).unwrap()
+        );
     }
 
     #[test]
