@@ -37,7 +37,7 @@ pub enum Format {
 /// what, when); `bogieval --config FITTED.toml validate ...` uses it.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recordings (MCAP or CSV files), or folders holding them.
+    /// Recordings (MCAP, TDMS, MDF4 or CSV files; `bogieval inspect FILE` shows what one holds), or folders holding them.
     #[arg(required = true, value_name = "RECORDING")]
     recordings: Vec<PathBuf>,
     /// Parameters to fit, comma-separated: [vehicle] keys or track.amplitude_scale, by key, key

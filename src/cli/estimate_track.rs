@@ -25,7 +25,7 @@ use std::process::ExitCode;
 /// channels) on the campaign's own track.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The recording (MCAP or CSV).
+    /// The recording (MCAP, TDMS, MDF4 or CSV).
     #[arg(value_name = "RECORDING")]
     recording: PathBuf,
     /// Where to write the profile (CSV `chainage_m,level_mm`).

@@ -48,31 +48,40 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
+// Each command's one-line `about` is set here for the list of commands; its `--help` is the
+// doc comment of its `Args` (a doc comment here would replace that long help with this line).
 pub enum Command {
-    /// Print the full default configuration, with a comment on every key.
+    #[command(about = "Print the full default configuration, with a comment on every key")]
     Config(config_cmd::Args),
-    /// List a recording's 20 s constant-speed sequences with their band-passed RMS.
+    #[command(
+        about = "List a recording's 20 s constant-speed sequences with their band-passed RMS"
+    )]
     Sequences(sequences::Args),
-    /// Show what a recording file holds and suggest the channel map that reads it.
+    #[command(about = "Show what a recording file holds and suggest the channel map that reads it")]
     Inspect(inspect::Args),
-    /// Compare a campaign with the simulated bogie: report folder, verdict, exit code.
+    #[command(
+        about = "Compare a campaign with the simulated bogie: report folder, verdict, exit code"
+    )]
     Validate(validate::Args),
-    /// Write a synthetic recording from the model, with a truth file of its in-band RMS.
+    #[command(
+        about = "Write a synthetic recording from the model, with a truth file of its in-band RMS"
+    )]
     Fixture(fixture::Args),
-    /// Simulate the model at one speed on one track level: RMS mean and spread over
-    /// realisations.
+    #[command(
+        about = "Simulate the model at one speed on one track level: RMS mean and spread over realisations"
+    )]
     Simulate(simulate::Args),
-    /// RMS of every output against speed per track level (the paper's Fig. 6).
+    #[command(about = "RMS of every output against speed per track level (the paper's Fig. 6)")]
     Sweep(sweep::Args),
-    /// Synthesise one track irregularity profile (the paper's Fig. 5).
+    #[command(about = "Synthesise one track irregularity profile (the paper's Fig. 5)")]
     Track(track::Args),
-    // These two take their help from their Args' doc comments (about: the first line, long
-    // help: all of it), so `--help` shows the whole text.
     Sensitivity(sensitivity::Args),
     Calibrate(calibrate::Args),
-    /// How many sequences at one speed a campaign needs for the verdict to decide.
+    #[command(about = "How many sequences at one speed a campaign needs for the verdict to decide")]
     Plan(plan::Args),
-    /// Estimate the vertical track level under a recording from its axle-box accelerations.
+    #[command(
+        about = "Estimate the vertical track level under a recording from its axle-box accelerations"
+    )]
     EstimateTrack(estimate_track::Args),
 }
 

@@ -33,7 +33,7 @@ pub enum Format {
 /// the paper's symbol (m_b, m_w, m_r, 2a_b, J_b, k_b, c_b, k_r, c_r, k_H, a_track).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recordings (MCAP or CSV files), or folders holding them.
+    /// Recordings (MCAP, TDMS, MDF4 or CSV files; `bogieval inspect FILE` shows what one holds), or folders holding them.
     #[arg(required = true, value_name = "RECORDING")]
     recordings: Vec<PathBuf>,
     /// Parameters, comma-separated [default: every [vehicle] key and track.amplitude_scale].

@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 /// Compare a measurement campaign with the simulated bogie and give a verdict.
 ///
-/// Every recording (MCAP or CSV; a folder stands for the recordings in it) is cut into 20 s
+/// Every recording (MCAP, TDMS, MDF4, CSV; a folder stands for the recordings in it) is cut into 20 s
 /// constant-speed sequences, each band-passed to the track wavelengths 3-120 m at its own speed
 /// and reduced to an RMS per channel. Sequences of all files are pooled into groups of about
 /// equal speed (within `segmentation.group_width_kmh`). Every group's mean speed is simulated
@@ -42,7 +42,7 @@ use std::process::ExitCode;
 /// that could be used.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Recordings (MCAP or CSV files), or folders holding them.
+    /// Recordings (MCAP, TDMS, MDF4 or CSV files; `bogieval inspect FILE` shows what one holds), or folders holding them.
     #[arg(required = true, value_name = "RECORDING")]
     recordings: Vec<PathBuf>,
     /// A separate GPS log for the recordings: CSV `time_s, speed_kmh` or NMEA 0183.

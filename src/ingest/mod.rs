@@ -1,4 +1,4 @@
-//! Reading recordings into [`Recording`] and writing them (MCAP, CSV), plus separate GPS files
+//! Reading recordings into [`Recording`] (MCAP, TDMS, MDF4, CSV) and writing them (MCAP, CSV), plus separate GPS files
 //! (CSV `time_s, speed_kmh` or NMEA 0183).
 //!
 //! Formats are found by [`registry`] (content first, then extension). bogieval's own MCAP
