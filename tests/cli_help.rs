@@ -26,7 +26,10 @@ fn each_command_help_holds_its_long_description() {
     ] {
         let long = help(&[cmd, "--help"]);
         let short = help(&[cmd, "-h"]);
-        assert!(long.contains(phrase), "`{cmd} --help` lacks {phrase:?}:\n{long}");
+        assert!(
+            long.contains(phrase),
+            "`{cmd} --help` lacks {phrase:?}:\n{long}"
+        );
         assert!(
             long.lines().count() > short.lines().count(),
             "`{cmd} --help` is no longer than `-h`"

@@ -244,50 +244,79 @@ impl BogieSystem {
             .fold(1.0, f64::max)
     }
 
-    /// Refuse a system with an eigenvalue of non-negative real part (undamped or unstable
-    /// mode), naming the degree of freedom that dominates the mode.
+    /// Refuse a system that is not asymptotically stable (a mode without stiffness, or one
+    /// no damper acts on), naming the degree of freedom that dominates the mode.
+    ///
+    /// M is diagonal and positive, K and C symmetric (springs and dampers between the masses),
+    /// so the energy E = q'ᵀMq'/2 + qᵀKq/2 decays as dE/dt = -q'ᵀCq' <= 0: every eigenvalue
+    /// has a real part <= 0 when K is positive definite and C positive semi-definite, and the
+    /// system is asymptotically stable unless some free mode of (K, M) has C φ = 0. This is
+    /// checked on those symmetric problems in mass-normalised coordinates, which stay accurate
+    /// where the eigenvalues of the non-symmetric state matrix do not: with a stiff contact
+    /// against a soft track (k_H x20, k_r x5 of the defaults) the modes are 1e3 apart in
+    /// frequency and the Schur form gave eigenvalues of real part +7e4 1/s for a passive
+    /// system.
     pub fn check_stable(&self) -> Result<(), ModelError> {
-        let eig = self.eigenvalues()?;
-        let scale = self.natural_frequency_scale();
-        for l in eig {
-            // Within rounding of zero counts as undamped.
-            if l.re >= -1e-9 * scale {
-                let dof = self.dominant_dof(l);
-                return Err(ModelError::Unstable {
-                    re: l.re,
-                    im: l.im,
-                    dof: DOF_NAMES[dof].to_string(),
-                    parameters: DOF_PARAMS[dof].to_string(),
-                });
+        let d = self.m.diagonal().map(|x| 1.0 / x.sqrt());
+        let dm = Mat6::from_diagonal(&d);
+        let kt = dm * self.k * dm;
+        let ct = dm * self.c * dm;
+        let unstable = |re: f64, im: f64, v: &SVector<f64, 6>| {
+            // Kinetic-energy share of dof i in a mass-normalised mode: v_i^2.
+            let dof = (0..6)
+                .max_by(|&i, &j| v[i].abs().total_cmp(&v[j].abs()))
+                .unwrap_or(0);
+            ModelError::Unstable {
+                re,
+                im,
+                dof: DOF_NAMES[dof].to_string(),
+                parameters: DOF_PARAMS[dof].to_string(),
+            }
+        };
+        let modes = nalgebra::SymmetricEigen::new(kt);
+        let mut order: Vec<usize> = (0..6).collect();
+        order.sort_by(|&i, &j| modes.eigenvalues[i].total_cmp(&modes.eigenvalues[j]));
+        let w2_max = modes.eigenvalues.max().max(0.0);
+        let tol = 1e-12 * w2_max.max(1.0);
+        for &i in &order {
+            let w2 = modes.eigenvalues[i];
+            if w2.is_nan() || w2 <= tol {
+                let v = modes.eigenvectors.column(i).into_owned();
+                return Err(unstable(0.0, w2.max(0.0).sqrt(), &v));
             }
         }
-        Ok(())
-    }
-
-    /// The degree of freedom with the largest kinetic-energy share in the mode of
-    /// eigenvalue `l` (null vector of `K + l C + l^2 M`).
-    fn dominant_dof(&self, l: nalgebra::Complex<f64>) -> usize {
-        let z = self.k.map(|x| nalgebra::Complex::new(x, 0.0))
-            + self.c.map(|x| nalgebra::Complex::new(x, 0.0)) * l
-            + self.m.map(|x| nalgebra::Complex::new(x, 0.0)) * (l * l);
-        let svd = z.svd(false, true);
-        let Some(vt) = svd.v_t else { return 0 };
-        let (imin, _) =
-            svd.singular_values
+        // Damping of each group of (nearly) equal frequencies: the two axles' modes can
+        // coincide, and then any combination of them is a mode.
+        let c_scale = ct.abs().max().max(f64::MIN_POSITIVE);
+        let mut k = 0;
+        while k < 6 {
+            let w2 = modes.eigenvalues[order[k]];
+            let mut end = k + 1;
+            while end < 6 && modes.eigenvalues[order[end]] - w2 <= 1e-9 * w2 {
+                end += 1;
+            }
+            let group: Vec<SVector<f64, 6>> = order[k..end]
                 .iter()
-                .enumerate()
-                .fold(
-                    (0, f64::INFINITY),
-                    |b, (i, &s)| if s < b.1 { (i, s) } else { b },
-                );
-        let row = vt.row(imin);
-        (0..6)
-            .max_by(|&i, &j| {
-                let ei = row[i].norm_sqr() * self.m[(i, i)];
-                let ej = row[j].norm_sqr() * self.m[(j, j)];
-                ei.total_cmp(&ej)
-            })
-            .unwrap_or(0)
+                .map(|&i| modes.eigenvectors.column(i).into_owned())
+                .collect();
+            let n = group.len();
+            let cg =
+                nalgebra::DMatrix::from_fn(n, n, |a, b| (group[a].transpose() * ct * group[b])[0]);
+            let damped = nalgebra::SymmetricEigen::new(cg);
+            let (j, c_min) = damped.eigenvalues.iter().copied().enumerate().fold(
+                (0, f64::INFINITY),
+                |b, (j, c)| if c < b.1 { (j, c) } else { b },
+            );
+            if c_min <= 1e-12 * c_scale {
+                let mut v = SVector::<f64, 6>::zeros();
+                for (a, g) in group.iter().enumerate() {
+                    v += g * damped.eigenvectors[(a, j)];
+                }
+                return Err(unstable(0.0, w2.sqrt(), &v));
+            }
+            k = end;
+        }
+        Ok(())
     }
 
     /// Outputs (m/s^2, channel order) from state and input.
@@ -355,6 +384,56 @@ mod tests {
         let e = BogieSystem::new(&v).unwrap_err();
         assert!(matches!(e, ModelError::Unstable { .. }), "{e}");
         assert!(e.to_string().contains("damping"), "{e}");
+    }
+
+    #[test]
+    fn a_passive_system_is_stable_however_stiff_its_contact() {
+        // The Schur form of the state matrix called these unstable (real parts up to +9e5 1/s):
+        // a contact 100x stiffer than the defaults against a track 5x stiffer or 5x softer.
+        for kh in [1.5e9, 7.5e9, 3e10, 1.5e11] {
+            for kr in [1.4e7, 7e7, 3.5e8] {
+                let v = VehicleParams {
+                    contact_stiffness_n_per_m: kh,
+                    rail_stiffness_n_per_m: kr,
+                    ..VehicleParams::default()
+                };
+                if let Err(e) = BogieSystem::new(&v) {
+                    panic!("k_H {kh:e}, k_r {kr:e}: {e}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_mode_no_damper_reaches_is_refused() {
+        // Without track damping the rails still move with the wheelsets through the contact,
+        // and the primary dampers damp every mode.
+        let v = VehicleParams {
+            rail_damping_n_s_per_m: 0.0,
+            ..VehicleParams::default()
+        };
+        assert!(BogieSystem::new(&v).is_ok());
+        // Without primary damping the bogie's modes are reached through the wheelsets and
+        // the track dampers: still damped.
+        let v = VehicleParams {
+            suspension_damping_n_s_per_m: 0.0,
+            ..VehicleParams::default()
+        };
+        assert!(BogieSystem::new(&v).is_ok());
+        // Neither: every mode undamped; the first named is the lowest, the bogie's.
+        let v = VehicleParams {
+            suspension_damping_n_s_per_m: 0.0,
+            rail_damping_n_s_per_m: 0.0,
+            ..VehicleParams::default()
+        };
+        match BogieSystem::new(&v).unwrap_err() {
+            ModelError::Unstable { re, im, dof, .. } => {
+                assert_eq!(re, 0.0);
+                assert!(im > 10.0 && im < 40.0, "{im}");
+                assert!(dof == "z_b" || dof == "theta_b", "{dof}");
+            }
+            e => panic!("{e}"),
+        }
     }
 
     #[test]
