@@ -10,7 +10,9 @@
 //! simulation reads `k T` low on every channel) or `+k T` (high). The probabilities are the
 //! shares of replicates that pass or fail. One speed group's four channels are judged
 //! together; a campaign with several groups has more checks, so its campaign-wide intervals
-//! are a little wider and it needs a little more data to fail a model.
+//! are a little wider and it needs a little more data to fail a model. A campaign of fewer
+//! than `comparison.min_sequences` sequences is not judged by `validate` (inconclusive), and so
+//! not here either.
 
 use crate::channel::{CHANNELS, Channel, PerChannel};
 use crate::compare::interval::{
@@ -202,7 +204,10 @@ pub fn plan(
     let rows = COUNTS
         .iter()
         .zip(&ys)
-        .map(|(&n, y)| row(n, y, &z, req, k, run.window_m))
+        .map(|(&n, y)| {
+            let judged = n >= cfg.comparison.min_sequences;
+            row(n, judged, y, &z, req, k, run.window_m)
+        })
         .collect::<Vec<_>>();
     let to_pass = first_staying(&rows, |r| r.perfect_pass);
     let to_fail = first_staying(&rows, |r| r.low_fail.min(r.high_fail));
@@ -219,18 +224,23 @@ pub fn plan(
             "{}; one speed group of four channels judged by the interval rule (a check passes \
              when |d| <= T and its 95 % interval lies within +-{} T, fails when its \
              campaign-wide interval lies beyond T); {} simulated realisations resampled for \
-             the simulated mean; sequences of {} s end to end",
+             the simulated mean; sequences of {} s end to end; fewer than {} sequences are \
+             not judged (comparison.min_sequences), so inconclusive",
             predictive::describe(pool, &opts, cfg.track.length_m),
             k,
             sim.per_realization.len(),
-            req.sequence_s
+            req.sequence_s,
+            cfg.comparison.min_sequences
         ),
     })
 }
 
-/// Judge every replicate of one campaign size under the three truths.
+/// Judge every replicate of one campaign size under the three truths; a size `validate` does
+/// not judge (`judged` false: fewer than `comparison.min_sequences`) is inconclusive in every
+/// replicate.
 fn row(
     n: usize,
+    judged: bool,
     y: &[PerChannel<f64>],
     z: &[PerChannel<f64>],
     req: &PlanRequest,
@@ -256,6 +266,9 @@ fn row(
     // Outcome of replicate i with every channel's simulation off by `shift(c)` %: the
     // observed simulated/measured ratio is (1 + shift / 100) / V_i.
     let judge = |i: usize, shift: &dyn Fn(Channel) -> f64| -> Outcome {
+        if !judged {
+            return Outcome::Inconclusive;
+        }
         let mut any_open = false;
         for c in CHANNELS {
             let ci = c.index();

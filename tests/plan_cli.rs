@@ -89,3 +89,44 @@ fn plan_refuses_bad_options() {
         }
     }
 }
+
+/// `validate` does not judge a group of fewer than `comparison.min_sequences` (3) sequences,
+/// so the plan does not promise a verdict from fewer: with a wide tolerance (40 %) that one
+/// sequence would otherwise pass, the smaller campaigns are inconclusive in every replicate
+/// and the plan's pass starts at 3 sequences.
+#[test]
+fn plan_does_not_judge_fewer_sequences_than_validate_does() {
+    let out = Command::new(BIN)
+        .args([
+            "plan",
+            "--speed",
+            "117",
+            "--tolerance",
+            "40",
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = p["rows"].as_array().unwrap();
+    let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
+    for r in rows {
+        let n = r["sequences"].as_u64().unwrap();
+        if n < 3 {
+            assert_eq!(f(r, "perfect_inconclusive"), 1.0, "{r}");
+            for k in ["low_fail", "high_fail", "low_pass", "high_pass"] {
+                assert_eq!(f(r, k), 0.0, "{k}: {r}");
+            }
+        }
+    }
+    let three = rows.iter().find(|r| r["sequences"] == 3).unwrap();
+    assert!(f(three, "perfect_pass") >= 0.9, "{three}");
+    assert_eq!(p["to_pass"], 3);
+    assert!(p["method"].as_str().unwrap().contains("min_sequences"));
+}
