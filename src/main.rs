@@ -1,5 +1,5 @@
 //! The `bogieval` command: parses arguments, calls the library, maps the outcome to an exit
-//! code (0 pass, 1 validation failed, 2 bad input or usage).
+//! code (0 pass, 1 validation failed, 2 bad input or usage, 3 inconclusive).
 
 mod cli;
 
