@@ -193,11 +193,11 @@ fn interval_check(
             let need = more_data_for(d, ratio, ev, tail, thr, k, g.speed_kmh);
             let advice = match (need.extra_sequences, need.extra_min, need.extra_km) {
                 (Some(n), Some(min), Some(km)) => format!(
-                    "about {n} more sequence{} at {:.0} km/h ({:.0} min, {:.1} km of further \
-                     track) would likely {} it, if the deviation stays near {} %",
+                    "about {n} more sequence{} at {:.0} km/h ({}, {:.1} km of further track) \
+                     would likely {} it, if the deviation stays near {} %",
                     if n == 1 { "" } else { "s" },
                     g.speed_kmh,
-                    min.max(1.0),
+                    running_time(min),
                     km,
                     if need.towards == Outcome::Pass {
                         "pass"
@@ -239,6 +239,16 @@ fn interval_check(
         failure,
         more_data,
         ..Check::of(g, ch, lvl, thr)
+    }
+}
+
+/// A running time given in min, in words: whole minutes, or seconds under one (one 20 s
+/// sequence is not "1 min").
+fn running_time(min: f64) -> String {
+    if min < 1.0 {
+        format!("{:.0} s", 60.0 * min)
+    } else {
+        format!("{min:.0} min")
     }
 }
 
@@ -336,6 +346,14 @@ mod tests {
             "10 is in"
         );
         assert_eq!(d(-30.0, [-40.0, -20.0], [-45.0, -10.2]), Outcome::Fail);
+    }
+
+    #[test]
+    fn running_times_under_a_minute_are_in_seconds() {
+        assert_eq!(running_time(20.0 / 60.0), "20 s");
+        assert_eq!(running_time(40.0 / 60.0), "40 s");
+        assert_eq!(running_time(1.0), "1 min");
+        assert_eq!(running_time(140.0 / 60.0), "2 min");
     }
 
     #[test]
