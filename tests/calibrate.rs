@@ -219,6 +219,19 @@ fn the_fit_recovers_the_vehicle_and_its_config_passes_where_the_default_fails() 
         rj.get("explanation").is_none(),
         "no hints for a passed validation"
     );
+    assert_eq!(rj["comparison"]["verdict"]["outcome"], "pass");
+    // The HTML verdict box: green PASS without the hint section; red FAIL with it.
+    let html = |d: &str| std::fs::read_to_string(dir.path().join(d).join("report.html")).unwrap();
+    let (passed, failed) = (html("rep-fitted"), html("rep-default"));
+    assert!(passed.contains("<div class=\"verdict pass\">"));
+    assert!(
+        passed.contains(".verdict.pass { background: var(--pass-bg); border-color: var(--pass); }")
+    );
+    assert!(passed.contains("--pass: #116329;"), "green");
+    assert!(!passed.contains("What would explain it"));
+    assert!(failed.contains("<div class=\"verdict fail\">"));
+    assert!(failed.contains("--fail: #a40e26;"), "red");
+    assert!(failed.contains("What would explain it (a hint, not a fit)"));
     let after = fit["after"].as_array().unwrap();
     for (group, channel, sim) in simulated(&dir.path().join("rep-fitted")) {
         let g = after.iter().find(|g| g["group"] == group.as_str()).unwrap();
@@ -343,5 +356,24 @@ fn bad_requests_are_refused_with_exit_2_and_the_fix() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(want), "{args:?}: {err}");
+    }
+    // A campaign without a group of enough sequences (one 20 s sequence): both commands say
+    // why, in their own terms (sensitivity does not speak of calibrating).
+    let one = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/twin-117.mcap");
+    for cmd in ["sensitivity", "calibrate"] {
+        let mut c = bogieval();
+        c.current_dir(dir.path()).arg(cmd).arg(&one);
+        if cmd == "calibrate" {
+            c.args(["--params", "k_b", "--out", "fit.toml"]);
+        }
+        let out = c.output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{cmd}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("1 sequence(s), fewer than the 3 a group needs")
+                && !err.contains("calibrate against")
+                && !err.contains("panicked"),
+            "{cmd}: {err}"
+        );
     }
 }

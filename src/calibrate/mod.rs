@@ -52,8 +52,8 @@ pub enum CalibrateError {
     /// The recordings could not be read or measured.
     #[error(transparent)]
     Campaign(#[from] campaign::CampaignError),
-    /// Nothing usable to compare with.
-    #[error("nothing to calibrate against: {0}")]
+    /// Nothing usable to compare with (for `sensitivity` as for `calibrate`).
+    #[error("no usable data: {0}")]
     NoData(String),
     /// The model refused a parameter set.
     #[error("model at {speed_kmh:.1} km/h with {values}: {message}")]
