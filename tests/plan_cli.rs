@@ -5,18 +5,11 @@ use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_bogieval");
 
-#[test]
-fn plan_at_117_kmh_is_consistent() {
+/// `bogieval plan --speed 117 --tolerance PCT --format json`, parsed.
+fn plan_json(tolerance: &str) -> Value {
     let out = Command::new(BIN)
-        .args([
-            "plan",
-            "--speed",
-            "117",
-            "--tolerance",
-            "10",
-            "--format",
-            "json",
-        ])
+        .args(["plan", "--speed", "117", "--tolerance", tolerance])
+        .args(["--format", "json"])
         .output()
         .unwrap();
     assert!(
@@ -24,7 +17,12 @@ fn plan_at_117_kmh_is_consistent() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn plan_at_117_kmh_is_consistent() {
+    let p = plan_json("10");
     let rows = p["rows"].as_array().unwrap();
     let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
     for r in rows {
@@ -96,24 +94,7 @@ fn plan_refuses_bad_options() {
 /// and the plan's pass starts at 3 sequences.
 #[test]
 fn plan_does_not_judge_fewer_sequences_than_validate_does() {
-    let out = Command::new(BIN)
-        .args([
-            "plan",
-            "--speed",
-            "117",
-            "--tolerance",
-            "40",
-            "--format",
-            "json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let p = plan_json("40");
     let rows = p["rows"].as_array().unwrap();
     let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
     for r in rows {
