@@ -5,18 +5,11 @@ use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_bogieval");
 
-#[test]
-fn plan_at_117_kmh_is_consistent() {
+/// `bogieval plan --speed 117 --tolerance PCT --format json`, parsed.
+fn plan_json(tolerance: &str) -> Value {
     let out = Command::new(BIN)
-        .args([
-            "plan",
-            "--speed",
-            "117",
-            "--tolerance",
-            "10",
-            "--format",
-            "json",
-        ])
+        .args(["plan", "--speed", "117", "--tolerance", tolerance])
+        .args(["--format", "json"])
         .output()
         .unwrap();
     assert!(
@@ -24,7 +17,12 @@ fn plan_at_117_kmh_is_consistent() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn plan_at_117_kmh_is_consistent() {
+    let p = plan_json("10");
     let rows = p["rows"].as_array().unwrap();
     let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
     for r in rows {
@@ -88,4 +86,28 @@ fn plan_refuses_bad_options() {
             assert!(e.contains(w), "{args:?}: {e}");
         }
     }
+}
+
+/// `validate` does not judge a group of fewer than `comparison.min_sequences` (3) sequences,
+/// so the plan does not promise a verdict from fewer: with a wide tolerance (40 %) that one
+/// sequence would otherwise pass, the smaller campaigns are inconclusive in every replicate
+/// and the plan's pass starts at 3 sequences.
+#[test]
+fn plan_does_not_judge_fewer_sequences_than_validate_does() {
+    let p = plan_json("40");
+    let rows = p["rows"].as_array().unwrap();
+    let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
+    for r in rows {
+        let n = r["sequences"].as_u64().unwrap();
+        if n < 3 {
+            assert_eq!(f(r, "perfect_inconclusive"), 1.0, "{r}");
+            for k in ["low_fail", "high_fail", "low_pass", "high_pass"] {
+                assert_eq!(f(r, k), 0.0, "{k}: {r}");
+            }
+        }
+    }
+    let three = rows.iter().find(|r| r["sequences"] == 3).unwrap();
+    assert!(f(three, "perfect_pass") >= 0.9, "{three}");
+    assert_eq!(p["to_pass"], 3);
+    assert!(p["method"].as_str().unwrap().contains("min_sequences"));
 }
