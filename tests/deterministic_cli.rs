@@ -286,3 +286,77 @@ fn estimate_track_then_validate_the_suspension_on_it() {
     assert!(md.contains("no assumed track quality level"), "{md}");
     assert!(md.contains("(not judged)"));
 }
+
+/// `--rate` reaches the commands that read recordings beyond `sequences` and `validate`: a
+/// CSV export without a time column (the rows 1/rate apart) gives `estimate-track` the same
+/// profile as the same rows with their times, and the deterministic route reads it too.
+#[test]
+fn rate_reaches_estimate_track_and_the_deterministic_route() {
+    let dir = tempfile::tempdir().unwrap();
+    let timed = dir.path().join("timed.csv");
+    let track = dir.path().join("timed.track.csv");
+    let o = run(&[
+        "fixture",
+        "--out",
+        s(&timed),
+        "--profile",
+        "0-60:117",
+        "--track-out",
+        s(&track),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&timed).unwrap();
+    assert!(text.starts_with("time_s,"), "{}", &text[..100]);
+    let untimed: String = text
+        .lines()
+        .map(|l| format!("{}\n", l.split_once(',').expect("a delimiter").1))
+        .collect();
+    let bare = dir.path().join("untimed.csv");
+    std::fs::write(&bare, untimed).unwrap();
+    let profile = |rec: &Path, name: &str, extra: &[&str]| {
+        let est = dir.path().join(name);
+        let mut args = vec!["estimate-track", s(rec), "--out", s(&est)];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        (o.status.code(), err, std::fs::read_to_string(&est).ok())
+    };
+    // Without a rate the file cannot be timed, and the error says how to give one.
+    let (code, err, _) = profile(&bare, "none.csv", &[]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("--rate HZ"), "{err}");
+    let (code, err, want) = profile(&timed, "want.csv", &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, err, got) = profile(&bare, "got.csv", &["--rate", "2048"]);
+    assert_eq!(code, Some(0), "{err}");
+    let data = |t: &str| {
+        let k = t.find("\nchainage_m,level_mm\n").expect("a header");
+        t[k..].to_string()
+    };
+    let (want, got) = (data(&want.unwrap()), data(&got.unwrap()));
+    assert!(want.lines().count() > 1000, "{want}");
+    assert_eq!(got, want);
+    // A rate that is no rate is refused as the config key would be.
+    let (code, err, _) = profile(&bare, "bad.csv", &["--rate", "0"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("rate_hz"), "{err}");
+    // The deterministic route on the untimed file.
+    let out = dir.path().join("rep_rate");
+    let (code, stdout, err) = validate(&bare, &track, &out, &["--rate", "2048"]);
+    assert_eq!(code, 0, "{stdout}\n{err}");
+    let d = json(&out)["deterministic"].clone();
+    assert!(!d["sequences"].as_array().unwrap().is_empty());
+    for seq in d["sequences"].as_array().unwrap() {
+        for c in ["axle1", "axle2", "frame1", "frame2"] {
+            assert!(seq["channels"][c]["correlation"].as_f64().unwrap() > 0.99);
+        }
+    }
+    // The other commands that read recordings take it too.
+    for cmd in ["sensitivity", "calibrate"] {
+        let o = run(&[cmd, "--help"]);
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains("--rate <HZ>"),
+            "{cmd}"
+        );
+    }
+}

@@ -62,10 +62,13 @@ pub struct Args {
     /// Refuse damaged or cut-short files instead of using the data before the damage.
     #[arg(long)]
     strict: bool,
+    #[command(flatten)]
+    rate: super::rate::RateArg,
 }
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
-    let cfg = super::load_config(config)?;
+    let mut cfg = super::load_config(config)?;
+    args.rate.apply(&mut cfg)?;
     let mut opts = FitOptions::new(Param::parse_list(&args.params)?);
     if let Some(b) = &args.bounds {
         opts.bounds = parse_bounds(b)?;

@@ -25,7 +25,7 @@ use std::process::ExitCode;
 /// channels) on the campaign's own track.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The recording (MCAP or CSV).
+    /// The recording, in any format bogieval reads (`bogieval inspect` shows what it holds).
     #[arg(value_name = "RECORDING")]
     recording: PathBuf,
     /// Where to write the profile (CSV `chainage_m,level_mm`).
@@ -42,6 +42,11 @@ pub struct Args {
     /// A separate GPS log: CSV `time_s, speed_kmh` or NMEA 0183.
     #[arg(long, value_name = "FILE")]
     gps: Option<PathBuf>,
+    /// Refuse a damaged or cut-short file instead of using the data before the damage.
+    #[arg(long)]
+    strict: bool,
+    #[command(flatten)]
+    rate: super::rate::RateArg,
     /// Also draw the profile, its PSD against ORE B176 at QN1 and QN2, and the section
     /// standard deviations against the UIC limits to this SVG.
     #[arg(long, value_name = "F.svg")]
@@ -112,7 +117,8 @@ fn print(est: &EstimatedTrack, out: &Path) {
 }
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
-    let cfg = super::load_config(config)?;
+    let mut cfg = super::load_config(config)?;
+    args.rate.apply(&mut cfg)?;
     if !args.chainage_start.is_finite() {
         bail!(
             "--chainage-start {}: expected a chainage in m",
@@ -124,7 +130,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         check_target(p, args.force)?;
     }
     let read = ReadOptions {
-        strict: false,
+        strict: args.strict,
         gps: args.gps.clone(),
     };
     let rec = bogieval::ingest::read_recording(&args.recording, &cfg, &read)?;

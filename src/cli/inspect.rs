@@ -31,19 +31,13 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
-    /// Sample rate, Hz, of a CSV file without a time column: its rows are 1/HZ s apart (sets
-    /// `channels.rate_hz`; a `Sample rate` line before the file's header does the same, and a
-    /// file with a time column takes its rate from the times).
-    #[arg(long, value_name = "HZ")]
-    rate: Option<f64>,
+    #[command(flatten)]
+    rate: super::rate::RateArg,
 }
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut cfg = super::load_config(config)?;
-    if let Some(r) = args.rate {
-        cfg.channels.rate_hz = Some(r);
-        cfg.validate()?;
-    }
+    args.rate.apply(&mut cfg)?;
     let spin = super::progress::spinner(format!("reading {}", args.file.display()));
     let ins = inspect::inspect_path(&args.file, &cfg);
     spin.finish_and_clear();

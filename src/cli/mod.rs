@@ -9,6 +9,7 @@ mod fixture;
 mod inspect;
 mod plan;
 mod progress;
+mod rate;
 mod sensitivity;
 mod sequences;
 mod simulate;

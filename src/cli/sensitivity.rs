@@ -58,6 +58,8 @@ pub struct Args {
     /// Refuse damaged or cut-short files instead of using the data before the damage.
     #[arg(long)]
     strict: bool,
+    #[command(flatten)]
+    rate: super::rate::RateArg,
 }
 
 /// The campaign options for reading `recordings` (shared with `calibrate`).
@@ -85,7 +87,8 @@ pub fn report_unused(data: &calibrate::CampaignData) {
 }
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
-    let cfg = super::load_config(config)?;
+    let mut cfg = super::load_config(config)?;
+    args.rate.apply(&mut cfg)?;
     let params = match &args.params {
         Some(p) => Param::parse_list(p)?,
         None => Param::ALL.to_vec(),

@@ -35,11 +35,8 @@ pub struct Args {
     /// Refuse a damaged or cut-short file instead of using the data before the damage.
     #[arg(long)]
     strict: bool,
-    /// Sample rate, Hz, of a CSV file without a time column: its rows are 1/HZ s apart (sets
-    /// `channels.rate_hz`; a `Sample rate` line before the file's header does the same, and a
-    /// file with a time column takes its rate from the times).
-    #[arg(long, value_name = "HZ")]
-    rate: Option<f64>,
+    #[command(flatten)]
+    rate: super::rate::RateArg,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -47,10 +44,7 @@ pub struct Args {
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut cfg = super::load_config(config)?;
-    if let Some(r) = args.rate {
-        cfg.channels.rate_hz = Some(r);
-        cfg.validate()?;
-    }
+    args.rate.apply(&mut cfg)?;
     let opts = ReadOptions {
         strict: args.strict,
         gps: args.gps,

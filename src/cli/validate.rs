@@ -51,11 +51,8 @@ pub struct Args {
     /// Refuse damaged or cut-short files instead of using the data before the damage.
     #[arg(long)]
     strict: bool,
-    /// Sample rate, Hz, of a CSV file without a time column: its rows are 1/HZ s apart (sets
-    /// `channels.rate_hz`; a `Sample rate` line before the file's header does the same, and a
-    /// file with a time column takes its rate from the times).
-    #[arg(long, value_name = "HZ")]
-    rate: Option<f64>,
+    #[command(flatten)]
+    rate: super::rate::RateArg,
     /// Report folder [default: reports/<name of the first recording or folder>].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -159,7 +156,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
             RuleArg::Paper => VerdictRule::Paper,
         };
     }
-    if let Some(r) = args.rate {
+    if let Some(r) = args.rate.rate {
         cfg.channels.rate_hz = Some(r);
     }
     // Command-line values go through the same checks as the file's.
