@@ -200,3 +200,92 @@ fn a_rate_that_is_not_whole_streams_with_the_twins_sequences() {
         }
     }
 }
+
+/// Each shape cut in the middle of a row (a logger or an export that stopped) gives the rows
+/// before the cut, the first sequence as the source's, and the damage with the line and byte;
+/// `--strict` refuses it. An intact last row without a line end is no damage.
+#[test]
+fn a_shape_cut_in_a_row_is_read_up_to_the_cut() {
+    let cfg0 = Config::default();
+    let src = read_recording(&dir().join("source.mcap"), &cfg0, &ReadOptions::default()).unwrap();
+    let m0 = measure(&src, &cfg0).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    for name in ["csv_diadem.csv", "csv_catman.csv", "csv_iso.csv"] {
+        let cfg = map_of(name);
+        let bytes = std::fs::read(dir().join(name)).unwrap();
+        // 60 % of the file, then into the middle of that row: after its second delimiter.
+        let mut cut = bytes.len() * 6 / 10;
+        while bytes[cut] != b'\n' {
+            cut += 1;
+        }
+        let delims = |b: &u8| matches!(b, b';' | b'\t' | b',');
+        let row = &bytes[cut + 1..];
+        let second = row
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| delims(b))
+            .nth(1)
+            .unwrap()
+            .0;
+        let cut = cut + 1 + second + 2;
+        let path = tmp.path().join(name);
+        std::fs::write(&path, &bytes[..cut]).unwrap();
+        let line = bytes[..cut].iter().filter(|&&b| b == b'\n').count() + 1;
+        let rec = read_recording(&path, &cfg, &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let d = rec
+            .damage
+            .as_ref()
+            .unwrap_or_else(|| panic!("{name}: no damage"));
+        let row_start = bytes[..cut].iter().rposition(|&b| b == b'\n').unwrap() + 1;
+        assert_eq!(d.byte_offset, row_start as u64, "{name}");
+        assert!(
+            d.message.contains(&format!("line {line}, the last")),
+            "{name}: {}",
+            d.message
+        );
+        assert!(
+            (29.0..31.0).contains(&d.last_good_t_s),
+            "{name}: {}",
+            d.last_good_t_s
+        );
+        assert!(
+            rec.warnings.iter().any(|w| w.contains("cut short")),
+            "{name}: {:?}",
+            rec.warnings
+        );
+        let m = measure(&rec, &cfg).unwrap();
+        assert_eq!(m.sequences.len(), 1, "{name}");
+        assert_eq!(
+            m.sequences[0].t_start_s, m0.sequences[0].t_start_s,
+            "{name}"
+        );
+        for c in CHANNELS {
+            let (a, b) = (*m.sequences[0].rms.get(c), *m0.sequences[0].rms.get(c));
+            assert!((a - b).abs() <= 1e-6 * b, "{name} {c}: {a} against {b}");
+        }
+        let (streamed, _, _) = measure_path(&path, &cfg, &ReadOptions::default())
+            .unwrap_or_else(|| panic!("{name}: not streamed"));
+        assert_eq!(streamed.sequences, m.sequences, "{name}");
+        let strict = ReadOptions {
+            strict: true,
+            ..ReadOptions::default()
+        };
+        let e = read_recording(&path, &cfg, &strict)
+            .expect_err(name)
+            .to_string();
+        assert!(
+            e.contains("strict") && e.contains(&format!("line {line}")),
+            "{name}: {e}"
+        );
+        // The same file with that row complete but no line end after it is intact.
+        let end = cut
+            + bytes[cut..]
+                .iter()
+                .position(|&b| b == b'\n' || b == b'\r')
+                .unwrap();
+        std::fs::write(&path, &bytes[..end]).unwrap();
+        let rec = read_recording(&path, &cfg, &strict).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(rec.damage.is_none(), "{name}");
+    }
+}

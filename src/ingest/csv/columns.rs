@@ -31,7 +31,7 @@ use crate::config::{ChannelsConfig, Quantity};
 use crate::ingest::IngestError;
 use crate::ingest::assemble::map::{self, names_tried, table, trim_rate};
 use crate::ingest::clock::format_utc_ns;
-use crate::ingest::source::{Piece, PieceSink, ReadEnd, SignalFile, SignalInfo};
+use crate::ingest::source::{Piece, PieceSink, ReadEnd, SignalFile, SignalInfo, SourceDamage};
 use crate::units;
 
 /// Bytes of text per batch (cut at a line end).
@@ -477,6 +477,10 @@ struct LineError {
     column: Option<usize>,
     found: String,
     expected: String,
+    /// The bad line is the file's last, has no line end and fails at its end (too few cells,
+    /// or its last cell is not a number): a file cut short in the middle of a row, whose
+    /// length in bytes this is.
+    cut: Option<usize>,
 }
 
 /// One batch of lines, parsed.
@@ -564,9 +568,19 @@ impl CsvColumns<'_> {
             column,
             found,
             expected: expected.to_string(),
+            cut: None,
+        };
+        // Where the line that ends the text has no line end and fails at its end, the file
+        // was cut in the middle of it (batches end after a line end, but the last).
+        let cut_here = |mut e: LineError, at_end: bool, line_len: usize| {
+            if at_end {
+                e.cut = Some(line_len);
+            }
+            e
         };
         while at < text.len() {
             let end = memchr::memchr(b'\n', &text[at..]).map_or(text.len(), |k| at + k);
+            let unterminated = end == text.len();
             let mut line = &text[at..end];
             let line_start = at;
             at = end + 1;
@@ -607,8 +621,17 @@ impl CsvColumns<'_> {
             cells.push(&line[from..]);
             if cells.len() != ncells {
                 let l = String::from_utf8_lossy(line);
-                let (found, expected) = cell_count_problem(&l, cells.len(), ncells, delim as char);
-                return stop(p, err(this, None, found, &expected));
+                let (found, expected) = if unterminated && cells.len() < ncells {
+                    (
+                        format!("{} cells", cells.len()),
+                        format!("{ncells} cells as in the header"),
+                    )
+                } else {
+                    cell_count_problem(&l, cells.len(), ncells, delim as char)
+                };
+                let e = err(this, None, found, &expected);
+                let cut = unterminated && cells.len() < ncells;
+                return stop(p, cut_here(e, cut, end - line_start));
             }
             if let Some(tc) = tcol {
                 let cell = clean_bytes(cells[tc]);
@@ -658,15 +681,14 @@ impl CsvColumns<'_> {
                     match parse_num_bytes(cell, comma) {
                         Some(v) => v,
                         None => {
-                            return stop(
-                                p,
-                                err(
-                                    this,
-                                    Some(c),
-                                    format!("`{}` is not a number", quote(cell)),
-                                    number_expected,
-                                ),
+                            let e = err(
+                                this,
+                                Some(c),
+                                format!("`{}` is not a number", quote(cell)),
+                                number_expected,
                             );
+                            let cut = unterminated && c + 1 == ncells;
+                            return stop(p, cut_here(e, cut, end - line_start));
                         }
                     }
                 };
@@ -709,6 +731,8 @@ struct Feed<'s> {
     run: Vec<Vec<f64>>,
     sp_t: Vec<Vec<i128>>,
     sp_v: Vec<Vec<f64>>,
+    /// The file's last line, cut short: its line number, length in bytes and what is wrong.
+    cut: Option<(usize, usize, String)>,
 }
 
 impl Feed<'_> {
@@ -862,6 +886,19 @@ impl Feed<'_> {
         self.flush(sink)?;
         if let Some(e) = p.err.take() {
             let line = self.line_base + e.rel + 1;
+            if let Some(len) = e.cut {
+                let at = e
+                    .column
+                    .map(|c| format!(", column {}", label(self.names, c)))
+                    .unwrap_or_default();
+                self.cut = Some((
+                    line,
+                    len,
+                    format!("{}{at}, expected {}", e.found, e.expected),
+                ));
+                self.line_base += p.lines;
+                return Ok(());
+            }
             return Err(self.text_err(line, e.column, e.found, e.expected));
         }
         self.line_base += p.lines;
@@ -916,6 +953,7 @@ impl SignalFile for CsvColumns<'_> {
             run: vec![Vec::new(); cols.len()],
             sp_t: vec![Vec::new(); cols.len()],
             sp_v: vec![Vec::new(); cols.len()],
+            cut: None,
         };
         let body = &self.bytes[self.layout.body..];
         let per_round = (2 * rayon::current_num_threads()).max(2);
@@ -976,10 +1014,13 @@ impl SignalFile for CsvColumns<'_> {
         if self.note_metadata && !self.layout.metadata.is_empty() {
             warnings.push(self.metadata_note());
         }
-        Ok(ReadEnd {
-            damage: None,
-            warnings,
-        })
+        // A last row cut short is damage (the rows before it are used, with a warning; a
+        // strict read refuses the file), as a file of any other format cut in a record.
+        let damage = feed.cut.map(|(line, len, what)| SourceDamage {
+            byte_offset: (self.bytes.len() - len) as u64,
+            message: format!("line {line}, the last, stops without a line end: {what}"),
+        });
+        Ok(ReadEnd { damage, warnings })
     }
 }
 
