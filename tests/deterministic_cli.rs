@@ -130,6 +130,24 @@ fn validate_on_the_fixtures_own_track_passes_with_the_documented_report() {
     assert!(bad.is_empty(), "numbers without a unit suffix: {bad:?}");
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Deterministic comparison on the track geometry"));
+    // The statistical verdict that follows has its own heading, after the deterministic
+    // section, in both documents.
+    let heading = "Statistical comparison against the track quality levels (context";
+    let (det, stat, box_) = (
+        md.find("## Deterministic comparison").unwrap(),
+        md.find(&format!("## {heading}"))
+            .expect("a statistical heading in report.md"),
+        md.find("**Verdict: ").unwrap(),
+    );
+    assert!(det < stat && stat < box_, "{md}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let (det, stat, box_) = (
+        html.find("<h2 id=\"deterministic\">").unwrap(),
+        html.find(&format!("<h2 id=\"statistical\">{heading}"))
+            .expect("in report.html"),
+        html.rfind("<div class=\"verdict ").unwrap(),
+    );
+    assert!(det < stat && stat < box_);
     assert!(
         md.contains("**Deterministic verdict: PASS: 0 of 32 checks failed"),
         "{md}"

@@ -266,6 +266,10 @@ fn items(texts: &[String]) -> Vec<Cell> {
     texts.iter().map(Cell::text).collect()
 }
 
+/// The heading over the statistical verdict when a deterministic comparison comes first, so
+/// the second verdict box is not read as part of the deterministic section.
+pub const STATISTICAL_TITLE: &str = "Statistical comparison against the track quality levels (context: it does not set the exit code)";
+
 /// The section in Markdown (nothing without a geometry).
 pub fn markdown_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     use super::markdown::{list, table};

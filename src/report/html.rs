@@ -118,6 +118,13 @@ fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::f
         esc(short_digest(&r.run.config_digest)),
     )?;
     super::deterministic::html_section(s, r, figures)?;
+    if r.deterministic.is_some() {
+        writeln!(
+            s,
+            "<h2 id=\"statistical\">{}</h2>",
+            super::deterministic::STATISTICAL_TITLE
+        )?;
+    }
     verdict_box(s, r)?;
     writeln!(
         s,

@@ -36,6 +36,9 @@ pub fn render_markdown(r: &ValidationReport) -> String {
 fn write_all(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     writeln!(s, "# bogieval validation report\n")?;
     super::deterministic::markdown_section(s, r)?;
+    if r.deterministic.is_some() {
+        writeln!(s, "## {}\n", super::deterministic::STATISTICAL_TITLE)?;
+    }
     verdict_summary(s, r)?;
     run_section(s, r)?;
     inputs_section(s, r)?;
