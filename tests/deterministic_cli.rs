@@ -149,7 +149,7 @@ fn validate_on_the_fixtures_own_track_passes_with_the_documented_report() {
     );
     assert!(det < stat && stat < box_);
     assert!(
-        md.contains("**Deterministic verdict: PASS: 0 of 32 checks failed"),
+        md.contains("**Deterministic verdict: PASS**: 0 of 32 checks failed"),
         "{md}"
     );
     assert!(
@@ -169,6 +169,70 @@ fn validate_on_the_fixtures_own_track_passes_with_the_documented_report() {
     assert!(
         junit.contains("bogieval deterministic comparison on")
             && junit.contains("sequence 2 / frame1")
+    );
+}
+
+/// A degraded track (QN2 x 1.5) under a right model: the statistical comparison against QN2
+/// fails, the comparison on the track itself passes, and every output says what the exit code
+/// says (report.json's top level, the HTML title, JUnit without a failure), with the
+/// statistical result kept as context.
+#[test]
+fn with_a_geometry_every_output_follows_the_deciding_comparison() {
+    let (dir, _, _) = fixture();
+    let rec = dir.path().join("deg.mcap");
+    let track = dir.path().join("deg.track.csv");
+    let o = run(&[
+        "fixture",
+        "--out",
+        s(&rec),
+        "--track-out",
+        s(&track),
+        "--seed",
+        "3",
+        "--quality-scale",
+        "1.5",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.path().join("rep_deg");
+    let (code, stdout, stderr) = validate(&rec, &track, &out, &[]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let v = json(&out);
+    assert_eq!(v["schema_version"], 3);
+    assert_eq!(v["outcome"], "pass");
+    assert_eq!(v["passed"], true);
+    assert_eq!(v["decided_by"], "deterministic");
+    assert_eq!(v["deterministic"]["verdict"]["outcome"], "pass");
+    assert_eq!(v["comparison"]["verdict"]["outcome"], "fail", "the context");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("<title>bogieval validation report: PASS on the track geometry</title>"),
+        "{}",
+        &html[..400]
+    );
+    let junit = std::fs::read_to_string(out.join("junit.xml")).unwrap();
+    assert!(!junit.contains("<failure"), "{junit}");
+    assert!(
+        junit.contains("context only (the comparison on the track geometry sets the result)"),
+        "{junit}"
+    );
+    // Without the geometry the same recording fails, and the report says so at the top.
+    let plain = dir.path().join("rep_deg_plain");
+    let o = run(&[
+        "validate",
+        s(&rec),
+        "--realizations",
+        "5",
+        "--out",
+        s(&plain),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let v = json(&plain);
+    assert_eq!(v["outcome"], "fail");
+    assert_eq!(v["decided_by"], "statistical");
+    assert!(
+        std::fs::read_to_string(plain.join("junit.xml"))
+            .unwrap()
+            .contains("<failure")
     );
 }
 

@@ -74,8 +74,11 @@ fn json_carries_schema_units_and_round_trips_numbers() {
     let r = build_report(25, 20, 10);
     let text = render_json(&r).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(v["schema_version"], 2);
+    assert_eq!(v["schema_version"], 3);
     assert_eq!(v["generator"], "bogieval");
+    // Without a track geometry the statistical verdict decides, and the top repeats it.
+    assert_eq!(v["decided_by"], "statistical");
+    assert_eq!(v["outcome"], v["comparison"]["verdict"]["outcome"]);
     assert_eq!(v["units"]["suffixes"]["_mps2"], "m/s^2");
     // The effective config as an object, and the seeds.
     assert_eq!(v["run"]["config"]["simulation"]["realizations"], 5);

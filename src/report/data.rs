@@ -200,7 +200,67 @@ pub struct ValidationReport {
     pub deterministic: Option<crate::deterministic::DeterministicResult>,
 }
 
+/// Which comparison decides a validation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DecidedBy {
+    /// The statistical comparison (measured RMS against model tracks of a quality level).
+    Statistical,
+    /// With a track geometry: the model over that track, signal against signal.
+    Deterministic,
+}
+
+/// The outcome a validation ends with, as its exit code reports it (before any
+/// `--inconclusive` mapping and apart from unreadable files).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FinalOutcome {
+    Pass,
+    Fail,
+    Inconclusive,
+    /// The deterministic comparison could not be made (no credible alignment, no sequence
+    /// on the geometry): bad input.
+    Refused,
+}
+
+impl FinalOutcome {
+    /// "PASS", "FAIL", "INCONCLUSIVE" or "REFUSED".
+    pub fn word(self) -> &'static str {
+        match self {
+            FinalOutcome::Pass => "PASS",
+            FinalOutcome::Fail => "FAIL",
+            FinalOutcome::Inconclusive => "INCONCLUSIVE",
+            FinalOutcome::Refused => "REFUSED",
+        }
+    }
+}
+
 impl ValidationReport {
+    /// The deciding comparison and its outcome: the deterministic one when a track geometry
+    /// was given (the statistical verdict is then context), else the statistical verdict.
+    pub fn decision(&self) -> (FinalOutcome, DecidedBy) {
+        use crate::compare::Outcome;
+        use crate::deterministic::DeterministicOutcome;
+        match &self.deterministic {
+            Some(d) => (
+                match d.outcome() {
+                    DeterministicOutcome::Pass => FinalOutcome::Pass,
+                    DeterministicOutcome::Fail => FinalOutcome::Fail,
+                    DeterministicOutcome::Refused => FinalOutcome::Refused,
+                },
+                DecidedBy::Deterministic,
+            ),
+            None => (
+                match self.comparison.verdict.outcome {
+                    Outcome::Pass => FinalOutcome::Pass,
+                    Outcome::Fail => FinalOutcome::Fail,
+                    Outcome::Inconclusive => FinalOutcome::Inconclusive,
+                },
+                DecidedBy::Statistical,
+            ),
+        }
+    }
+
     /// Every warning: the run's, then the comparison's.
     pub fn all_warnings(&self) -> impl Iterator<Item = &String> {
         self.warnings.iter().chain(&self.comparison.warnings)

@@ -14,15 +14,13 @@ use std::fmt::Write;
 fn verdict_sentence(d: &DeterministicResult) -> String {
     let v = &d.verdict;
     match d.outcome() {
-        DeterministicOutcome::Refused => format!(
-            "REFUSED: {}",
-            v.refused_reason
-                .as_deref()
-                .unwrap_or("nothing could be compared")
-        ),
-        o => format!(
-            "{}: {} of {} checks failed ({} sequence(s) compared, {} not)",
-            o.word(),
+        DeterministicOutcome::Refused => v
+            .refused_reason
+            .as_deref()
+            .unwrap_or("nothing could be compared")
+            .to_string(),
+        _ => format!(
+            "{} of {} checks failed ({} sequence(s) compared, {} not)",
             v.failed,
             v.checks,
             d.sequences.len(),
@@ -268,6 +266,10 @@ fn items(texts: &[String]) -> Vec<Cell> {
 
 /// The heading over the statistical verdict when a deterministic comparison comes first, so
 /// the second verdict box is not read as part of the deterministic section.
+/// The heading of the deterministic section: it decides the exit code.
+pub const DETERMINISTIC_TITLE: &str =
+    "Deterministic comparison on the track geometry (it sets the exit code)";
+
 pub const STATISTICAL_TITLE: &str = "Statistical comparison against the track quality levels (context: it does not set the exit code)";
 
 /// The section in Markdown (nothing without a geometry).
@@ -276,10 +278,11 @@ pub fn markdown_section(s: &mut String, r: &ValidationReport) -> std::fmt::Resul
     let Some(d) = &r.deterministic else {
         return Ok(());
     };
-    writeln!(s, "## Deterministic comparison on the track geometry\n")?;
+    writeln!(s, "## {DETERMINISTIC_TITLE}\n")?;
     writeln!(
         s,
-        "**Deterministic verdict: {}**\n",
+        "**Deterministic verdict: {}**: {}\n",
+        d.outcome().word(),
         md(&verdict_sentence(d))
     )?;
     list(s, &method_items(d))?;
@@ -320,7 +323,7 @@ pub fn html_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) ->
     };
     writeln!(
         s,
-        "<h2 id=\"deterministic\">Deterministic comparison on the track geometry</h2>\n\
+        "<h2 id=\"deterministic\">{DETERMINISTIC_TITLE}</h2>\n\
          <div class=\"verdict {class}\"><span class=\"word\">{}</span> &nbsp; {}</div>",
         d.outcome().word(),
         esc(&verdict_sentence(d))

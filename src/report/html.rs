@@ -101,8 +101,11 @@ pub fn render_html(r: &ValidationReport, figures: &[Figure]) -> String {
 }
 
 fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::fmt::Result {
-    let v = &r.comparison.verdict;
-    let word = doc::verdict_word(v);
+    let (outcome, by) = r.decision();
+    let word = match by {
+        super::DecidedBy::Statistical => outcome.word().to_string(),
+        super::DecidedBy::Deterministic => format!("{} on the track geometry", outcome.word()),
+    };
     writeln!(
         s,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\

@@ -25,8 +25,10 @@
 //! written as `null`.
 //!
 //! Top level: `schema_version`, `generator` (`"bogieval"`: how a report folder is recognised
-//! before it is replaced), `outcome` (`"pass"`, `"fail"` or `"inconclusive"`), `passed` (the
-//! outcome is a pass), `units`, `run` (with `config`: the effective config as an object,
+//! before it is replaced), `outcome` (`"pass"`, `"fail"`, `"inconclusive"`, or `"refused"`
+//! when a track geometry's comparison could not be made: the outcome the exit code reports),
+//! `passed` (the outcome is a pass), `decided_by` (`"statistical"`, or `"deterministic"` when
+//! a track geometry was given: the statistical verdict in `comparison` is then context), `units`, `run` (with `config`: the effective config as an object,
 //! besides `config_toml` and `config_digest`), `inputs`, `sequences`, `rejected`,
 //! `comparison` (groups, verdict, intervals, settings), `warnings`, `plots`, when the
 //! validation failed `explanation` (the single-parameter hints of
@@ -43,12 +45,16 @@
 //! `eta_eq_mean_ci95_mm`, `sigma_eq_mean_ci95_mm`), each group's `coverage`, and
 //! `comparison.intervals` (how the intervals were made), and the optional `explanation` and
 //! `deterministic`. An interval is `[lo, hi]`, or `null` where none was computed.
+//! 3: the top-level `outcome` and `passed` follow the deciding comparison (with a track
+//! geometry, the deterministic one: before, they repeated the statistical verdict even when
+//! the exit code followed the geometry's comparison), `"refused"` among the outcomes, and
+//! `decided_by`.
 
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
 use serde::Serialize;
 
 /// Version of the JSON layout; raised on any incompatible change.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// Value of `"generator"`.
 pub const GENERATOR: &str = "bogieval";
@@ -89,10 +95,13 @@ struct RunJson<'a> {
 struct Document<'a> {
     schema_version: u32,
     generator: &'static str,
-    /// The verdict, repeated at the top for scripts (`comparison.verdict.outcome`).
-    outcome: crate::compare::Outcome,
+    /// The outcome the validation ends with, for scripts: the deciding comparison's
+    /// (`comparison.verdict.outcome`, or with a track geometry `deterministic.verdict`).
+    outcome: super::FinalOutcome,
     /// `outcome == "pass"`.
     passed: bool,
+    /// `"statistical"` or `"deterministic"`: which comparison `outcome` is.
+    decided_by: super::DecidedBy,
     units: Units,
     run: RunJson<'a>,
     inputs: &'a [super::InputFile],
@@ -112,11 +121,13 @@ struct Document<'a> {
 pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
     let config: toml::Table = toml::from_str(&r.run.config_toml)
         .map_err(|e| ReportError::render("JSON report", format!("effective config: {e}")))?;
+    let (outcome, decided_by) = r.decision();
     let doc = Document {
         schema_version: SCHEMA_VERSION,
         generator: GENERATOR,
-        outcome: r.comparison.verdict.outcome,
-        passed: r.comparison.verdict.passed,
+        outcome,
+        passed: outcome == super::FinalOutcome::Pass,
+        decided_by,
         units: Units {
             convention: "the unit of a number is the suffix of its key; keys without a suffix \
                          are counts, names, flags, indices or dimensionless ratios \

@@ -7,7 +7,9 @@
 //! decide it); the channels of a group left unjudged are skipped with the reason. When no
 //! group could be judged, one more test case, `campaign / judged groups`, says so: a failure
 //! under the paper's rule, skipped (inconclusive) under the interval rule, so a CI run cannot
-//! go green on nothing.
+//! go green on nothing. With a track geometry the deterministic comparison's suite (one case
+//! per compared sequence and channel) decides, and a statistical failure is skipped as
+//! context, with its reason.
 
 use super::text::{fix, signed, trim_num, yes_no};
 use super::{OutputFile, ReportError, ReportFormat, ValidationReport};
@@ -75,6 +77,11 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
                     }
                 },
             };
+            let status = if r.deterministic.is_some() {
+                context_only(status)
+            } else {
+                status
+            };
             let mut tc = TestCase::new(name, status);
             tc.set_classname(format!("bogieval.{}", g.label));
             suite.add_test_case(tc);
@@ -93,6 +100,11 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
             ));
             s
         };
+        let s = if r.deterministic.is_some() {
+            context_only(s)
+        } else {
+            s
+        };
         let mut tc = TestCase::new("campaign / judged groups", s);
         tc.set_classname("bogieval.campaign");
         suite.add_test_case(tc);
@@ -105,6 +117,31 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
     report
         .to_string()
         .map_err(|e| ReportError::render("JUnit report", e))
+}
+
+/// With a track geometry the deterministic suite decides and the statistical checks are
+/// context: a statistical failure is skipped with its reason, so a CI reading the JUnit file
+/// agrees with the exit code.
+fn context_only(status: TestCaseStatus) -> TestCaseStatus {
+    match status {
+        TestCaseStatus::NonSuccess {
+            message,
+            description,
+            ..
+        } => {
+            let mut s = TestCaseStatus::skipped();
+            s.set_message(format!(
+                "context only (the comparison on the track geometry sets the result): \
+                 statistical check failed: {}",
+                message.as_deref().unwrap_or_default()
+            ));
+            if let Some(d) = description {
+                s.set_description(d);
+            }
+            s
+        }
+        other => other,
+    }
 }
 
 impl ReportFormat for JunitReport {

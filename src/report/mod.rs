@@ -36,8 +36,8 @@ pub mod write;
 
 pub use csv_out::SequencesCsv;
 pub use data::{
-    GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow, RmsCurve, RunInfo, SequenceRow,
-    Spectrum, SpeedProfile, ValidationReport,
+    DecidedBy, FinalOutcome, GroupPsd, InputFile, LevelSpectrum, PlotData, RejectedWindow,
+    RmsCurve, RunInfo, SequenceRow, Spectrum, SpeedProfile, ValidationReport,
 };
 pub use deterministic_plots::estimate_figure;
 pub use html::HtmlReport;
