@@ -105,6 +105,9 @@ fn every_integer_type_big_endian() {
             .position(|s| s.name == format!("Types/{kind}"))
             .unwrap();
         assert_eq!(f.signals()[s].rate_hz, Some(2.0));
+        // Written without `wf_start_time`: no start, said so (not the Unix epoch).
+        assert_eq!(f.signals()[s].start_ns, None, "{kind}");
+        assert!(f.signals()[s].start_unknown, "{kind}");
         let mut keep = Keep::default();
         f.read(&[s], &mut keep).unwrap();
         let (_, got) = keep.series(0);
@@ -124,6 +127,13 @@ fn every_integer_type_big_endian() {
             .collect();
         assert_eq!(got, want, "{kind}");
     }
+    // Its accelerations have one.
+    let ab = f
+        .signals()
+        .iter()
+        .find(|s| s.name == "Accelerations/AB1_Z")
+        .unwrap();
+    assert!(!ab.start_unknown && ab.start_ns == f.start_ns() && ab.start_ns.is_some());
 }
 
 #[test]

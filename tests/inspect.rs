@@ -449,6 +449,67 @@ fn our_mcap_layout_under_other_topic_names_reads_through_the_tables() {
     assert_eq!(streamed.sequences, whole.sequences);
 }
 
+/// A TDMS file whose `Types/...` channels have no `wf_start_time` beside accelerations that
+/// have one: the file's start and duration are the accelerations' (2 s, not the 56 years back
+/// to 1970 that placing the others at the epoch gave), the others say "no start time".
+#[test]
+fn signals_without_a_start_time_are_shown_apart_not_at_the_epoch() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats");
+    let ins = inspect_path(&dir.join("hand_bigendian.tdms"), &Config::default()).unwrap();
+    assert_eq!(
+        ins.start_utc.as_deref(),
+        Some("2026-05-04T08:00:00.000000Z")
+    );
+    let d = ins.duration_s.unwrap();
+    assert!((d - 4095.0 / 2048.0).abs() < 1e-6, "{d}");
+    let mut without = 0;
+    for g in &ins.signals {
+        if g.name.starts_with("Types/") {
+            assert!(g.no_start_time && g.start_s.is_none(), "{g:?}");
+            // What is known of it still is.
+            assert_eq!((g.samples, g.duration_s), (5, Some(2.0)), "{}", g.name);
+            without += 1;
+        } else {
+            assert!(!g.no_start_time && g.start_s == Some(0.0), "{g:?}");
+        }
+    }
+    assert_eq!(without, 10);
+    assert!(
+        ins.warnings
+            .iter()
+            .any(|w| w.contains("`Types/i8` and 9 more carry no start time")),
+        "{:?}",
+        ins.warnings
+    );
+    let text = ins.to_text();
+    assert!(text.contains("duration  2.000 s"), "{text}");
+    let row = text.lines().find(|l| l.starts_with("Types/u8 ")).unwrap();
+    assert!(
+        row.contains("no start time") && !row.contains("-17"),
+        "{row}"
+    );
+    let json: serde_json::Value = serde_json::from_str(&ins.to_json()).unwrap();
+    let u8_row = &json["signals"][6];
+    assert_eq!(u8_row["name"], "Types/u8");
+    assert_eq!(u8_row["no_start_time"], true);
+    assert!(u8_row["start_s"].is_null());
+    assert_eq!(json["signals"][0]["no_start_time"], false);
+
+    // When no signal has a start time, all are timed from the first sample, as before.
+    let mut f = daq_file();
+    f.start_ns = None;
+    for i in &mut f.infos {
+        i.start_unknown = true;
+    }
+    let ins = inspect_signals(&f, "daq.sig", &Config::default()).unwrap();
+    assert!(
+        ins.signals
+            .iter()
+            .all(|g| !g.no_start_time && g.start_s == Some(0.0))
+    );
+    assert!((ins.duration_s.unwrap() - 2.9995).abs() < 1e-3);
+}
+
 /// The committed test files of every format (tests/data/formats, written by the formats' own
 /// writers) whose names and unit metadata say what each signal is: `inspect`'s suggestion for
 /// each, as it is, reads the file into the source recording's sequences and RMS. (The ROS 2

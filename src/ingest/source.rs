@@ -34,6 +34,11 @@ pub struct SignalInfo {
     pub samples: Option<u64>,
     /// Time of the first sample on the file's clock, ns, when known without reading the data.
     pub start_ns: Option<i128>,
+    /// The file gives this signal no start time of its own (a TDMS channel without
+    /// `wf_start_time`): its samples are timed from 0, which says nothing about where they sit
+    /// against the file's other signals. `bogieval inspect` shows it apart (no start, not in
+    /// the file's start and duration) instead of placing it at the Unix epoch.
+    pub start_unknown: bool,
     /// Other metadata worth showing in `bogieval inspect` (`key`, `value`), in file order.
     pub properties: Vec<(String, String)>,
 }

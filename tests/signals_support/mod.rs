@@ -92,6 +92,7 @@ pub fn info(name: &str, unit: Option<&str>, data: &Data) -> SignalInfo {
         rate_hz: rate,
         samples: Some(data.len() as u64),
         start_ns: start,
+        start_unknown: false,
         properties: Vec::new(),
     }
 }

@@ -465,6 +465,7 @@ mod tests {
                 rate_hz: None,
                 samples: None,
                 start_ns: None,
+                start_unknown: false,
                 properties: Vec::new(),
             })
             .collect()

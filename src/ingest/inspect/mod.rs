@@ -5,7 +5,10 @@
 //! [`SignalFile`] in one pass, keeping only counts and extremes, so memory does not grow with
 //! the file; bogieval's own MCAP layout is read message by message (`inspect/blocks.rs`). Values are
 //! shown in the file's own units (as written, before any map); times in s from the file's
-//! start (its absolute start time when it has one, else its first sample).
+//! start (its absolute start time when it has one, else its first sample). A signal the file
+//! gives no start time while others have one (a TDMS channel without `wf_start_time`) is shown
+//! with "no start time" and left out of the file's start and duration, rather than placed at
+//! the Unix epoch.
 //!
 //! The suggestion ([`suggest`]) takes a signal the channel map would find anyway (by its
 //! default name) as certain and otherwise guesses from names and unit metadata, marking every
@@ -55,8 +58,13 @@ pub struct SignalSummary {
     pub timing: &'static str,
     /// Samples read.
     pub samples: u64,
-    /// Time of the first sample, s from the file's start.
+    /// Time of the first sample, s from the file's start; `None` when the signal has no start
+    /// time (`no_start_time`).
     pub start_s: Option<f64>,
+    /// The file gives this signal no start time while other signals have one (a TDMS channel
+    /// without `wf_start_time`): it cannot be placed on the file's clock, so it has no
+    /// `start_s` and is left out of the file's start and duration.
+    pub no_start_time: bool,
     /// Time from the first to the last sample, s.
     pub duration_s: Option<f64>,
     /// Smallest and largest finite value, in the file's unit.
@@ -76,7 +84,7 @@ pub struct Inspection {
     pub format: String,
     /// Absolute start, ISO 8601 UTC, when the file has one.
     pub start_utc: Option<String>,
-    /// From the earliest to the latest sample of any signal, s.
+    /// From the earliest to the latest sample of any signal with a start time, s.
     pub duration_s: Option<f64>,
     pub properties: Vec<Property>,
     pub signals: Vec<SignalSummary>,
@@ -151,8 +159,9 @@ impl Tally {
         }
     }
 
-    /// The summary, times from `base_ns`.
-    pub fn summary(&self, info: &SignalInfo, base_ns: i128) -> SignalSummary {
+    /// The summary, times from `base_ns`; `None` for a signal that cannot be placed on the
+    /// file's clock.
+    pub fn summary(&self, info: &SignalInfo, base_ns: Option<i128>) -> SignalSummary {
         let span_s = match (self.first_ns, self.last_ns) {
             (Some(a), Some(b)) => Some((b - a) as f64 / 1e9),
             _ => None,
@@ -168,7 +177,10 @@ impl Tally {
             rate_hz: info.rate_hz.or(self.block_rate).or(measured),
             timing: if uniform { "uniform" } else { "time-stamped" },
             samples: self.samples,
-            start_s: self.first_ns.map(|t| (t - base_ns) as f64 / 1e9),
+            start_s: base_ns
+                .zip(self.first_ns)
+                .map(|(b, t)| (t - b) as f64 / 1e9),
+            no_start_time: base_ns.is_none(),
             duration_s: span_s,
             min: (self.min <= self.max).then_some(self.min),
             max: (self.min <= self.max).then_some(self.max),
@@ -255,14 +267,42 @@ pub(crate) fn assemble_inspection(
     warnings: Vec<String>,
     cfg: &Config,
 ) -> Inspection {
-    let first = tallies.iter().filter_map(|t| t.first_ns).min();
-    let last = tallies.iter().filter_map(|t| t.last_ns).max();
+    // A signal without a start time of its own is timed from 0: beside signals that have one
+    // it would sit at the Unix epoch, so the file's span and the times shown are those of the
+    // others. When no signal has a start time, all share the one clock from 0.
+    let timed = |i: &SignalInfo, t: &Tally| !i.start_unknown && t.first_ns.is_some();
+    let any_timed = infos.iter().zip(tallies).any(|(i, t)| timed(i, t));
+    let placed = |i: &SignalInfo| !(any_timed && i.start_unknown);
+    let spans = || {
+        infos
+            .iter()
+            .zip(tallies)
+            .filter(|(i, _)| placed(i))
+            .map(|(_, t)| t)
+    };
+    let first = spans().filter_map(|t| t.first_ns).min();
+    let last = spans().filter_map(|t| t.last_ns).max();
     let base = start_ns.or(first).unwrap_or(0);
     let signals: Vec<SignalSummary> = infos
         .iter()
         .zip(tallies)
-        .map(|(i, t)| t.summary(i, base))
+        .map(|(i, t)| t.summary(i, placed(i).then_some(base)))
         .collect();
+    let mut warnings = warnings;
+    let unplaced: Vec<&str> = signals
+        .iter()
+        .filter(|g| g.no_start_time)
+        .map(|g| g.name.as_str())
+        .collect();
+    if let Some(first_name) = unplaced.first() {
+        let (more, verb) = match unplaced.len() {
+            1 => (String::new(), "carries"),
+            n => (format!(" and {} more", n - 1), "carry"),
+        };
+        warnings.push(format!(
+            "`{first_name}`{more} {verb} no start time, unlike the other signals: they are shown without one and left out of the file's start and duration"
+        ));
+    }
     let suggestion = suggest::suggest(infos, &signals, cfg);
     let suggested_toml = suggest::to_toml(source, &suggestion, infos);
     Inspection {
@@ -364,6 +404,11 @@ impl Inspection {
                     (Some(a), Some(d)) => Some(a + d),
                     _ => None,
                 };
+                let from = if g.no_start_time {
+                    "no start time".to_string()
+                } else {
+                    num(g.start_s, 3)
+                };
                 [
                     g.name.clone(),
                     g.field.clone().unwrap_or_else(|| "-".into()),
@@ -371,7 +416,7 @@ impl Inspection {
                     g.rate_hz.map_or("-".into(), trim_rate),
                     g.timing.to_string(),
                     g.samples.to_string(),
-                    num(g.start_s, 3),
+                    from,
                     num(to, 3),
                     num(g.min, 4),
                     num(g.max, 4),

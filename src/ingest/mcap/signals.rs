@@ -410,6 +410,7 @@ pub fn open_signals<'a>(bytes: &'a [u8], source: &str) -> Result<McapSignals<'a>
                     .then(|| len.map(|l| c.count * l as u64))
                     .flatten(),
                 start_ns: peeked.first().map(|p| p.0),
+                start_unknown: false,
                 properties: props,
             });
             refs.push((ti, li));

@@ -348,6 +348,7 @@ impl<'a> Mdf4File<'a> {
                         rate_hz: None,
                         samples: Some(cycles),
                         start_ns: None,
+                        start_unknown: false,
                         properties: props,
                     });
                     self.fields.push((g, field));

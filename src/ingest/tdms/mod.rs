@@ -23,7 +23,8 @@
 //! (`''` inside a name is one `'`); a `/` inside a group or channel name is kept as it is.
 //! Units: the `unit_string` property. Time: `wf_start_time` (a TDMS timestamp, seconds since
 //! 1904-01-01 UTC plus 2^-64 fractions) plus `wf_start_offset` (s) is the first sample's time,
-//! ns since the Unix epoch; without it the channel starts at 0. `wf_increment` (s) gives the
+//! ns since the Unix epoch; without it the channel's samples are timed from 0 and it is marked
+//! [`SignalInfo::start_unknown`]. `wf_increment` (s) gives the
 //! rate; a channel without it is listed with no rate, and reading it is refused (its sample
 //! times are unknown). A later segment that sets a channel's `wf_start_time` again restarts
 //! its clock there. Every other property is listed.
@@ -244,7 +245,8 @@ impl<'a> TdmsFile<'a> {
                         },
                         rate_hz: step_s.map(|s| 1.0 / s),
                         samples: Some(samples[id]),
-                        start_ns: Some(start_ns.unwrap_or(0)),
+                        start_ns,
+                        start_unknown: start_ns.is_none(),
                         properties,
                     });
                     file.signal_obj.push(id);
