@@ -132,7 +132,7 @@ fn fold(s: &str) -> String {
 pub fn parse_accel_unit(s: &str) -> Option<AccelUnit> {
     let f = fold(s);
     let canonical = match f.as_str() {
-        "m/s2" | "m/sec2" | "M/S2" | "mps2" => "m/s^2",
+        "m/s2" | "m/sec2" | "M/S2" | "mps2" | "ms2" => "m/s^2",
         "g" | "G" | "gn" | "g0" | "g_n" => "g",
         "mg" | "mG" => "mg",
         "mm/s2" | "mm/sec2" => "mm/s^2",
@@ -222,6 +222,10 @@ mod tests {
             assert_eq!(parse_accel_unit(s).map(|u| u.name), Some("m/s^2"), "{s}");
         }
         assert_eq!(parse_accel_unit("[g]").unwrap().name, "g");
+        // As names end in it (`accel_ms2`, `AB1_mps2`).
+        for s in ["ms2", "mps2"] {
+            assert_eq!(parse_accel_unit(s).map(|u| u.name), Some("m/s^2"), "{s}");
+        }
         assert_eq!(parse_accel_unit("(mg)").unwrap().name, "mg");
     }
 

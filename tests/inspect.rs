@@ -512,10 +512,15 @@ fn signals_without_a_start_time_are_shown_apart_not_at_the_epoch() {
 
 /// The committed test files of every format (tests/data/formats, written by the formats' own
 /// writers) whose names and unit metadata say what each signal is: `inspect`'s suggestion for
-/// each, as it is, reads the file into the source recording's sequences and RMS. (The ROS 2
-/// and protobuf files are left out on purpose: CDR and protobuf carry no units, and their
-/// frame channels are stored as counts and in g, so their maps need a `unit` the names cannot
-/// give.)
+/// each, as it is, reads the file into the source recording's sequences and RMS. Left out, as
+/// no suggestion can read them without edits (`expected_mcap.json` says how each was written):
+/// - `protobuf.mcap`: its frames are stored in g with no unit anywhere (protobuf carries none,
+///   the names are `/sensors/frame1` `samples`), and frame2 upside down; its speed, in knots,
+///   is read right through the unit its name gives (see the next test);
+/// - `ros2_blocks.mcap`: axle1 is stored upside down (a `sign` nothing in the file gives), and
+///   the speed `/gps/speed` `data` is in m/s with no unit in the file or the name;
+/// - `ros2_imu.mcap`: only axle1 (upside down) and frame1, and the speed `twist.linear.x` in
+///   m/s with no unit in the file or the name.
 #[test]
 fn the_suggested_map_of_each_format_test_file_reads_it_without_edits() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats");
@@ -554,6 +559,68 @@ fn the_suggested_map_of_each_format_test_file_reads_it_without_edits() {
                 // f32 storage, g and mg conversions and the exporters' decimals: 1e-6
                 assert!((x - y).abs() <= 1e-6 * y, "{name} {c}: {x} against {y}");
             }
+        }
+    }
+}
+
+/// `protobuf.mcap`'s speed is `/gnss` `ground.speed_knots`, with no unit in the file: the
+/// suggestion takes knots from the name, so the speed reads as the source's (117 km/h, not
+/// the 63 the values are in knots). Its axle-boxes read as the source's; its frames, stored in
+/// g with nothing that says so, read 1/9.80665 of them (why the file cannot join the test
+/// above).
+#[test]
+fn a_unit_in_a_field_name_reads_protobufs_speed_in_knots() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats");
+    let path = dir.join("protobuf.mcap");
+    let ins = inspect_path(&path, &Config::default()).unwrap();
+    let speed = ins
+        .suggestion
+        .iter()
+        .find(|s| s.quantity == "speed")
+        .unwrap();
+    assert_eq!(
+        (speed.field.as_deref(), speed.unit_from_name),
+        (Some("ground.speed_knots"), Some("knots"))
+    );
+    assert!(
+        ins.suggested_toml
+            .contains("unit from the name: knots (a guess; the file gives none)"),
+        "{}",
+        ins.suggested_toml
+    );
+    let cfg = cfg_from(&ins);
+    let got = read_recording(&path, &cfg, &ReadOptions::default()).unwrap();
+    let want = read_recording(
+        &dir.join("source.mcap"),
+        &Config::default(),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(got.speed.len(), want.speed.len());
+    for (a, b) in got.speed.iter().zip(&want.speed) {
+        // knots in f64 and back: rounding only.
+        assert!(
+            (a.speed_kmh - b.speed_kmh).abs() <= 1e-9 * b.speed_kmh,
+            "{a:?} against {b:?}"
+        );
+    }
+    assert!(
+        want.speed
+            .iter()
+            .all(|s| (s.speed_kmh - 117.0).abs() < 1e-9)
+    );
+    let (m_got, m_want) = (
+        bogieval::pipeline::measure(&got, &cfg).unwrap(),
+        bogieval::pipeline::measure(&want, &Config::default()).unwrap(),
+    );
+    assert_eq!(m_got.sequences.len(), m_want.sequences.len());
+    assert!(!m_want.sequences.is_empty());
+    for (a, b) in m_got.sequences.iter().zip(&m_want.sequences) {
+        assert_eq!(a.t_start_s, b.t_start_s);
+        for c in CHANNELS {
+            let (x, y) = (*a.rms.get(c), *b.rms.get(c));
+            let y = if c.is_axle() { y } else { y / 9.80665 };
+            assert!((x - y).abs() <= 1e-6 * y, "{c}: {x} against {y}");
         }
     }
 }

@@ -2,21 +2,34 @@
 //!
 //! Certain: a signal the reader finds anyway under the config (its `[channels.<q>]` table, or
 //! a default name such as `/accel/axle1`, `axle1`, `speed_kmh`). Guessed: a signal whose name
-//! reads as the quantity. Names are cut into words (at non-letters, letter/digit changes and
-//! camel case: `AB1_Z` -> `ab 1 z`, `/bogie/axlebox1/imu` + `linear_acceleration.z` ->
-//! `bogie axlebox 1 imu linear acceleration z`) and scored:
+//! reads as the quantity. A unit in brackets (`AB1_Z [g]`) and a unit the name's last word
+//! spells (see below) are taken off; the rest is cut into words (at non-letters, letter/digit
+//! changes and camel case: `AB1_Z` -> `ab 1 z`, `/bogie/axlebox1/imu` + `linear_acceleration.z`
+//! -> `bogie axlebox 1 imu linear acceleration z`) and scored:
 //!
 //! - an acceleration needs a place word (axle-box: `axle`, `axlebox`, `ab`, `achslager`,
 //!   `wheelset`/`ws`, `radsatz`/`rs`, `journal`; frame: `frame`/`fr`, `bf`, `rahmen`,
-//!   `drehgestell`/`dg`, or `bogie` without an axle-box word) and its number (`1`/`2`, `front`/`rear`, `lead`/`trail`); a
-//!   vertical word (`z`, `vert`) or an acceleration unit counts for it, a horizontal word (`x`,
-//!   `y`, `lat`) against it;
+//!   `drehgestell`/`dg`, or `bogie` without an axle-box word) and its number (`1`/`2`,
+//!   `front`/`rear`, `lead`/`trail`), and not the other number; a vertical word (`z`, `vert`)
+//!   or an acceleration unit counts for it, a horizontal word (`x`, `y`, `lat`) against it; a
+//!   speed unit rules it out;
 //! - the speed needs a speed word (`speed`, `velocity`, `geschwindigkeit`, `kmh`, `sog`) or a
-//!   speed unit; a GNSS word (`gps`, `gnss`) counts for it, negative values against it;
+//!   speed unit; a GNSS word (`gps`, `gnss`, `nav`, `fix`) counts for it, a word that is not
+//!   forward (`y`, `z`, `lat`, `vert`) and negative values against it; an acceleration unit
+//!   rules it out;
 //! - rotations, orientations, covariances, temperatures and the like never count.
 //!
 //! A guess is made only when one signal scores highest; otherwise the table is left out, with
 //! the tied names in a comment. A signal is used for one quantity at most.
+//!
+//! Units: the file's unit metadata, else the unit the name's last word spells (the field's,
+//! for an MCAP signal): `ground.speed_knots`, `speed_kmh`, `v_mps`, `AB1_Z_ms2`, `FR1_Z_g`,
+//! `_mg`, `speedKnots`, read by [`units::parse_accel_unit`] and [`units::parse_speed_unit`],
+//! so the spellings are the ones a `unit` key takes. It counts for a quantity as a file's unit
+//! does, and when the file gives none it is written as the table's `unit` (certain tables
+//! too: a default name says nothing of the unit), its comment marking it a guess from the
+//! name. A unit the file gives that bogieval does not know leaves `unit` to the user, with the
+//! reason; a config table that gives `unit` is left as it is.
 
 use super::SignalSummary;
 use crate::channel::Channel;
@@ -44,6 +57,9 @@ pub struct Suggested {
     pub reason: String,
     /// The file gives a unit bogieval does not know: the table must say the values' unit.
     pub unit_unknown: Option<String>,
+    /// The file gives no unit but the name's last word is one (`ground.speed_knots`,
+    /// `AB1_Z_g`): its canonical spelling, written as the table's `unit` and marked a guess.
+    pub unit_from_name: Option<&'static str>,
     /// The names that tied for it when no single one could be chosen.
     pub tied: Vec<String>,
 }
@@ -103,6 +119,78 @@ pub fn without_units(name: &str) -> String {
     }
     out.push_str(rest);
     out
+}
+
+/// A unit a signal's name carries in its last word.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NameUnit {
+    Accel(units::AccelUnit),
+    Speed(units::SpeedUnit),
+}
+
+impl NameUnit {
+    fn of(word: &str) -> Option<NameUnit> {
+        units::parse_accel_unit(word)
+            .map(NameUnit::Accel)
+            .or_else(|| units::parse_speed_unit(word).map(NameUnit::Speed))
+    }
+
+    /// The canonical spelling (`g`, `km/h`).
+    pub fn name(self) -> &'static str {
+        match self {
+            NameUnit::Accel(u) => u.name,
+            NameUnit::Speed(u) => u.name,
+        }
+    }
+}
+
+/// `name` split before its last word when that word is a unit bogieval knows (as
+/// [`units::parse_accel_unit`] and [`units::parse_speed_unit`] read it): `speed_knots` ->
+/// (`speed_`, knots), `AB1_Z_mps2` -> (`AB1_Z_`, m/s^2), `vKmh` -> (`v`, km/h). The last word is
+/// the run of letters and digits at the end (digits kept with it, so `ms2` is one word), else
+/// its last camel-case part. The rest is the name's words without the unit's, whose letters
+/// and digits would otherwise read as words (the `2` of `ms2` as a second axle).
+pub fn unit_word(name: &str) -> (&str, Option<NameUnit>) {
+    let body = name.trim_end_matches(|c: char| !c.is_alphanumeric());
+    let start = body
+        .char_indices()
+        .rev()
+        .find(|&(_, c)| !c.is_alphanumeric())
+        .map_or(0, |(i, c)| i + c.len_utf8());
+    let last = &body[start..];
+    if let Some(u) = NameUnit::of(last) {
+        return (&name[..start], Some(u));
+    }
+    // camelCase: the part from the last lower-to-upper change (`speedKmh` -> `Kmh`).
+    let camel = last
+        .char_indices()
+        .zip(last.chars().skip(1))
+        .filter(|&((_, a), b)| a.is_lowercase() && b.is_uppercase())
+        .map(|((i, a), _)| i + a.len_utf8())
+        .last();
+    if let Some(k) = camel
+        && let Some(u) = NameUnit::of(&last[k..])
+    {
+        return (&name[..start + k], Some(u));
+    }
+    (name, None)
+}
+
+/// A signal's words (name, then field) and the unit its last word names, that word left out.
+fn name_words(i: &SignalInfo) -> (Vec<String>, Option<NameUnit>) {
+    let name = without_units(&i.name);
+    match &i.field {
+        Some(f) => {
+            let (stem, u) = unit_word(f);
+            let mut w = words(&name);
+            w.extend(words(stem));
+            (w, u)
+        }
+        None => {
+            let (stem, u) = unit_word(&name);
+            (words(stem), u)
+        }
+    }
 }
 
 const AXLE: &[&str] = &[
@@ -165,15 +253,26 @@ fn any(w: &[String], set: &[&str]) -> Option<String> {
     w.iter().find(|x| set.contains(&x.as_str())).cloned()
 }
 
-/// The score of signal `s` (words `w`) as quantity `q`, with the words that matched; `None`
-/// when it cannot be it.
-fn score(q: Quantity, w: &[String], s: &SignalSummary) -> Option<(i32, String)> {
+/// The score of signal `s` (words `w`, unit in its name `named`) as quantity `q`, with the
+/// words that matched; `None` when it cannot be it.
+fn score(
+    q: Quantity,
+    w: &[String],
+    named: Option<NameUnit>,
+    s: &SignalSummary,
+) -> Option<(i32, String)> {
     if any(w, NEVER).is_some() {
         return None;
     }
-    let unit = s.unit.as_deref();
-    let accel_unit = unit.and_then(units::parse_accel_unit);
-    let speed_unit = unit.and_then(units::parse_speed_unit);
+    // The file's unit, else the name's (the table's comment says which).
+    let (accel_unit, speed_unit) = match s.unit.as_deref() {
+        Some(u) => (units::parse_accel_unit(u), units::parse_speed_unit(u)),
+        None => match named {
+            Some(NameUnit::Accel(u)) => (Some(u), None),
+            Some(NameUnit::Speed(u)) => (None, Some(u)),
+            None => (None, None),
+        },
+    };
     let mut why = Vec::new();
     let mut pts = 0;
     match q {
@@ -269,6 +368,7 @@ pub fn suggest(infos: &[SignalInfo], sums: &[SignalSummary], cfg: &Config) -> Ve
             certain: false,
             reason: String::new(),
             unit_unknown: None,
+            unit_from_name: None,
             tied: Vec::new(),
         })
         .collect();
@@ -285,16 +385,8 @@ pub fn suggest(infos: &[SignalInfo], sums: &[SignalSummary], cfg: &Config) -> Ve
             used[i] = true;
         }
     }
-    let word_lists: Vec<Vec<String>> = infos
-        .iter()
-        .map(|i| {
-            let mut w = words(&without_units(&i.name));
-            if let Some(f) = &i.field {
-                w.extend(words(f));
-            }
-            w
-        })
-        .collect();
+    let (word_lists, name_units): (Vec<Vec<String>>, Vec<Option<NameUnit>>) =
+        infos.iter().map(name_words).unzip();
     // Guesses, best first, so a signal goes to the quantity it fits best.
     let mut cands: Vec<(i32, usize, usize, String)> = Vec::new();
     for (k, &q) in Quantity::ALL.iter().enumerate() {
@@ -305,7 +397,7 @@ pub fn suggest(infos: &[SignalInfo], sums: &[SignalSummary], cfg: &Config) -> Ve
             if used[i] {
                 continue;
             }
-            if let Some((pts, why)) = score(q, w, &sums[i]) {
+            if let Some((pts, why)) = score(q, w, name_units[i], &sums[i]) {
                 cands.push((pts, k, i, why));
             }
         }
@@ -335,16 +427,26 @@ pub fn suggest(infos: &[SignalInfo], sums: &[SignalSummary], cfg: &Config) -> Ve
             .into_iter()
             .find(|q| q.name() == s.quantity)
             .expect("a quantity");
-        let has_table_unit = cfg.channels.map(q).is_some_and(|m| m.unit.is_some());
-        if let Some(u) = infos[i].unit.as_deref().filter(|u| !u.trim().is_empty())
-            && !has_table_unit
-        {
-            let known = match q {
-                Quantity::Speed => units::parse_speed_unit(u).is_some(),
-                Quantity::Accel(_) => units::parse_accel_unit(u).is_some(),
-            };
-            if !known {
-                s.unit_unknown = Some(u.to_string());
+        if cfg.channels.map(q).is_some_and(|m| m.unit.is_some()) {
+            continue;
+        }
+        match infos[i].unit.as_deref().filter(|u| !u.trim().is_empty()) {
+            Some(u) => {
+                let known = match q {
+                    Quantity::Speed => units::parse_speed_unit(u).is_some(),
+                    Quantity::Accel(_) => units::parse_accel_unit(u).is_some(),
+                };
+                if !known {
+                    s.unit_unknown = Some(u.to_string());
+                }
+            }
+            // The file says nothing: the name's unit, when it is one of this quantity's.
+            None => {
+                s.unit_from_name = match (q, name_units[i]) {
+                    (Quantity::Speed, Some(u @ NameUnit::Speed(_)))
+                    | (Quantity::Accel(_), Some(u @ NameUnit::Accel(_))) => Some(u.name()),
+                    _ => None,
+                }
             }
         }
     }
@@ -392,11 +494,20 @@ pub fn to_toml(source: &str, sugg: &[Suggested], infos: &[SignalInfo]) -> String
         {
             let _ = write!(note, "; unit from the file: {u}");
         }
+        if let Some(u) = g.unit_from_name {
+            let _ = write!(
+                note,
+                "; unit from the name: {u} (a guess; the file gives none)"
+            );
+        }
         let _ = writeln!(s, "# {}: {note}", g.quantity);
         let _ = writeln!(s, "[channels.{}]", g.quantity);
         let _ = writeln!(s, "source = {}", quoted(&info.name));
         if let Some(f) = &info.field {
             let _ = writeln!(s, "field = {}", quoted(f));
+        }
+        if let Some(u) = g.unit_from_name {
+            let _ = writeln!(s, "unit = {}", quoted(u));
         }
         if let Some(u) = &g.unit_unknown {
             let _ = writeln!(
@@ -426,6 +537,115 @@ mod tests {
             ["linear", "acceleration", "z"]
         );
         assert_eq!(words("GPS/Speed"), ["gps", "speed"]);
+    }
+
+    #[test]
+    fn a_last_word_that_is_a_unit_is_the_names_unit() {
+        let unit = |n: &str| unit_word(n).1.map(NameUnit::name);
+        for (name, want) in [
+            ("ground.speed_knots", Some("knots")),
+            ("speed_kmh", Some("km/h")),
+            ("GPS_Speed_KMH", Some("km/h")),
+            ("v_mps", Some("m/s")),
+            ("AB1_Z_ms2", Some("m/s^2")),
+            ("axle2_mps2", Some("m/s^2")),
+            ("FR1_Z_g", Some("g")),
+            ("frame/2/mg", Some("mg")),
+            ("groundSpeedKnots", Some("knots")),
+            ("accelZ_g ", Some("g")),
+            // Not a unit, or not the last word, or case that says another thing.
+            ("AB1_Z", None),
+            ("speed", None),
+            ("g_AB1_Z", None),
+            ("frame_Mg", None),
+            ("speedkmh", None),
+            ("data", None),
+            ("orientation_covariance[0]", None),
+            ("", None),
+        ] {
+            assert_eq!(unit(name), want, "{name}");
+        }
+        assert_eq!(unit_word("AB1_Z_ms2").0, "AB1_Z_");
+        assert_eq!(unit_word("groundSpeedKnots").0, "groundSpeed");
+        assert_eq!(unit_word("AB1_Z").0, "AB1_Z");
+    }
+
+    fn info(name: &str, field: Option<&str>, unit: Option<&str>) -> SignalInfo {
+        SignalInfo {
+            name: name.into(),
+            field: field.map(String::from),
+            unit: unit.map(String::from),
+            rate_hz: Some(2048.0),
+            ..SignalInfo::default()
+        }
+    }
+
+    fn summary(i: &SignalInfo) -> SignalSummary {
+        SignalSummary {
+            name: i.name.clone(),
+            field: i.field.clone(),
+            unit: i.unit.clone(),
+            rate_hz: i.rate_hz,
+            timing: "uniform",
+            samples: 10,
+            start_s: Some(0.0),
+            no_start_time: false,
+            duration_s: Some(1.0),
+            min: Some(0.0),
+            max: Some(1.0),
+            non_finite: 0,
+            properties: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_unit_in_the_name_goes_into_the_table_when_the_file_gives_none() {
+        let infos = [
+            info("AB1_Z_ms2", None, None),
+            info("AB2_Z_mg", None, None),
+            // The file's own unit wins over the name's.
+            info("BF1_Z_g", None, Some("m/s^2")),
+            info("BF2_Z", None, None),
+            info("/gnss", Some("ground.speed_knots"), None),
+        ];
+        let sums: Vec<SignalSummary> = infos.iter().map(summary).collect();
+        let sugg = suggest(&infos, &sums, &Config::default());
+        let got: Vec<(&str, Option<usize>, Option<&str>)> = sugg
+            .iter()
+            .map(|s| (s.quantity, s.signal, s.unit_from_name))
+            .collect();
+        // `ms2` is no second axle-box: AB1 is axle1 and nothing else.
+        assert_eq!(
+            got,
+            [
+                ("axle1", Some(0), Some("m/s^2")),
+                ("axle2", Some(1), Some("mg")),
+                ("frame1", Some(2), None),
+                ("frame2", Some(3), None),
+                ("speed", Some(4), Some("knots")),
+            ]
+        );
+        let toml = to_toml("f", &sugg, &infos);
+        assert!(
+            toml.contains("unit from the name: knots (a guess; the file gives none)\n[channels.speed]\nsource = \"/gnss\"\nfield = \"ground.speed_knots\"\nunit = \"knots\"\n"),
+            "{toml}"
+        );
+        assert!(
+            toml.contains("unit from the file: m/s^2\n[channels.frame1]\nsource = \"BF1_Z_g\"\n\n"),
+            "{toml}"
+        );
+        let cfg = Config::from_toml_str(&toml, "suggested.toml").unwrap();
+        let speed = cfg.channels.map(Quantity::Speed).unwrap();
+        assert_eq!(speed.unit.as_deref(), Some("knots"));
+
+        // A table of the config that gives the unit is left alone.
+        let cfg = Config::from_toml_str(
+            "[channels.speed]\nsource = \"/gnss\"\nfield = \"ground.speed_knots\"\nunit = \"km/h\"\n",
+            "c.toml",
+        )
+        .unwrap();
+        let sugg = suggest(&infos, &sums, &cfg);
+        assert!(sugg[4].certain && sugg[4].unit_from_name.is_none());
     }
 
     #[test]
