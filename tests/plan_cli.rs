@@ -111,3 +111,28 @@ fn plan_does_not_judge_fewer_sequences_than_validate_does() {
     assert_eq!(p["to_pass"], 3);
     assert!(p["method"].as_str().unwrap().contains("min_sequences"));
 }
+
+/// `bogieval plan | head` ends quietly when the reader closes the pipe: killed by SIGPIPE
+/// like other Unix tools, not a panic ("failed printing to stdout") and exit 101. The read
+/// end is closed before the plan prints (it computes first), so every line meets a closed pipe.
+#[cfg(unix)]
+#[test]
+fn plan_into_a_closed_pipe_ends_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let mut child = Command::new(BIN)
+        .args(["plan", "--speed", "117"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(
+        out.status.signal() == Some(13) || matches!(out.status.code(), Some(0 | 141)),
+        "{:?}: {e}",
+        out.status
+    );
+}
