@@ -55,8 +55,12 @@ pub struct PlanRequest {
     /// The test speed, km/h.
     pub speed_kmh: f64,
     /// |deviation| tolerance per channel, % (the config's axle and frame thresholds, or one
-    /// value for all).
+    /// value for all). Below 100 / `comparison.rule_out_factor` (66.7 % at 1.5): the model
+    /// "k T low" reads 1 - k T / 100 of the truth.
     pub tolerance_pct: PerChannel<f64>,
+    /// The setting one tolerance for all came from (`--tolerance`), named in errors; `None`
+    /// when `tolerance_pct` holds the config's thresholds.
+    pub tolerance_key: Option<&'static str>,
     /// Length of one sequence, s.
     pub sequence_s: f64,
     /// Sample rate the band-pass is designed at, Hz.
@@ -71,6 +75,7 @@ impl PlanRequest {
             tolerance_pct: PerChannel::from_fn(|c| {
                 crate::compare::threshold_pct(&cfg.comparison, c)
             }),
+            tolerance_key: None,
             sequence_s: cfg.segmentation.sequence_s,
             sample_rate_hz: cfg.simulation.output_rate_hz,
         }
@@ -161,9 +166,29 @@ pub fn plan(
     if req.speed_kmh > crate::fixture::profile::MAX_SPEED_KMH {
         return Err(bad("--speed", req.speed_kmh, "at most 400 km/h"));
     }
-    for (_, &t) in req.tolerance_pct.iter() {
-        if !(t.is_finite() && t > 0.0 && t <= 1000.0) {
-            return Err(bad("--tolerance", t, "a percentage > 0 and <= 1000"));
+    // The "low" model reads `1 - k T / 100` of the truth (validate's deviation d = -k T), so a
+    // tolerance of 100 / k or more would ask for a simulation of zero or less.
+    let k = cfg.comparison.rule_out_factor;
+    let largest = 100.0 / k;
+    for (c, &t) in req.tolerance_pct.iter() {
+        let name = req.tolerance_key.unwrap_or(if c.is_axle() {
+            "comparison.axle_threshold_pct"
+        } else {
+            "comparison.frame_threshold_pct"
+        });
+        if !(t.is_finite() && t > 0.0 && k * t < 100.0) {
+            return Err(bad(
+                name,
+                t,
+                &format!(
+                    "a percentage > 0 and below {} (100 / comparison.rule_out_factor {}): the \
+                     plan judges a model {} x the tolerance low, which reads zero or less from \
+                     there",
+                    crate::compare::fmt_limit(largest),
+                    crate::compare::fmt_limit(k),
+                    crate::compare::fmt_limit(k),
+                ),
+            ));
         }
     }
     if !(req.sequence_s.is_finite() && req.sequence_s > 0.0) {
@@ -200,7 +225,6 @@ pub fn plan(
     };
     let ys = predictive::contiguous_replicates(cfg, pool, &run, &COUNTS, &opts)
         .map_err(|e| model_err(e.to_string()))?;
-    let k = cfg.comparison.rule_out_factor;
     let rows = COUNTS
         .iter()
         .zip(&ys)

@@ -67,6 +67,10 @@ fn plan_at_117_kmh_is_consistent() {
 
 #[test]
 fn plan_refuses_bad_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("wide.toml");
+    std::fs::write(&cfg, "[comparison]\nframe_threshold_pct = 70\n").unwrap();
+    let cfg_path = cfg.to_str().unwrap();
     for (args, words) in [
         (
             vec!["plan", "--speed", "10"],
@@ -77,6 +81,16 @@ fn plan_refuses_bad_options() {
             vec!["--tolerance", "0"],
         ),
         (vec!["plan"], vec!["--speed"]),
+        // A model 1.5 T low reads 1 - 1.5 T / 100 of the truth: nothing from T = 66.67 %.
+        (
+            vec!["plan", "--speed", "117", "--tolerance", "66.7"],
+            vec!["--tolerance", "66.7", "below 66.667", "rule_out_factor 1.5"],
+        ),
+        // The same limit on the config's thresholds, named by their keys.
+        (
+            vec!["plan", "--speed", "117", "--config", cfg_path],
+            vec!["comparison.frame_threshold_pct", "70", "below 66.667"],
+        ),
     ] {
         let out = Command::new(BIN).args(&args).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");

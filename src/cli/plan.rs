@@ -24,7 +24,9 @@ pub struct Args {
     #[arg(long, value_name = "KMH")]
     speed: f64,
     /// One |deviation| tolerance for every channel, % [default: comparison.axle_threshold_pct
-    /// 10 on the axle-boxes, comparison.frame_threshold_pct 20 on the frame].
+    /// 10 on the axle-boxes, comparison.frame_threshold_pct 20 on the frame]. Below 100 /
+    /// comparison.rule_out_factor (66.667 at 1.5): the model 1.5 x the tolerance low must read
+    /// more than zero.
     #[arg(long, value_name = "PCT")]
     tolerance: Option<f64>,
     /// Output format: table (the summary and one row per campaign size) or json (the whole
@@ -38,6 +40,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut req = PlanRequest::from_config(&cfg, args.speed);
     if let Some(t) = args.tolerance {
         req.tolerance_pct = PerChannel::from_array([t; 4]);
+        req.tolerance_key = Some("--tolerance");
     }
     let pool = bogieval::campaign::predictive_pool(&cfg)?;
     let p = plan::plan(&cfg, &req, &pool, &TrackMemo::new())?;

@@ -39,6 +39,7 @@ pub use input::{
 };
 pub use rule::decide;
 pub use stats::{RmsStats, student_t_cdf, student_t_quantile};
+pub(crate) use verdict::fmt_limit;
 pub use verdict::{
     Check, Direction, FailCriterion, Failure, MoreData, Outcome, UnjudgedGroup, Verdict,
     threshold_pct,

@@ -403,7 +403,7 @@ impl Check {
 }
 
 /// A limit in %, without trailing zeros ("10", "12.5").
-pub(super) fn fmt_limit(v: f64) -> String {
+pub(crate) fn fmt_limit(v: f64) -> String {
     let s = format!("{v:.3}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
