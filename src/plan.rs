@@ -248,13 +248,18 @@ pub fn plan(
             "{}; one speed group of four channels judged by the interval rule (a check passes \
              when |d| <= T and its 95 % interval lies within +-{} T, fails when its \
              campaign-wide interval lies beyond T); {} simulated realisations resampled for \
-             the simulated mean; sequences of {} s end to end; fewer than {} sequences are \
-             not judged (comparison.min_sequences), so inconclusive",
+             the simulated mean; sequences of {} s end to end; a campaign of fewer than {} \
+             sequence{} is not judged (comparison.min_sequences), so inconclusive",
             predictive::describe(pool, &opts, cfg.track.length_m),
             k,
             sim.per_realization.len(),
             req.sequence_s,
-            cfg.comparison.min_sequences
+            cfg.comparison.min_sequences,
+            if cfg.comparison.min_sequences == 1 {
+                ""
+            } else {
+                "s"
+            }
         ),
     })
 }

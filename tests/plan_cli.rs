@@ -150,3 +150,32 @@ fn plan_into_a_closed_pipe_ends_quietly() {
         out.status
     );
 }
+
+/// The summary names one sequence in the singular and its running time in seconds: with
+/// `comparison.min_sequences = 1` and a wide tolerance, one 20 s sequence passes a perfect
+/// model (it read "1 sequences (0 min").
+#[test]
+fn plan_summary_of_one_sequence_reads_well() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("one.toml");
+    std::fs::write(&cfg, "[comparison]\nmin_sequences = 1\n").unwrap();
+    let out = Command::new(BIN)
+        .args(["--config", cfg.to_str().unwrap()])
+        .args(["plan", "--speed", "117", "--tolerance", "40"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("passes with 90 % probability from: 1 sequence (20 s, 0.7 km)"),
+        "{text}"
+    );
+    assert!(
+        !text.contains(" 1 sequences") && !text.contains("(0 min"),
+        "{text}"
+    );
+}

@@ -2,6 +2,7 @@
 
 use super::simulate::Format;
 use bogieval::PerChannel;
+use bogieval::compare::rule::running_time;
 use bogieval::model::TrackMemo;
 use bogieval::plan::{self, PlanRequest};
 use std::path::Path;
@@ -61,8 +62,9 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     );
     let say = |what: &str, n: Option<usize>| match n {
         Some(n) => println!(
-            "  {what}: {n} sequences ({:.0} min, {:.1} km)",
-            n as f64 * p.sequence_s / 60.0,
+            "  {what}: {n} sequence{} ({}, {:.1} km)",
+            if n == 1 { "" } else { "s" },
+            running_time(n as f64 * p.sequence_s / 60.0),
             n as f64 * p.speed_kmh / 3.6 * p.sequence_s / 1000.0
         ),
         None => println!(

@@ -244,7 +244,7 @@ fn interval_check(
 
 /// A running time given in min, in words: whole minutes, or seconds under one (one 20 s
 /// sequence is not "1 min").
-fn running_time(min: f64) -> String {
+pub fn running_time(min: f64) -> String {
     if min < 1.0 {
         format!("{:.0} s", 60.0 * min)
     } else {
