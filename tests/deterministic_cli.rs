@@ -111,6 +111,22 @@ fn validate_on_the_fixtures_own_track_passes_with_the_documented_report() {
         stdout.contains("deterministic verdict: PASS (0 of 32 checks failed)"),
         "{stdout}"
     );
+    // The table's header has a line of its own, after the counts, and its rows line up
+    // under it.
+    let lines: Vec<&str> = stdout.lines().collect();
+    let at = lines
+        .iter()
+        .position(|l| l.starts_with("8 sequence(s) compared, 0 not"))
+        .expect("the counts line");
+    assert!(!lines[at].contains("channel"), "{stdout}");
+    let header = lines[at + 1];
+    assert!(header.trim_start().starts_with("channel"), "{stdout}");
+    let col = header.find("min corr").unwrap() + "min corr".len();
+    for row in &lines[at + 2..at + 6] {
+        assert!(row.trim_start().starts_with("axle") || row.trim_start().starts_with("frame"));
+        assert_eq!(row.as_bytes()[col], b' ', "{row}\n{header}");
+        assert!(row.as_bytes()[col - 1].is_ascii_digit(), "{row}\n{header}");
+    }
     let v = json(&out);
     let d = &v["deterministic"];
     assert!(d["alignment_offset_m"].as_f64().unwrap().abs() < 0.05);

@@ -124,14 +124,13 @@ pub fn print_summary(d: &DeterministicResult) {
     }
     if !d.sequences.is_empty() {
         println!(
-            "{} sequence(s) compared, {} not; {:<7} {:>9} {:>9} {:>11} {:>7}  judged",
+            "{} sequence(s) compared, {} not:",
             d.sequences.len(),
-            d.not_compared.len(),
-            "channel",
-            "min corr",
-            "mean corr",
-            "max |dev| %",
-            "limit"
+            d.not_compared.len()
+        );
+        println!(
+            "  {:<7} {:>9} {:>9} {:>11} {:>7}  judged",
+            "channel", "min corr", "mean corr", "max |dev| %", "limit"
         );
         for c in CHANNELS {
             let corr: Vec<f64> = d
@@ -145,7 +144,7 @@ pub fn print_summary(d: &DeterministicResult) {
                 .map(|s| s.channels.get(c).rms_deviation_pct.abs())
                 .fold(0.0, f64::max);
             println!(
-                "{:>37} {:>9.3} {:>9.3} {:>11.1} {:>7.0}  {}",
+                "  {:<7} {:>9.3} {:>9.3} {:>11.1} {:>7.0}  {}",
                 c.name(),
                 corr.iter().cloned().fold(f64::INFINITY, f64::min),
                 corr.iter().sum::<f64>() / corr.len() as f64,
