@@ -36,7 +36,7 @@ pub enum CampaignError {
     #[error("input `{path}`: {message}")]
     Input { path: String, message: String },
     /// No input file could be read.
-    #[error("no recording could be read:\n{}", .failures.iter().map(|f| format!("  {}: {}", f.path, f.error)).collect::<Vec<_>>().join("\n"))]
+    #[error("no recording could be read:\n{}", .failures.iter().map(|f| format!("  {f}")).collect::<Vec<_>>().join("\n"))]
     NothingRead { failures: Vec<FileFailure> },
     /// The simulation could not be run with this config.
     #[error("simulation at {speed_kmh:.1} km/h, {quality}: {message}")]
@@ -60,6 +60,18 @@ pub struct FileFailure {
     pub path: String,
     /// What went wrong (the ingest error's message).
     pub error: String,
+}
+
+/// The error with its file named once: an ingest error already starts with the file, a
+/// measuring error does not.
+impl std::fmt::Display for FileFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.error.contains(&self.path) {
+            f.write_str(&self.error)
+        } else {
+            write!(f, "{}: {}", self.path, self.error)
+        }
+    }
 }
 
 /// What a campaign is run on.
@@ -623,12 +635,7 @@ pub fn build_report(
 
     let mut warnings: Vec<String> = failures
         .iter()
-        .map(|f| {
-            format!(
-                "file `{}` was not used: {}; the other files were",
-                f.path, f.error
-            )
-        })
+        .map(|f| format!("{f}; the file was not used, the other files were"))
         .collect();
     if pooled.is_empty() {
         warnings.push(

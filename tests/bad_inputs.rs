@@ -1286,3 +1286,50 @@ fn output_corpus() {
         "temporary folders left: {names:?}"
     );
 }
+
+/// A file that cannot be read is named once in every line about it (the ingest error already
+/// starts with the file; it read "bad.csv: bad.csv: channel ..."), alone (nothing read, exit 2)
+/// and beside a readable file (an error line and the warning that it was not used).
+#[test]
+fn an_unreadable_file_is_named_once() {
+    let st = Setup::new("named-once");
+    st.put("bad.csv", "time_s,axle1\n0,abc\n");
+    st.put(
+        "rec.mcap",
+        mcap_bytes(&recording(SPEED_KMH), McapCompression::Zstd, true),
+    );
+    let args = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let named_once = |err: &str| {
+        let lines: Vec<&str> = err.lines().filter(|l| l.contains("bad.csv")).collect();
+        assert!(!lines.is_empty(), "{err}");
+        for l in lines {
+            assert_eq!(l.matches("bad.csv").count(), 1, "{l}");
+        }
+    };
+    let alone = run_in(&st.dir, &args(&["validate", "--out", "r1", "bad.csv"]));
+    assert_eq!(alone.code, 2, "{}", alone.stderr);
+    assert!(alone.stderr.contains("no recording could be read"));
+    named_once(&alone.stderr);
+    let both = run_in(
+        &st.dir,
+        &args(&[
+            "validate",
+            "--realizations",
+            "2",
+            "--out",
+            "r2",
+            "bad.csv",
+            "rec.mcap",
+        ]),
+    );
+    assert!(!both.stderr.contains("panicked"), "{}", both.stderr);
+    assert!(
+        both.stderr.contains("error: bad.csv: ")
+            && both
+                .stderr
+                .contains("the file was not used, the other files were"),
+        "{}",
+        both.stderr
+    );
+    named_once(&both.stderr);
+}

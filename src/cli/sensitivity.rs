@@ -79,7 +79,7 @@ pub fn campaign_options(
 /// Print what could not be used (files, groups) to stderr.
 pub fn report_unused(data: &calibrate::CampaignData) {
     for f in &data.failures {
-        eprintln!("warning: `{}` was not used: {}", f.path, f.error);
+        eprintln!("warning: {f}; the file was not used");
     }
     for s in &data.skipped {
         eprintln!("warning: {s}");

@@ -183,7 +183,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let written = report::write_reports(&out, &outcome.report, args.junit.as_deref())?;
 
     for f in &outcome.failures {
-        eprintln!("error: {}: {}", f.path, f.error);
+        eprintln!("error: {f}");
     }
     for f in &outcome.report.inputs {
         for w in &f.warnings {
