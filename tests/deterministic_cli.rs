@@ -246,6 +246,22 @@ fn shifted_scaled_and_foreign_tracks_through_the_binary() {
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("Deterministic verdict: REFUSED"));
+    // A geometry at negative chainage, beside none of the recording: refused, and the ranges
+    // read "from -12.5 m to -10.0 m" (not "-12.5--10.0 m").
+    let neg = dir.path().join("negative.track.csv");
+    let rows: String = (0..=10)
+        .map(|i| format!("{},{}\n", -12.5 + 0.25 * i as f64, 0.1 * i as f64))
+        .collect();
+    std::fs::write(&neg, format!("chainage_m,level_mm\n{rows}")).unwrap();
+    let out = dir.path().join("rep_negative");
+    let (code, stdout, _) = validate(rec, &neg, &out, &[]);
+    assert_eq!(code, 2, "{stdout}");
+    assert!(
+        stdout.contains(
+            "no sequence lies on the geometry: the recording's GPS chainage runs from 0.0 m to "
+        ) && stdout.contains("the geometry from -12.5 m to -10.0 m"),
+        "{stdout}"
+    );
     // A broken geometry file: refused before the campaign runs, no report.
     let bad =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_inputs/geometry-non-numeric.csv");

@@ -106,7 +106,7 @@ fn gaps_and_coarse_spacing_run_with_warnings() {
     // Over the hole: refused, naming it.
     let (code, out) = simulate(&f, &[]);
     assert_eq!(code, 2, "{out}");
-    assert!(out.contains("gap 499.75-520.00 m"), "{out}");
+    assert!(out.contains("gap from 499.75 m to 520.00 m"), "{out}");
     // Before it: runs, with the gaps listed as a warning.
     let (code, out) = simulate(&f, &["--from", "20", "--to", "450"]);
     assert_eq!(code, 0, "{out}");

@@ -46,6 +46,7 @@ use crate::segment::chainage::Chainage;
 use crate::segment::{self, Sequence};
 use crate::signal::{Band, BandPass, CrossSpectra, welch_cross};
 use align::{AlignInput, Alignment, Credibility, STEP_M, SequenceSums};
+use profile::span_m;
 use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
@@ -370,13 +371,15 @@ pub fn run(
         alignment.credible = false;
     } else if used.is_empty() {
         alignment.reason = Some(format!(
-            "no sequence lies on the geometry: the recording's GPS chainage runs from {:.1} to \
-             {:.1} m (start {:.1} m, --chainage-start), the geometry covers {:.1}-{:.1} m",
-            chainage.at(seg.sequences[0].t_start_s),
-            chainage.at(seg.sequences[seg.sequences.len() - 1].t_end_s),
+            "no sequence lies on the geometry: the recording's GPS chainage runs {} (start \
+             {:.1} m, --chainage-start), the geometry {}",
+            span_m(
+                chainage.at(seg.sequences[0].t_start_s),
+                chainage.at(seg.sequences[seg.sequences.len() - 1].t_end_s),
+                1
+            ),
             opts.chainage_start_m,
-            profile.x0_m,
-            profile.end_m()
+            span_m(profile.x0_m, profile.end_m(), 1)
         ));
     }
 

@@ -259,10 +259,9 @@ impl Profile {
     pub fn check_covers(&self, from_m: f64, to_m: f64) -> Result<(), String> {
         if from_m < self.x0_m - 1e-9 || to_m > self.end_m() + 1e-9 {
             return Err(format!(
-                "runs over chainage {from_m:.1}-{to_m:.1} m, outside the geometry \
-                 ({:.1}-{:.1} m)",
-                self.x0_m,
-                self.end_m()
+                "runs over chainage {}, outside the geometry ({})",
+                span_m(from_m, to_m, 1),
+                span_m(self.x0_m, self.end_m(), 1)
             ));
         }
         if let Some(g) = self
@@ -271,12 +270,18 @@ impl Profile {
             .find(|g| !g.bridged && g.to_m > from_m && g.from_m < to_m)
         {
             return Err(format!(
-                "runs over the geometry gap {:.2}-{:.2} m",
-                g.from_m, g.to_m
+                "runs over the geometry gap {}",
+                span_m(g.from_m, g.to_m, 2)
             ));
         }
         Ok(())
     }
+}
+
+/// A stretch of chainage in words, "from -12.5 m to -10.2 m", with `decimals` places:
+/// chainage can be negative, and "-12.5--10.2 m" reads badly.
+pub(crate) fn span_m(from_m: f64, to_m: f64, decimals: usize) -> String {
+    format!("from {from_m:.decimals$} m to {to_m:.decimals$} m")
 }
 
 #[cfg(test)]
@@ -311,9 +316,14 @@ mod tests {
         assert!((p.eta_m[100] - (0.7f64 * 25.0).sin() * 1e-3).abs() < 1e-5);
         assert!(p.check_covers(10.0, 40.0).is_ok());
         let e = p.check_covers(40.0, 60.0).unwrap_err();
-        assert!(e.contains("gap 49.75-55.00 m"), "{e}");
+        assert!(e.contains("gap from 49.75 m to 55.00 m"), "{e}");
         let e = p.check_covers(-5.0, 10.0).unwrap_err();
-        assert!(e.contains("outside the geometry (0.0-99.8 m)"), "{e}");
+        assert!(
+            e.contains(
+                "chainage from -5.0 m to 10.0 m, outside the geometry (from 0.0 m to 99.8 m)"
+            ),
+            "{e}"
+        );
         assert!((p.level_m(12.1) - (0.7f64 * 12.1).sin() * 1e-3).abs() < 2e-6);
     }
 

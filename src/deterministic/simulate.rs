@@ -16,7 +16,7 @@
 //! profile's start and past its end the level is held (the lead-in may run there; the span
 //! itself is checked against the profile by the caller).
 
-use super::profile::Profile;
+use super::profile::{Profile, span_m};
 use crate::channel::PerChannel;
 use crate::config::Config;
 use crate::model::{BogieSystem, ModelError};
@@ -100,10 +100,10 @@ pub fn constant_speed_run(
     let hi = profile.end_m().min(to_m + v * margin_s);
     if !(from_m >= profile.x0_m + 2.0 * sys.a_b && to_m <= profile.end_m() && from_m < to_m) {
         return Err(bad(format!(
-            "run from {from_m:.1} to {to_m:.1} m: both axles must stay on the geometry \
-             ({:.1}-{:.1} m, axle 2 a wheelbase of {} m behind axle 1)",
-            profile.x0_m,
-            profile.end_m(),
+            "run {}: both axles must stay on the geometry ({}, axle 2 a wheelbase of {} m \
+             behind axle 1)",
+            span_m(from_m, to_m, 1),
+            span_m(profile.x0_m, profile.end_m(), 1),
             2.0 * sys.a_b
         )));
     }
