@@ -155,3 +155,95 @@ fn through_the_cli() {
         }
     }
 }
+
+/// `bogieval sequences` on a cut file says where it was cut once, whatever the format (the
+/// reader's warning and the pipeline's used to say it twice; a cut MCAP of named signals,
+/// three times, one with the file named twice): a TDMS cut at 60 %, the committed cut MCAP
+/// fixture and a cut MCAP of JSON signals, in the table and in JSON.
+#[test]
+fn a_cut_file_is_warned_about_once() {
+    let bin = env!("CARGO_BIN_EXE_bogieval");
+    let tmp = tempfile::tempdir().unwrap();
+    let cut = |name: &str, out: &str| {
+        let b = std::fs::read(dir().join(name)).unwrap();
+        let p = tmp.path().join(out);
+        std::fs::write(&p, &b[..b.len() * 6 / 10]).unwrap();
+        p
+    };
+    let map = |pairs: &[(&str, &str, Option<&str>)]| -> String {
+        pairs
+            .iter()
+            .map(|(k, n, f)| {
+                let field = f.map(|f| format!("field = \"{f}\"\n")).unwrap_or_default();
+                format!("[channels.{k}]\nsource = \"{n}\"\n{field}")
+            })
+            .collect()
+    };
+    let keys = ["axle1", "axle2", "frame1", "frame2", "speed"];
+    let tdms: Vec<_> = keys
+        .iter()
+        .zip(FILES[0].1)
+        .map(|(k, n)| (*k, n, None))
+        .collect();
+    let json_topics = [
+        "/rig/axle1",
+        "/rig/axle2",
+        "/rig/frame1",
+        "/rig/frame2",
+        "/rig/gnss",
+    ];
+    let json_fields = ["accel.z", "values", "values", "values", "gnss.speed_kmh"];
+    let json: Vec<_> = keys
+        .iter()
+        .zip(json_topics.iter().zip(json_fields))
+        .map(|(k, (n, f))| (*k, *n, Some(f)))
+        .collect();
+    let fixture =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/truncated-0.6.mcap");
+    let cases = [
+        (cut("npt_segments.tdms", "cut.tdms"), Some(map(&tdms))),
+        (fixture, None),
+        (cut("json_other.mcap", "cut-json.mcap"), Some(map(&json))),
+    ];
+    for (file, config) in &cases {
+        let name = file.file_name().unwrap().to_str().unwrap();
+        for format in ["table", "json"] {
+            let mut cmd = std::process::Command::new(bin);
+            if let Some(c) = config {
+                let p = tmp.path().join(format!("{name}.toml"));
+                std::fs::write(&p, c).unwrap();
+                cmd.arg("--config").arg(p);
+            }
+            let out = cmd
+                .arg("sequences")
+                .arg(file)
+                .args(["--format", format])
+                .output()
+                .unwrap();
+            let (so, se) = (
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr),
+            );
+            assert!(out.status.success(), "{name}: {se}");
+            // The table prints the warnings; JSON carries them and stderr repeats them.
+            let said: Vec<String> = if format == "table" {
+                so.lines().chain(se.lines()).map(String::from).collect()
+            } else {
+                let v: serde_json::Value = serde_json::from_str(&so).unwrap();
+                let listed = v["warnings"].as_array().unwrap().len();
+                assert_eq!(
+                    se.lines().filter(|l| l.starts_with("warning: ")).count(),
+                    listed,
+                    "{name}: {se}"
+                );
+                se.lines().map(String::from).collect()
+            };
+            let damage: Vec<&String> = said.iter().filter(|l| l.contains("at byte")).collect();
+            assert_eq!(damage.len(), 1, "{name} ({format}): {said:#?}");
+            assert!(damage[0].contains("read up to t ="), "{}", damage[0]);
+            for l in &said {
+                assert!(l.matches(name).count() <= 1, "{name} named twice: {l}");
+            }
+        }
+    }
+}

@@ -332,8 +332,10 @@ fn cut_copies_give_the_data_before_the_cut() {
             assert_eq!(g.values[..], w.values[..n], "{name} cut at {cut}");
             let d = end.damage.expect("a cut file reports damage");
             assert!(d.byte_offset <= cut as u64, "{name}: {d:?}");
+            // The damage is in `damage`, not worded again in the warnings (the assembler
+            // words it, as for every format).
             assert!(
-                end.warnings.iter().any(|m| m.contains("cut short")),
+                !end.warnings.iter().any(|m| m.contains("cut short")),
                 "{name}: {:?}",
                 end.warnings
             );

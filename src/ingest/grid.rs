@@ -575,6 +575,11 @@ pub(crate) fn damage_warning(source: &str, off: u64, message: &str, last_good_t_
     )
 }
 
+/// True when `warning` is [`damage_warning`]'s for damage at byte `off`.
+pub(crate) fn says_damage(warning: &str, off: u64) -> bool {
+    warning.contains(&format!("damaged or cut short at byte {off} ("))
+}
+
 /// A grid error as the user reads it: file, channel, time in s from `base_ns` (the file
 /// clock's time of the recording's first sample, or of the first sample read).
 pub(crate) fn grid_error(source: &str, c: Channel, e: GridError, base_ns: i128) -> IngestError {
@@ -638,6 +643,13 @@ mod tests {
     use super::*;
 
     const NS: i128 = 1_000_000_000;
+
+    #[test]
+    fn a_damage_warning_is_recognised_by_its_offset() {
+        let w = damage_warning("cut.tdms", 1234, "segment 3 at byte 99 cut short", 2.5);
+        assert!(says_damage(&w, 1234));
+        assert!(!says_damage(&w, 123) && !says_damage(&w, 99));
+    }
 
     #[test]
     fn contiguous_blocks_and_gap() {

@@ -66,7 +66,9 @@ pub struct ReadEnd {
     /// the byte offset; `None` for a file read to its end.
     pub damage: Option<SourceDamage>,
     /// What the user should know that did not stop the read (a segment whose declared length
-    /// runs past the end of the file, an unknown data type skipped, ...), worded for them.
+    /// runs past the end of the file, an unknown data type skipped, ...), worded for them,
+    /// without the file's name (the caller puts it in front) and without the damage (the
+    /// caller words [`ReadEnd::damage`] with the time it read up to).
     pub warnings: Vec<String>,
 }
 

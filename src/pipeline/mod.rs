@@ -13,6 +13,7 @@
 
 use crate::channel::{CHANNELS, PerChannel};
 use crate::config::{Config, FilterConfig};
+use crate::ingest::grid::{damage_warning, says_damage};
 use crate::recording::Recording;
 use crate::segment::{self, RejectKind, Rejected, SpeedTrack};
 use crate::signal::{Band, BandPass, Psd, SignalError, psd, rms_lanes, welch};
@@ -67,7 +68,8 @@ pub struct Measurement {
     pub sequences: Vec<SequenceResult>,
     /// Everything not used, in time order, with the reason.
     pub rejected: Vec<Rejected>,
-    /// The recording's own warnings, its damage if any, then the segmentation's.
+    /// The recording's own warnings (where a damaged file was cut among them, said once),
+    /// then the segmentation's.
     pub warnings: Vec<String>,
     /// What became of the GPS samples, and the pieces of continuous speed.
     pub speed_track: SpeedTrack,
@@ -159,10 +161,16 @@ fn finish(
         }
     }
     rejected.sort_by(|a, b| a.t_start_s.total_cmp(&b.t_start_s));
-    if let Some(d) = damage {
-        warnings.push(format!(
-            "the file is damaged at byte {}: {}; only the data up to t = {:.1} s is used",
-            d.byte_offset, d.message, d.last_good_t_s
+    // Every reader words its damage among its warnings; say it here only for a recording
+    // that does not (one built by hand), so it is said once either way.
+    if let Some(d) = damage
+        && !warnings.iter().any(|w| says_damage(w, d.byte_offset))
+    {
+        warnings.push(damage_warning(
+            &source,
+            d.byte_offset,
+            &d.message,
+            d.last_good_t_s,
         ));
     }
     warnings.extend(seg.warnings);

@@ -642,7 +642,6 @@ impl SignalFile for McapSignals<'_> {
             st.finish(pos, sink)?;
         }
         let mut warnings = std::mem::take(&mut st.warnings);
-        let source = &self.source;
         let mut ids: Vec<&u16> = readings.keys().collect();
         ids.sort();
         for id in ids {
@@ -650,21 +649,21 @@ impl SignalFile for McapSignals<'_> {
             let topic = &self.topics[r.topic].name;
             if let Some((t, e)) = &r.first_bad {
                 warnings.push(format!(
-                    "{source}: topic `{topic}`: {} message(s) could not be decoded and were skipped; the first, at log time {:.6} s, because: {e}",
+                    "topic `{topic}`: {} message(s) could not be decoded and were skipped; the first, at log time {:.6} s, because: {e}",
                     r.bad,
                     self.rel_s(*t)
                 ));
             }
             if r.unstamped > 0 {
                 warnings.push(format!(
-                    "{source}: topic `{topic}`: {} message(s) without `{}`; timed by log_time instead",
+                    "topic `{topic}`: {} message(s) without `{}`; timed by log_time instead",
                     r.unstamped,
                     self.topics[r.topic].layout.stamp().describe()
                 ));
             }
             if !r.defined && r.messages > 0 {
                 warnings.push(format!(
-                    "{source}: topic `{topic}` (channel {id}) taken from the file's summary section: its channel record in the data was lost to damage"
+                    "topic `{topic}` (channel {id}) taken from the file's summary section: its channel record in the data was lost to damage"
                 ));
             }
         }
@@ -676,19 +675,16 @@ impl SignalFile for McapSignals<'_> {
         } in records.take_skipped()
         {
             warnings.push(format!(
-                "{source}: the chunk at byte {offset} (messages logged {:.3} to {:.3} s after the first) is damaged ({message}) and was skipped: its data is missing, the rest of the file was read",
+                "the chunk at byte {offset} (messages logged {:.3} to {:.3} s after the first) is damaged ({message}) and was skipped: its data is missing, the rest of the file was read",
                 self.rel_s(start_ns),
                 self.rel_s(end_ns)
             ));
         }
-        let damage = records.take_damage().map(|(off, message)| {
-            warnings.push(format!(
-                "{source}: damaged or cut short at byte {off} ({message}); read up to there, anything after is lost"
-            ));
-            SourceDamage {
-                byte_offset: off,
-                message,
-            }
+        // The damage is said by whoever turns `ReadEnd::damage` into a warning (with the time
+        // read up to), as for the other formats; not here too.
+        let damage = records.take_damage().map(|(off, message)| SourceDamage {
+            byte_offset: off,
+            message,
         });
         Ok(ReadEnd { damage, warnings })
     }
