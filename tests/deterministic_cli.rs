@@ -111,6 +111,22 @@ fn validate_on_the_fixtures_own_track_passes_with_the_documented_report() {
         stdout.contains("deterministic verdict: PASS (0 of 32 checks failed)"),
         "{stdout}"
     );
+    // The table's header has a line of its own, after the counts, and its rows line up
+    // under it.
+    let lines: Vec<&str> = stdout.lines().collect();
+    let at = lines
+        .iter()
+        .position(|l| l.starts_with("8 sequence(s) compared, 0 not"))
+        .expect("the counts line");
+    assert!(!lines[at].contains("channel"), "{stdout}");
+    let header = lines[at + 1];
+    assert!(header.trim_start().starts_with("channel"), "{stdout}");
+    let col = header.find("min corr").unwrap() + "min corr".len();
+    for row in &lines[at + 2..at + 6] {
+        assert!(row.trim_start().starts_with("axle") || row.trim_start().starts_with("frame"));
+        assert_eq!(row.as_bytes()[col], b' ', "{row}\n{header}");
+        assert!(row.as_bytes()[col - 1].is_ascii_digit(), "{row}\n{header}");
+    }
     let v = json(&out);
     let d = &v["deterministic"];
     assert!(d["alignment_offset_m"].as_f64().unwrap().abs() < 0.05);
@@ -294,6 +310,22 @@ fn shifted_scaled_and_foreign_tracks_through_the_binary() {
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("Deterministic verdict: REFUSED"));
+    // A geometry at negative chainage, beside none of the recording: refused, and the ranges
+    // read "from -12.5 m to -10.0 m" (not "-12.5--10.0 m").
+    let neg = dir.path().join("negative.track.csv");
+    let rows: String = (0..=10)
+        .map(|i| format!("{},{}\n", -12.5 + 0.25 * i as f64, 0.1 * i as f64))
+        .collect();
+    std::fs::write(&neg, format!("chainage_m,level_mm\n{rows}")).unwrap();
+    let out = dir.path().join("rep_negative");
+    let (code, stdout, _) = validate(rec, &neg, &out, &[]);
+    assert_eq!(code, 2, "{stdout}");
+    assert!(
+        stdout.contains(
+            "no sequence lies on the geometry: the recording's GPS chainage runs from 0.0 m to "
+        ) && stdout.contains("the geometry from -12.5 m to -10.0 m"),
+        "{stdout}"
+    );
     // A broken geometry file: refused before the campaign runs, no report.
     let bad =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_inputs/geometry-non-numeric.csv");

@@ -67,6 +67,10 @@ fn plan_at_117_kmh_is_consistent() {
 
 #[test]
 fn plan_refuses_bad_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("wide.toml");
+    std::fs::write(&cfg, "[comparison]\nframe_threshold_pct = 70\n").unwrap();
+    let cfg_path = cfg.to_str().unwrap();
     for (args, words) in [
         (
             vec!["plan", "--speed", "10"],
@@ -77,6 +81,16 @@ fn plan_refuses_bad_options() {
             vec!["--tolerance", "0"],
         ),
         (vec!["plan"], vec!["--speed"]),
+        // A model 1.5 T low reads 1 - 1.5 T / 100 of the truth: nothing from T = 66.67 %.
+        (
+            vec!["plan", "--speed", "117", "--tolerance", "66.7"],
+            vec!["--tolerance", "66.7", "below 66.667", "rule_out_factor 1.5"],
+        ),
+        // The same limit on the config's thresholds, named by their keys.
+        (
+            vec!["plan", "--speed", "117", "--config", cfg_path],
+            vec!["comparison.frame_threshold_pct", "70", "below 66.667"],
+        ),
     ] {
         let out = Command::new(BIN).args(&args).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");
@@ -110,4 +124,58 @@ fn plan_does_not_judge_fewer_sequences_than_validate_does() {
     assert!(f(three, "perfect_pass") >= 0.9, "{three}");
     assert_eq!(p["to_pass"], 3);
     assert!(p["method"].as_str().unwrap().contains("min_sequences"));
+}
+
+/// `bogieval plan | head` ends quietly when the reader closes the pipe: killed by SIGPIPE
+/// like other Unix tools, not a panic ("failed printing to stdout") and exit 101. The read
+/// end is closed before the plan prints (it computes first), so every line meets a closed pipe.
+#[cfg(unix)]
+#[test]
+fn plan_into_a_closed_pipe_ends_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let mut child = Command::new(BIN)
+        .args(["plan", "--speed", "117"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(
+        out.status.signal() == Some(13) || matches!(out.status.code(), Some(0 | 141)),
+        "{:?}: {e}",
+        out.status
+    );
+}
+
+/// The summary names one sequence in the singular and its running time in seconds: with
+/// `comparison.min_sequences = 1` and a wide tolerance, one 20 s sequence passes a perfect
+/// model (it read "1 sequences (0 min").
+#[test]
+fn plan_summary_of_one_sequence_reads_well() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("one.toml");
+    std::fs::write(&cfg, "[comparison]\nmin_sequences = 1\n").unwrap();
+    let out = Command::new(BIN)
+        .args(["--config", cfg.to_str().unwrap()])
+        .args(["plan", "--speed", "117", "--tolerance", "40"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("passes with 90 % probability from: 1 sequence (20 s, 0.7 km)"),
+        "{text}"
+    );
+    assert!(
+        !text.contains(" 1 sequences") && !text.contains("(0 min"),
+        "{text}"
+    );
 }

@@ -2,6 +2,7 @@
 
 use super::simulate::Format;
 use bogieval::PerChannel;
+use bogieval::compare::rule::running_time;
 use bogieval::model::TrackMemo;
 use bogieval::plan::{self, PlanRequest};
 use std::path::Path;
@@ -24,7 +25,9 @@ pub struct Args {
     #[arg(long, value_name = "KMH")]
     speed: f64,
     /// One |deviation| tolerance for every channel, % [default: comparison.axle_threshold_pct
-    /// 10 on the axle-boxes, comparison.frame_threshold_pct 20 on the frame].
+    /// 10 on the axle-boxes, comparison.frame_threshold_pct 20 on the frame]. Below 100 /
+    /// comparison.rule_out_factor (66.667 at 1.5): the model 1.5 x the tolerance low must read
+    /// more than zero.
     #[arg(long, value_name = "PCT")]
     tolerance: Option<f64>,
     /// Output format: table (the summary and one row per campaign size) or json (the whole
@@ -38,6 +41,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut req = PlanRequest::from_config(&cfg, args.speed);
     if let Some(t) = args.tolerance {
         req.tolerance_pct = PerChannel::from_array([t; 4]);
+        req.tolerance_key = Some("--tolerance");
     }
     let pool = bogieval::campaign::predictive_pool(&cfg)?;
     let p = plan::plan(&cfg, &req, &pool, &TrackMemo::new())?;
@@ -58,8 +62,9 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     );
     let say = |what: &str, n: Option<usize>| match n {
         Some(n) => println!(
-            "  {what}: {n} sequences ({:.0} min, {:.1} km)",
-            n as f64 * p.sequence_s / 60.0,
+            "  {what}: {n} sequence{} ({}, {:.1} km)",
+            if n == 1 { "" } else { "s" },
+            running_time(n as f64 * p.sequence_s / 60.0),
             n as f64 * p.speed_kmh / 3.6 * p.sequence_s / 1000.0
         ),
         None => println!(
