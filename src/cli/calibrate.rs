@@ -56,19 +56,13 @@ pub struct Args {
     /// Summary format on stdout.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
-    /// A separate GPS log for the recordings: CSV `time_s, speed_kmh` or NMEA 0183.
-    #[arg(long, value_name = "FILE")]
-    gps: Option<PathBuf>,
-    /// Refuse damaged or cut-short files instead of using the data before the damage.
-    #[arg(long)]
-    strict: bool,
     #[command(flatten)]
-    rate: super::rate::RateArg,
+    read: super::rate::ReadArgs,
 }
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut cfg = super::load_config(config)?;
-    args.rate.apply(&mut cfg)?;
+    args.read.rate.apply(&mut cfg)?;
     let mut opts = FitOptions::new(Param::parse_list(&args.params)?);
     if let Some(b) = &args.bounds {
         opts.bounds = parse_bounds(b)?;
@@ -80,7 +74,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
             args.out.display()
         );
     }
-    let copts = campaign_options(&args.recordings, args.gps.clone(), args.strict);
+    let copts = campaign_options(&args.recordings, &args.read);
     let data = calibrate::measure(&cfg, &copts, &Bar::new())?;
     report_unused(&data);
     let fit = calibrate::fit(&cfg, &data, &opts)?;

@@ -3,7 +3,6 @@
 use anyhow::{Context, bail};
 use bogieval::deterministic::estimate::{EstimatedTrack, estimate_track};
 use bogieval::fixture::output::{check_target, write_atomic};
-use bogieval::ingest::ReadOptions;
 use bogieval::ingest::geometry::{ESTIMATED_FROM_KEY, write_geometry};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -39,14 +38,8 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     chainage_start: f64,
-    /// A separate GPS log: CSV `time_s, speed_kmh` or NMEA 0183.
-    #[arg(long, value_name = "FILE")]
-    gps: Option<PathBuf>,
-    /// Refuse a damaged or cut-short file instead of using the data before the damage.
-    #[arg(long)]
-    strict: bool,
     #[command(flatten)]
-    rate: super::rate::RateArg,
+    read: super::rate::ReadArgs,
     /// Also draw the profile, its PSD against ORE B176 at QN1 and QN2, and the section
     /// standard deviations against the UIC limits to this SVG.
     #[arg(long, value_name = "F.svg")]
@@ -118,7 +111,7 @@ fn print(est: &EstimatedTrack, out: &Path) {
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut cfg = super::load_config(config)?;
-    args.rate.apply(&mut cfg)?;
+    args.read.rate.apply(&mut cfg)?;
     if !args.chainage_start.is_finite() {
         bail!(
             "--chainage-start {}: expected a chainage in m",
@@ -129,10 +122,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     if let Some(p) = &args.plot {
         check_target(p, args.force)?;
     }
-    let read = ReadOptions {
-        strict: args.strict,
-        gps: args.gps.clone(),
-    };
+    let read = args.read.options();
     let rec = bogieval::ingest::read_recording(&args.recording, &cfg, &read)?;
     let est = estimate_track(&cfg, &rec, args.chainage_start)
         .with_context(|| format!("estimating the track under `{}`", args.recording.display()))?;

@@ -1,7 +1,9 @@
-//! `--rate`: the sample rate of a CSV recording without a time column, for every command that
-//! reads recordings.
+//! `--rate` (the sample rate of a CSV recording without a time column) for every command that
+//! reads recordings, and with `--gps` and `--strict` for those that read a campaign.
 
 use bogieval::Config;
+use bogieval::ingest::ReadOptions;
+use std::path::PathBuf;
 
 /// `--rate HZ`, flattened into each command that reads recordings.
 #[derive(Debug, clap::Args)]
@@ -21,5 +23,30 @@ impl RateArg {
             cfg.validate()?;
         }
         Ok(())
+    }
+}
+
+/// How the recordings are read (`--gps`, `--strict`, `--rate`), flattened into each command
+/// that reads a campaign, so they spell and mean the same everywhere.
+#[derive(Debug, clap::Args)]
+pub struct ReadArgs {
+    /// A separate GPS log for the recordings: CSV `time_s, speed_kmh` or NMEA 0183 (RMC/VTG);
+    /// its clock is shifted by `channels.gps_time_offset_s`.
+    #[arg(long, value_name = "FILE")]
+    pub gps: Option<PathBuf>,
+    /// Refuse damaged or cut-short files instead of using the data before the damage.
+    #[arg(long)]
+    pub strict: bool,
+    #[command(flatten)]
+    pub rate: RateArg,
+}
+
+impl ReadArgs {
+    /// The reader's options these flags ask for.
+    pub fn options(&self) -> ReadOptions {
+        ReadOptions {
+            strict: self.strict,
+            gps: self.gps.clone(),
+        }
     }
 }

@@ -4,7 +4,6 @@
 use super::progress::Bar;
 use bogieval::calibrate::{self, Param, sensitivity};
 use bogieval::campaign::CampaignOptions;
-use bogieval::ingest::ReadOptions;
 use bogieval::report::{calibration, tornado};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -52,25 +51,15 @@ pub struct Args {
     /// Replace the plot file if it exists.
     #[arg(long)]
     force: bool,
-    /// A separate GPS log for the recordings: CSV `time_s, speed_kmh` or NMEA 0183.
-    #[arg(long, value_name = "FILE")]
-    gps: Option<PathBuf>,
-    /// Refuse damaged or cut-short files instead of using the data before the damage.
-    #[arg(long)]
-    strict: bool,
     #[command(flatten)]
-    rate: super::rate::RateArg,
+    read: super::rate::ReadArgs,
 }
 
 /// The campaign options for reading `recordings` (shared with `calibrate`).
-pub fn campaign_options(
-    recordings: &[PathBuf],
-    gps: Option<PathBuf>,
-    strict: bool,
-) -> CampaignOptions {
+pub fn campaign_options(recordings: &[PathBuf], read: &super::rate::ReadArgs) -> CampaignOptions {
     CampaignOptions {
         inputs: recordings.to_vec(),
-        read: ReadOptions { strict, gps },
+        read: read.options(),
         command_line: std::env::args().collect(),
         timestamp_utc: bogieval::campaign::timestamp_utc(),
     }
@@ -88,7 +77,7 @@ pub fn report_unused(data: &calibrate::CampaignData) {
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut cfg = super::load_config(config)?;
-    args.rate.apply(&mut cfg)?;
+    args.read.rate.apply(&mut cfg)?;
     let params = match &args.params {
         Some(p) => Param::parse_list(p)?,
         None => Param::ALL.to_vec(),
@@ -102,7 +91,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
             p.display()
         );
     }
-    let opts = campaign_options(&args.recordings, args.gps.clone(), args.strict);
+    let opts = campaign_options(&args.recordings, &args.read);
     let data = calibrate::measure(&cfg, &opts, &Bar::new())?;
     report_unused(&data);
     let run = sensitivity::run(&cfg, &data, &params, args.step)?;

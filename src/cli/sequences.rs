@@ -1,6 +1,6 @@
 //! `bogieval sequences`: list a recording's constant-speed sequences with their band-passed RMS.
 
-use bogieval::ingest::{self, ReadOptions};
+use bogieval::ingest;
 use bogieval::{pipeline, report::listing};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -28,15 +28,8 @@ pub struct Args {
     /// formats of named signals this build has); `bogieval inspect` shows what it holds and
     /// suggests the `[channels]` map for `--config`.
     recording: PathBuf,
-    /// A separate GPS log: CSV `time_s, speed_kmh` or NMEA 0183 (RMC/VTG); its clock is
-    /// shifted by `channels.gps_time_offset_s`.
-    #[arg(long, value_name = "FILE")]
-    gps: Option<PathBuf>,
-    /// Refuse a damaged or cut-short file instead of using the data before the damage.
-    #[arg(long)]
-    strict: bool,
     #[command(flatten)]
-    rate: super::rate::RateArg,
+    read: super::rate::ReadArgs,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -44,11 +37,8 @@ pub struct Args {
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut cfg = super::load_config(config)?;
-    args.rate.apply(&mut cfg)?;
-    let opts = ReadOptions {
-        strict: args.strict,
-        gps: args.gps,
-    };
+    args.read.rate.apply(&mut cfg)?;
+    let opts = args.read.options();
     let size_mb = std::fs::metadata(&args.recording)
         .map(|m| m.len() as f64 / 1e6)
         .unwrap_or(0.0);

@@ -4,7 +4,6 @@ use super::progress::Bar;
 use super::simulate::{MethodArg, ScalingArg};
 use bogieval::campaign::{self, CampaignOptions, Status};
 use bogieval::config::{VerdictRule, parse_quality_list};
-use bogieval::ingest::ReadOptions;
 use bogieval::report;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -45,14 +44,8 @@ pub struct Args {
     /// Recordings (MCAP, TDMS, MDF4 or CSV files; `bogieval inspect FILE` shows what one holds), or folders holding them.
     #[arg(required = true, value_name = "RECORDING")]
     recordings: Vec<PathBuf>,
-    /// A separate GPS log for the recordings: CSV `time_s, speed_kmh` or NMEA 0183.
-    #[arg(long, value_name = "FILE")]
-    gps: Option<PathBuf>,
-    /// Refuse damaged or cut-short files instead of using the data before the damage.
-    #[arg(long)]
-    strict: bool,
     #[command(flatten)]
-    rate: super::rate::RateArg,
+    read: super::rate::ReadArgs,
     /// Report folder [default: reports/<name of the first recording or folder>].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -156,7 +149,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
             RuleArg::Paper => VerdictRule::Paper,
         };
     }
-    if let Some(r) = args.rate.rate {
+    if let Some(r) = args.read.rate.rate {
         cfg.channels.rate_hz = Some(r);
     }
     // Command-line values go through the same checks as the file's.
@@ -168,10 +161,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| default_out(&args.recordings[0]));
     let opts = CampaignOptions {
         inputs: args.recordings.clone(),
-        read: ReadOptions {
-            strict: args.strict,
-            gps: args.gps.clone(),
-        },
+        read: args.read.options(),
         command_line: std::env::args().collect(),
         timestamp_utc: campaign::timestamp_utc(),
     };

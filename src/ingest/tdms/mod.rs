@@ -262,8 +262,6 @@ impl<'a> TdmsFile<'a> {
     }
 }
 
-impl<'a> TdmsFile<'a> {}
-
 impl SignalFile for TdmsFile<'_> {
     fn format_name(&self) -> String {
         "TDMS".into()
