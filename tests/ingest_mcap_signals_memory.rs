@@ -1,6 +1,7 @@
 //! Reading an MCAP file as signals streams: the peak heap while opening and reading (a
 //! counting allocator) does not grow with the file's length, for ROS 2 CDR blocks, one
-//! sensor_msgs/Imu per sample and protobuf blocks.
+//! sensor_msgs/Imu per sample, protobuf blocks and JSON blocks of
+//! another layout than bogieval's.
 
 use bogieval::ingest::IngestError;
 use bogieval::ingest::mcap::open_signals;
@@ -56,6 +57,7 @@ fn memory_stays_flat_as_the_file_grows() {
     for (kind, short) in [
         (Kind::Ros2Blocks, 60.0),
         (Kind::ProtobufBlocks, 60.0),
+        (Kind::JsonBlocks, 60.0),
         (Kind::Ros2Imu, 8.0),
     ] {
         let (n1, m1, f1) = measure(kind, short);
