@@ -36,16 +36,10 @@ bin="$repo/target/release/bogieval"
 cache="${BOGIEVAL_BENCH_CACHE:-$HOME/.cache/bogieval-bench}/calibrate"
 mkdir -p "$cache"
 say() { printf '%s\n' "$*" >&2; }
-if [ "$build" = 1 ]; then
-  say "== cargo build --release"
-  (cd "$repo" && cargo build --release --bin bogieval) >&2
-fi
-[ -x "$bin" ] || { say "calibrate.sh: $bin missing"; exit 2; }
+. "$repo/benches/common.sh"
+ensure_bin calibrate.sh "$build" "$bin" "$repo"
 command -v python3 >/dev/null || { say "calibrate.sh: python3 is needed to read the JSON"; exit 2; }
-if ! /usr/bin/time -v true >/dev/null 2>&1; then
-  say "== installing GNU time"
-  (apt-get install -y time || { apt-get update && apt-get install -y time; }) >&2
-fi
+ensure_gnu_time
 
 profile='0-300:100,300-310:100>120,310-600:120,600-610:120>140,610-900:140,900-910:140>160,910-1200:160'
 kb=800800.0 cb=6335.0 mb=2970.0 kr=35000000.0

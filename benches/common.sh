@@ -1,4 +1,16 @@
-# Sourced by the bench scripts (compare.sh, formats.sh): what they share.
+# Sourced by the bench scripts (compare.sh, formats.sh, calibrate.sh, deterministic.sh): what
+# they share.
+
+# ensure_bin NAME BUILD BIN REPO: build bogieval (release) when BUILD is 1, then check that BIN
+# runs; NAME is the script's name for the message.
+ensure_bin() {
+  local name="$1" build="$2" bin="$3" repo="$4"
+  if [ "$build" = 1 ]; then
+    printf '%s\n' "== cargo build --release" >&2
+    (cd "$repo" && cargo build --release --bin bogieval) >&2
+  fi
+  [ -x "$bin" ] || { printf '%s\n' "$name: $bin missing (build it, or drop --no-build)" >&2; exit 2; }
+}
 
 # GNU time (for -v: peak RSS), installed with apt-get when missing.
 ensure_gnu_time() {

@@ -40,11 +40,8 @@ say() { printf '%s\n' "$*" >&2; }
 
 # --- 1. bogieval -------------------------------------------------------------------------------
 [ -n "${BOGIEVAL_BIN:-}" ] && build=0
-if [ "$build" = 1 ]; then
-  say "== cargo build --release"
-  (cd "$repo" && cargo build --release --bin bogieval) >&2
-fi
-[ -x "$bin" ] || { say "compare.sh: $bin missing (build it, or drop --no-build)"; exit 2; }
+. "$repo/benches/common.sh"
+ensure_bin compare.sh "$build" "$bin" "$repo"
 has_cmd() { "$bin" "$1" --help >/dev/null 2>&1; }
 has_fixture=0; has_sequences=0; has_validate=0
 has_cmd fixture && has_fixture=1
@@ -52,7 +49,6 @@ has_cmd sequences && has_sequences=1
 has_cmd validate && has_validate=1
 
 # --- time -v -------------------------------------------------------------------------------------
-. "$repo/benches/common.sh"
 ensure_gnu_time
 
 # --- 3. the peer's venv -------------------------------------------------------------------------

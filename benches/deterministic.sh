@@ -39,15 +39,9 @@ bin="${BOGIEVAL_BIN:-$repo/target/release/bogieval}"
 [ -n "${BOGIEVAL_BIN:-}" ] && build=0
 say() { printf '%s\n' "$*" >&2; }
 mkdir -p "$cache"
-if [ "$build" = 1 ]; then
-  say "== cargo build --release"
-  (cd "$repo" && cargo build --release --bin bogieval) >&2
-fi
-[ -x "$bin" ] || { say "deterministic.sh: $bin missing (build it, or drop --no-build)"; exit 2; }
-if ! /usr/bin/time -v true >/dev/null 2>&1; then
-  say "== installing GNU time"
-  (apt-get install -y time || { apt-get update && apt-get install -y time; }) >&2
-fi
+. "$repo/benches/common.sh"
+ensure_bin deterministic.sh "$build" "$bin" "$repo"
+ensure_gnu_time
 
 profile="0-600:117,600-610:117>137,610-1210:137"
 rec="$cache/campaign-20min.mcap"

@@ -48,12 +48,8 @@ mkdir -p "$cache"
 say() { printf '%s\n' "$*" >&2; }
 
 [ -n "${BOGIEVAL_BIN:-}" ] && build=0
-if [ "$build" = 1 ]; then
-  say "== cargo build --release"
-  (cd "$repo" && cargo build --release --bin bogieval) >&2
-fi
-[ -x "$bin" ] || { say "formats.sh: $bin missing (build it, or drop --no-build)"; exit 2; }
 . "$repo/benches/common.sh"
+ensure_bin formats.sh "$build" "$bin" "$repo"
 ensure_gnu_time
 
 # The 1 h campaign, made and named as benches/compare.sh does (so the two share it).
