@@ -5,23 +5,15 @@
 
 use bogieval::Config;
 use bogieval::ingest::{IngestError, ReadOptions, read_recording};
-use std::path::Path;
 
 #[path = "support/files.rs"]
 mod files;
 
 #[test]
 fn every_conformance_file_gets_a_clean_answer() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/mcap-conformance");
-    if !root.is_dir() {
-        println!(
-            "skipped: {} not found (the shared MCAP conformance suite)",
-            root.display()
-        );
+    let Some(files) = files::conformance_files() else {
         return;
-    }
-    let files = files::mcap_files(&root);
-    assert!(files.len() >= 400, "found only {} files", files.len());
+    };
     let cfg = Config::default();
     let (mut no_channels, mut format) = (0, 0);
     for f in &files {

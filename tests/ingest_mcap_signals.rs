@@ -426,16 +426,9 @@ fn the_python_fixtures_of_the_default_layout_read_without_error() {
 
 #[test]
 fn every_conformance_file_opens_or_is_refused_cleanly() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/mcap-conformance");
-    if !root.is_dir() {
-        println!(
-            "skipped: {} not found (the shared MCAP conformance suite)",
-            root.display()
-        );
+    let Some(paths) = files::conformance_files() else {
         return;
-    }
-    let paths = files::mcap_files(&root);
-    assert!(paths.len() >= 400, "found only {} files", paths.len());
+    };
     let (mut opened, mut refused, mut with_signals) = (0, 0, 0);
     for p in &paths {
         let bytes = std::fs::read(p).unwrap();

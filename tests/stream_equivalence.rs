@@ -13,25 +13,12 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 
+#[path = "support/files.rs"]
+mod files;
+use files::mcap_files;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn mcap_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let Ok(rd) = std::fs::read_dir(dir) else {
-        return out;
-    };
-    for e in rd.flatten() {
-        let p = e.path();
-        if p.is_dir() {
-            out.extend(mcap_files(&p));
-        } else if p.extension().is_some_and(|x| x == "mcap") {
-            out.push(p);
-        }
-    }
-    out.sort();
-    out
 }
 
 /// The whole-file route: read, then measure (as before streaming existed).
@@ -108,16 +95,9 @@ fn a_strict_read_of_a_damaged_file_is_left_to_the_whole_read() {
 
 #[test]
 fn nothing_in_the_conformance_suite_streams_or_panics() {
-    let dir = root().join("../shared/mcap-conformance");
-    if !dir.is_dir() {
-        eprintln!(
-            "skipped: {} is absent (CI has it beside the repository)",
-            dir.display()
-        );
+    let Some(files) = files::conformance_files() else {
         return;
-    }
-    let files = mcap_files(&dir);
-    assert!(files.len() > 100, "{} files", files.len());
+    };
     let cfg = Config::default();
     for f in &files {
         let (s, _) = check(f, &cfg, &ReadOptions::default());

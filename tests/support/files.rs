@@ -20,3 +20,25 @@ pub fn mcap_files(dir: &Path) -> Vec<PathBuf> {
     out.sort();
     out
 }
+
+/// The files of the MCAP project's conformance suite (`../shared/mcap-conformance`, which CI
+/// has beside the repository), or `None`, with a line saying the test is skipped, when the
+/// folder is absent.
+pub fn conformance_files() -> Option<Vec<PathBuf>> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/mcap-conformance");
+    if !root.is_dir() {
+        println!(
+            "skipped: {} not found (the shared MCAP conformance suite, beside the repository in CI)",
+            root.display()
+        );
+        return None;
+    }
+    let files = mcap_files(&root);
+    assert!(
+        files.len() >= 400,
+        "found only {} files in {}",
+        files.len(),
+        root.display()
+    );
+    Some(files)
+}
