@@ -90,13 +90,16 @@ fn timing(obj: &Object) -> Timing {
         .and_then(Value::as_f64)
         .unwrap_or(0.0);
     let start_ns = match obj.prop("wf_start_time") {
-        Some(Value::Time(ns)) => Some(ns + (offset_s * 1e9).round() as i128),
+        // A start beyond i128 ns (a damaged offset) is no start.
+        Some(Value::Time(ns)) => ns.checked_add((offset_s * 1e9).round() as i128),
         _ => None,
     };
+    // A step is usable when it is positive and its rate finite: a subnormal increment (a
+    // damaged file) would give an infinite rate.
     let step_s = obj
         .prop("wf_increment")
         .and_then(Value::as_f64)
-        .filter(|s| s.is_finite() && *s > 0.0);
+        .filter(|s| s.is_finite() && *s > 0.0 && (1.0 / s).is_finite());
     Timing { start_ns, step_s }
 }
 
@@ -229,7 +232,7 @@ impl<'a> TdmsFile<'a> {
                     if step_s.is_none() {
                         properties.push((
                             "time base".into(),
-                            "none: no wf_increment, so the sample rate is unknown".into(),
+                            "none: no usable wf_increment (missing, or not a positive time step), so the sample rate is unknown".into(),
                         ));
                     }
                     file.start_ns = match (file.start_ns, start_ns) {
@@ -293,7 +296,7 @@ impl SignalFile for TdmsFile<'_> {
                 IngestError::format(
                     &self.source,
                     format!(
-                        "channel `{}` has no wf_increment property, so its sample rate is unknown; bogieval reads waveform channels only",
+                        "channel `{}` has no usable wf_increment property (missing, or not a positive time step), so its sample rate is unknown; bogieval reads waveform channels only",
                         info.name
                     ),
                 )

@@ -137,6 +137,25 @@ fn a_channel_without_wf_increment_is_listed_but_not_read() {
 }
 
 #[test]
+fn an_increment_without_a_finite_rate_is_no_time_base() {
+    // Found by the tdms_read fuzz target: a subnormal wf_increment gave an infinite rate.
+    for inc in [1e-320, 0.0, -0.5, f64::NAN] {
+        let f = segment(
+            META_RAW_NEW,
+            Some(meta(&[("/'g'/'c'", 10, 2, Some(inc))])),
+            &[0u8; 16],
+        );
+        let t = TdmsFile::open(&f, "t.tdms").unwrap();
+        assert_eq!(t.signals()[0].rate_hz, None, "{inc}");
+        let e = t.read(&[0], &mut Collect::default()).unwrap_err();
+        assert!(
+            e.to_string().contains("no usable wf_increment"),
+            "{inc}: {e}"
+        );
+    }
+}
+
+#[test]
 fn a_segment_never_closed_is_read_to_the_end_with_a_warning() {
     let mut f = segment(
         META_RAW_NEW,
