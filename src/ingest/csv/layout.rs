@@ -313,18 +313,20 @@ pub(crate) fn rate_from(key: &str, value: &str) -> Option<f64> {
         "abtastintervall",
     ];
     let unit = unit.trim_matches(|c| c == '[' || c == ']' || c == '(' || c == ')');
-    if rate_keys.contains(&k.as_str()) {
-        return match unit {
+    let rate = if rate_keys.contains(&k.as_str()) {
+        match unit {
             "" | "Hz" | "hz" | "S/s" | "1/s" => Some(x),
             "kHz" | "khz" | "kS/s" => Some(x * 1e3),
             _ => None,
-        };
-    }
-    if interval_keys.contains(&k.as_str()) {
+        }
+    } else if interval_keys.contains(&k.as_str()) {
         let s = units::parse_time_unit(if unit.is_empty() { "s" } else { unit })?;
-        return Some(1.0 / (x * s.to_s));
-    }
-    None
+        Some(1.0 / (x * s.to_s))
+    } else {
+        None
+    };
+    // A subnormal interval or a rate near f64's limit would give an infinite rate.
+    rate.filter(|r| r.is_finite() && *r > 0.0)
 }
 
 #[cfg(test)]
@@ -411,5 +413,8 @@ mod tests {
         assert_eq!(rate_from("Start", "2025"), None);
         assert_eq!(rate_from("Sample rate", "fast"), None);
         assert_eq!(rate_from("Sample rate", "-5"), None);
+        // rates that would be infinite: no rate
+        assert_eq!(rate_from("Sample interval", "1e-320"), None);
+        assert_eq!(rate_from("Sample rate", "1e306 kHz"), None);
     }
 }

@@ -456,7 +456,11 @@ fn uniform_rate(t: &[f64]) -> Option<f64> {
         return None;
     }
     let step = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-    (step > 0.0 && step.is_finite() && on_grid(t, t[0], step)).then(|| 1.0 / step)
+    // A subnormal step (a damaged master) would give an infinite rate: such a master is not
+    // a uniform ramp either.
+    (step > 0.0 && step.is_finite() && on_grid(t, t[0], step))
+        .then(|| 1.0 / step)
+        .filter(|r| r.is_finite())
 }
 
 /// Whether every `t[i]` is within 1e-4 of a step of `t0 + i step`.

@@ -254,6 +254,8 @@ fn uniform_ramps_and_irregular_times() {
     j[50] += 0.3 / 2048.0;
     assert_eq!(uniform_rate(&j), None);
     assert_eq!(uniform_rate(&t[..1]), None);
+    // a subnormal step would be an infinite rate
+    assert_eq!(uniform_rate(&[0.0, 5e-324, 1e-323]), None);
 }
 
 #[test]
