@@ -25,11 +25,9 @@ fuzz_target!(|data: &[u8]| {
     };
     let v: Value = serde_json::from_slice(data).expect("decoded, so valid JSON");
     for (path, values, _) in &ours.fields {
-        let Some(x) = at(&v, path) else {
-            // A member name with a `.` in it cannot be told from a path; not a finding.
-            assert!(path.contains('.'), "{path} missing");
-            continue;
-        };
+        // Members a dotted path cannot name (empty, or with a `.`) are not signals, so every
+        // signal's path finds its value.
+        let x = at(&v, path).unwrap_or_else(|| panic!("{path} missing"));
         let want: Vec<f64> = match x {
             Value::Number(n) => vec![n.as_f64().unwrap()],
             Value::Array(a) => a.iter().map(|e| e.as_f64().unwrap()).collect(),

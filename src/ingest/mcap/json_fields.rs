@@ -17,7 +17,7 @@
 
 use super::layout::{
     Decoded, FieldSignal, JSON_NSEC, JSON_SEC, Layout, MessageDecoder, NS_FIELDS, Shape, StampRule,
-    Target, join, settle, stamp_ns, stamp_targets, targets,
+    Target, join, nameable, settle, stamp_ns, stamp_targets, targets,
 };
 use crate::ingest::json::parse_number;
 use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
@@ -185,7 +185,7 @@ fn schema_signals(
             "the JSON schema nests deeper than {MAX_DEPTH} or holds more than {MAX_SIGNALS} numbers"
         ));
     }
-    for (name, p) in props {
+    for (name, p) in props.iter().filter(|(n, _)| nameable(n)) {
         let path = join(prefix, name);
         let p = resolve(root, p);
         let unit = ["unit", "units"]
@@ -232,7 +232,7 @@ fn message_signals(
             "the message nests deeper than {MAX_DEPTH} or holds more than {MAX_SIGNALS} numbers"
         ));
     }
-    for (name, x) in o {
+    for (name, x) in o.iter().filter(|(n, _)| nameable(n)) {
         let path = join(prefix, name);
         match x {
             Value::Number(_) => out.push(FieldSignal::scalar(path, "number".into())),
@@ -596,6 +596,20 @@ mod tests {
         assert_eq!(t, Some(1_700_000_000_000_000_001));
         assert_eq!(v, [vec![0.5, -1.0, 0.002]]);
         assert_eq!(r, [Some(2048.0)]);
+    }
+
+    #[test]
+    fn members_a_dotted_path_cannot_name_are_not_signals() {
+        // Found by the mcap_json fuzz target: `{"": {"t": 28}}` gave a signal `t`.
+        let msg = r#"{"": {"t": 28}, "a.b": 1, "a": {"b": 2}, "c": 3}"#;
+        let l = JsonLayout::from_message(msg.as_bytes()).unwrap();
+        let paths: Vec<&str> = l.signals().iter().map(|s| s.path.as_str()).collect();
+        assert_eq!(paths, ["a.b", "c"]);
+        assert_eq!(decode(&l, msg).1, [vec![2.0], vec![3.0]]);
+        let schema = br#"{"type":"object","properties":{"":{"type":"object","properties":{"t":{"type":"number"}}},"x.y":{"type":"number"},"z":{"type":"number"}}}"#;
+        let l = JsonLayout::from_schema(schema).unwrap();
+        let paths: Vec<&str> = l.signals().iter().map(|s| s.path.as_str()).collect();
+        assert_eq!(paths, ["z"]);
     }
 
     #[test]

@@ -136,6 +136,12 @@ pub(crate) fn under(path: &str, prefix: &str) -> bool {
             && path.as_bytes()[prefix.len()] == b'.')
 }
 
+/// Whether a dotted field path can name member `name`: an empty name, or one with a `.` in it,
+/// would read as another path (`{"": {"t": 1}}` as `t`), so such members are not signals.
+pub(crate) fn nameable(name: &str) -> bool {
+    !name.is_empty() && !name.contains('.')
+}
+
 /// The dotted path of member `name` under `prefix`.
 pub(crate) fn join(prefix: &str, name: &str) -> String {
     if prefix.is_empty() {
