@@ -190,12 +190,42 @@ impl Occupancy {
         }
     }
 
+    /// Mark the cells a segment of half-width `halfw` px covers. Only its part inside the grid
+    /// can mark a cell, so it is clipped first (Liang-Barsky): a segment to a point far outside
+    /// the plot (an explicit range that cuts the data) is walked in about as many steps as one
+    /// across the plot, not one step per 2 px of its length.
     fn mark_segment(&mut self, p: (f64, f64), q: (f64, f64), halfw: f64) {
-        let len = (q.0 - p.0).hypot(q.1 - p.1);
+        let (xl, xr) = (self.rect.l as f64 - halfw, self.rect.r as f64 + halfw);
+        let (yt, yb) = (self.rect.t as f64 - halfw, self.rect.b as f64 + halfw);
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (den, num) in [
+            (-dx, p.0 - xl),
+            (dx, xr - p.0),
+            (-dy, p.1 - yt),
+            (dy, yb - p.1),
+        ] {
+            if den == 0.0 {
+                if num < 0.0 {
+                    return; // parallel to this edge and outside it
+                }
+            } else if den < 0.0 {
+                t0 = t0.max(num / den);
+            } else {
+                t1 = t1.min(num / den);
+            }
+        }
+        let a = (p.0 + t0 * dx, p.1 + t0 * dy);
+        let b = (p.0 + t1 * dx, p.1 + t1 * dy);
+        // `!(t0 <= t1)` also catches NaN from a non-finite end.
+        if !(t0 <= t1) || ![a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) {
+            return;
+        }
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
         let steps = (len / 2.0).ceil().max(1.0) as usize;
         for i in 0..=steps {
             let t = i as f64 / steps as f64;
-            let (x, y) = (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
+            let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
             self.mark_box(x - halfw, y - halfw, x + halfw, y + halfw);
         }
     }
@@ -279,6 +309,32 @@ mod tests {
         let lb = LegendBox::boxed(vec![e("one"), e("two")], 400);
         let (x, y) = free_corner(&scene, plot, &lb).expect("a free corner");
         assert!(x < 300 && y < 100, "upper left expected, got {x},{y}");
+    }
+
+    #[test]
+    fn a_segment_far_outside_is_clipped_not_walked() {
+        // Found by plot_edge_cases' proptest: a line to a point 1e300 px away walked 5e299
+        // steps (a hang). Clipped, it marks what a segment across the plot marks.
+        let rect = Rect {
+            l: 0,
+            t: 0,
+            r: 400,
+            b: 300,
+        };
+        let mut far = Occupancy::new(rect);
+        far.mark_segment((10.0, 150.0), (1e300, 150.0), 1.5);
+        let mut across = Occupancy::new(rect);
+        across.mark_segment((10.0, 150.0), (401.5, 150.0), 1.5);
+        assert_eq!(far.cells, across.cells);
+        assert_eq!(far.count(0, 0, 400, 300), across.count(0, 0, 400, 300));
+        assert!(far.count(12, 148, 400, 152) > 90);
+        // Wholly outside, parallel to an edge, or with a non-finite end: nothing marked.
+        let mut none = Occupancy::new(rect);
+        none.mark_segment((-50.0, -50.0), (-50.0, 1e300), 1.5);
+        none.mark_segment((500.0, 10.0), (900.0, 10.0), 1.5);
+        none.mark_segment((10.0, 10.0), (f64::INFINITY, 10.0), 1.5);
+        none.mark_segment((10.0, 10.0), (f64::NAN, 10.0), 1.5);
+        assert_eq!(none.count(0, 0, 400, 300), 0);
     }
 
     #[test]
