@@ -72,34 +72,37 @@ pub(crate) fn parse_num(cell: &str, decimal_comma: bool) -> Option<f64> {
     }
 }
 
-/// [`parse_num`] on a cleaned cell's bytes, fast: the JSON reader's number parser first
-/// (correctly rounded, as the standard library's), the decimal comma swapped in a stack copy,
-/// the standard library for the rest (`NaN`, `inf`, `+1`, `1.`).
+/// [`parse_num`] on a cleaned cell's bytes, fast: one scan for a decimal comma (swapped for a
+/// point in a stack copy), then one parse by the JSON reader's number parser (correctly
+/// rounded, as the standard library's), the standard library for the rest (`NaN`, `inf`, `+1`,
+/// `1.`).
 #[inline]
 pub(crate) fn parse_num_bytes(cell: &[u8], decimal_comma: bool) -> Option<f64> {
-    if let Some((v, n)) = parse_number(cell)
-        && n == cell.len()
+    if decimal_comma
+        && cell.len() <= 64
+        && let Some(k) = cell.iter().position(|&c| c == b',')
     {
-        return Some(v);
-    }
-    if decimal_comma && cell.len() <= 64 && cell.contains(&b',') {
-        if cell.contains(&b'.') || cell.iter().filter(|&&b| b == b',').count() > 1 {
+        // One decimal comma and no point (`1.234,5` and `1,2,3` are not numbers). Cells are
+        // short: a plain loop beats memchr's set-up here.
+        if cell[..k].contains(&b'.') || cell[k + 1..].iter().any(|&c| c == b',' || c == b'.') {
             return None;
         }
         let mut buf = [0u8; 64];
         let b = &mut buf[..cell.len()];
         b.copy_from_slice(cell);
-        for c in b.iter_mut() {
-            if *c == b',' {
-                *c = b'.';
-            }
-        }
-        if let Some((v, n)) = parse_number(b)
-            && n == b.len()
-        {
-            return Some(v);
-        }
-        return std::str::from_utf8(b).ok()?.parse().ok();
+        b[k] = b'.';
+        return parse_whole(b);
+    }
+    parse_whole(cell)
+}
+
+/// The whole cell as a number, or `None`.
+#[inline]
+fn parse_whole(cell: &[u8]) -> Option<f64> {
+    if let Some((v, n)) = parse_number(cell)
+        && n == cell.len()
+    {
+        return Some(v);
     }
     std::str::from_utf8(cell).ok()?.parse().ok()
 }
@@ -116,6 +119,33 @@ pub(crate) fn short(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fast_parse_reads_every_cell_as_the_plain_one() {
+        // Random short cells of number characters, with and without decimal commas.
+        let alphabet = b"0123456789,.-+eE";
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..200_000 {
+            let len = (next() % 12) as usize;
+            let cell: String = (0..len)
+                .map(|_| alphabet[(next() % alphabet.len() as u64) as usize] as char)
+                .collect();
+            for comma in [false, true] {
+                let bits = |v: f64| if v.is_nan() { u64::MAX } else { v.to_bits() };
+                assert_eq!(
+                    parse_num_bytes(cell.as_bytes(), comma).map(bits),
+                    parse_num(&cell, comma).map(bits),
+                    "`{cell}`, decimal comma {comma}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn numbers_as_cells_hold_them() {
