@@ -217,8 +217,8 @@ impl Occupancy {
         }
         let a = (p.0 + t0 * dx, p.1 + t0 * dy);
         let b = (p.0 + t1 * dx, p.1 + t1 * dy);
-        // `!(t0 <= t1)` also catches NaN from a non-finite end.
-        if !(t0 <= t1) || ![a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) {
+        // Empty after clipping, or an end that is not finite (its clipped point is NaN).
+        if t0 > t1 || ![a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) {
             return;
         }
         let len = (b.0 - a.0).hypot(b.1 - a.1);
