@@ -27,6 +27,6 @@ ensure_gnu_time() {
 fixture_key() {
   local bin="$1" repo="$2"
   printf 'bv-%s\n' "$( (if [ -n "${BOGIEVAL_BIN:-}" ]; then sha256sum "$bin"; else
-    cd "$repo" && git ls-files -s src/fixture src/model src/ingest/mcap/write.rs src/ingest/csv/write.rs src/config; fi
+    cd "$repo" && git ls-files -s crates/fixture crates/model crates/measure/src/segment/piece.rs crates/ingest/src/mcap/write.rs crates/ingest/src/csv/write.rs crates/core/src/config; fi
     cat "$repo/benches/peer/schedule.py"; "$bin" --version 2>/dev/null || true) | sha256sum | cut -c1-10)"
 }
