@@ -1,6 +1,6 @@
 //! Operating characteristics of the verdict, measured on campaigns whose truth is known: each
-//! campaign is made by the model itself ([`crate::fixture`], in memory), measured by
-//! [`crate::pipeline::measure`] and judged by [`crate::campaign::build_report`], exactly as
+//! campaign is made by the model itself ([`bogieval_fixture`], in memory), measured by
+//! [`bogieval_measure::pipeline::measure`] and judged by [`crate::campaign::build_report`], exactly as
 //! `bogieval validate` would judge the file `bogieval fixture` writes.
 //!
 //! A row is a campaign length and a truth: the track amplitude factor `scale` the fixture
@@ -14,11 +14,11 @@
 //! runs a reduced version.
 
 use crate::campaign::{self, CampaignError, CampaignOptions, FileMeasurement, NoProgress};
-use crate::compare::Outcome;
-use crate::config::Config;
-use crate::fixture::{self, FixtureOptions, SpeedProfile};
-use crate::model::TrackMemo;
-use crate::predictive::TrackPool;
+use bogieval_compare::Outcome;
+use bogieval_core::config::Config;
+use bogieval_fixture::{self as fixture, FixtureOptions, SpeedProfile};
+use bogieval_model::TrackMemo;
+use bogieval_compare::predictive::TrackPool;
 use thiserror::Error;
 
 /// A campaign that could not be made or judged.
@@ -97,7 +97,7 @@ pub fn run_campaigns(
         .map(|&scale| {
             let mut rec = base.clone();
             if scale != 1.0 {
-                for c in crate::CHANNELS {
+                for c in bogieval_core::CHANNELS {
                     rec.accel
                         .get_mut(c)
                         .iter_mut()
@@ -112,7 +112,7 @@ pub fn run_campaigns(
 /// Measure and judge one recording made at track amplitude factor `scale`.
 fn judge(
     cfg: &Config,
-    mut rec: crate::Recording,
+    mut rec: bogieval_core::Recording,
     minutes: f64,
     scale: f64,
     seed: u64,
@@ -122,7 +122,7 @@ fn judge(
     let name = format!("oc-{minutes}min-x{scale}-seed{seed}.mcap");
     rec.source = name.clone();
     let measurement =
-        crate::pipeline::measure(&rec, cfg).map_err(|e| OcError::Measure(e.to_string()))?;
+        bogieval_measure::pipeline::measure(&rec, cfg).map_err(|e| OcError::Measure(e.to_string()))?;
     drop(rec);
     let files = [FileMeasurement {
         path: name,
@@ -156,7 +156,7 @@ fn judge(
         .iter()
         .filter_map(|c| c.deviation_ci95_pct.map(|[lo, hi]| 0.5 * (hi - lo)))
         .collect();
-    let paper = crate::compare::paper_verdict(&report.comparison.groups, &cfg.comparison);
+    let paper = bogieval_compare::paper_verdict(&report.comparison.groups, &cfg.comparison);
     Ok(CampaignResult {
         seed,
         scale,
@@ -209,7 +209,7 @@ impl RowSummary {
             widths.extend_from_slice(&r.half_widths_pct);
         }
         widths.sort_by(f64::total_cmp);
-        s.median_half_width_pct = crate::compare::interval::quantile_sorted(&widths, 0.5);
+        s.median_half_width_pct = bogieval_compare::interval::quantile_sorted(&widths, 0.5);
         s
     }
 
