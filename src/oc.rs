@@ -15,10 +15,10 @@
 
 use crate::campaign::{self, CampaignError, CampaignOptions, FileMeasurement, NoProgress};
 use bogieval_compare::Outcome;
+use bogieval_compare::predictive::TrackPool;
 use bogieval_core::config::Config;
 use bogieval_fixture::{self as fixture, FixtureOptions, SpeedProfile};
 use bogieval_model::TrackMemo;
-use bogieval_compare::predictive::TrackPool;
 use thiserror::Error;
 
 /// A campaign that could not be made or judged.
@@ -121,8 +121,8 @@ fn judge(
 ) -> Result<CampaignResult, OcError> {
     let name = format!("oc-{minutes}min-x{scale}-seed{seed}.mcap");
     rec.source = name.clone();
-    let measurement =
-        bogieval_measure::pipeline::measure(&rec, cfg).map_err(|e| OcError::Measure(e.to_string()))?;
+    let measurement = bogieval_measure::pipeline::measure(&rec, cfg)
+        .map_err(|e| OcError::Measure(e.to_string()))?;
     drop(rec);
     let files = [FileMeasurement {
         path: name,

@@ -303,7 +303,7 @@ fn lag1(runs: &[Vec<f64>]) -> f64 {
 
 impl CampaignData {
     /// The calibration data of measured files: pooled and grouped as `validate` does
-    /// ([`bogieval_measure::pool`]); groups with fewer than `comparison.min_sequences` (and at
+    /// ([`bogieval_measure::pool()`]); groups with fewer than `comparison.min_sequences` (and at
     /// least 3) sequences are left out, with the reason.
     pub fn from_measurements(
         cfg: &Config,

@@ -42,7 +42,7 @@ pub use params::{Bounds, Param};
 
 use bogieval_core::config::Config;
 use bogieval_core::progress::Progress;
-use bogieval_measure::{self as campaign, CampaignOptions};
+use bogieval_measure::{CampaignError, CampaignOptions, read_files};
 use thiserror::Error;
 
 /// Why a sensitivity or calibration could not be made.
@@ -56,7 +56,7 @@ pub enum CalibrateError {
     Usage(String),
     /// The recordings could not be read or measured.
     #[error(transparent)]
-    Campaign(#[from] campaign::CampaignError),
+    Campaign(#[from] CampaignError),
     /// Nothing usable to compare with (for `sensitivity` as for `calibrate`).
     #[error("no usable data: {0}")]
     NoData(String),
@@ -79,6 +79,6 @@ pub fn measure(
     progress: &dyn Progress,
 ) -> Result<CampaignData, CalibrateError> {
     let memo = bogieval_model::TrackMemo::new();
-    let (measured, failures) = campaign::read_files(cfg, opts, progress, &memo)?;
+    let (measured, failures) = read_files(cfg, opts, progress, &memo)?;
     CampaignData::from_measurements(cfg, &measured, failures)
 }

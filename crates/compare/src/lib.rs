@@ -3,7 +3,7 @@
 //! carries; `bogieval-report` lays the results out.
 //!
 //! Owns: the statistics, the predictive check ([`predictive`], with its track pool), the
-//! verdict, the campaign-wide judgement ([`judge`]), the exit status ([`Status`]) and the
+//! verdict, the campaign-wide judgement ([`judge()`]), the exit status ([`Status`]) and the
 //! campaign planner ([`plan`]). Must not import the routes (deterministic, calibrate, fixture)
 //! or the reports: they sit above it. It takes the measured side from `bogieval-measure` and
 //! the simulated side from `bogieval-simulate`.

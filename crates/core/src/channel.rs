@@ -32,11 +32,13 @@ pub const CHANNELS: [Channel; 4] = [
 
 impl Channel {
     /// Index of this channel in `[axle1, axle2, frame1, frame2]` arrays.
+    #[inline]
     pub fn index(self) -> usize {
         self as usize
     }
 
     /// The lower-case name used in files, configs and reports (`axle1`, ...).
+    #[inline]
     pub fn name(self) -> &'static str {
         match self {
             Channel::Axle1 => "axle1",
@@ -47,6 +49,7 @@ impl Channel {
     }
 
     /// True for the axle-box channels (their threshold differs from the frame's).
+    #[inline]
     pub fn is_axle(self) -> bool {
         matches!(self, Channel::Axle1 | Channel::Axle2)
     }

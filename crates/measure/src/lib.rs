@@ -1,7 +1,7 @@
 //! The measured side of a campaign: recordings cut into 20 s constant-speed sequences
 //! ([`segment`], DESIGN section 3), each band-passed and reduced to RMS and PSD per channel
 //! ([`pipeline`]), the campaign's files read and measured in parallel ([`files`]) and their
-//! sequences pooled into speed groups ([`pool`]).
+//! sequences pooled into speed groups ([`pool()`]).
 //!
 //! Owns: segmentation, the measuring pipeline, reading a campaign's files. Must not import the
 //! simulated side, the comparison, the routes or the reports: it sits below all of them, on

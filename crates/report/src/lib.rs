@@ -8,7 +8,7 @@
 //! A campaign's [`ValidationReport`] is filled by [`assemble::validation_report`]: `run` from
 //! [`RunInfo::from_config`] with the command line and a time stamp taken once by the caller;
 //! `inputs`, `sequences` and `rejected` from the measured files; `comparison` from
-//! [`bogieval_compare::judge`]; `plots` from the speed tracks, the model's sweep over speed and
+//! [`bogieval_compare::judge()`]; `plots` from the speed tracks, the model's sweep over speed and
 //! the PSDs of `bogieval-simulate` (each list may stay empty: its figure is then left out).
 //!
 //! Owns: the formats and the plots ([`plot`]). Must not compute a statistic or run the model:

@@ -106,6 +106,7 @@ impl WindowTable {
 
 impl WindowTable {
     /// Window `i`'s RMS per channel when section `s` is pool track `assign(s)`, m/s^2.
+    #[inline]
     pub fn window_rms(&self, i: usize, assign: impl Fn(usize) -> usize) -> [f64; 4] {
         let (j0, j1) = (self.windows.starts[i], self.windows.starts[i + 1]);
         let mut ms = [0.0f64; 4];
@@ -261,6 +262,7 @@ impl Assignments {
     }
 
     /// Pool track of section `s` in replicate `b`.
+    #[inline]
     pub fn get(&self, s: usize, b: usize) -> usize {
         self.idx[s * self.replicates + b] as usize
     }

@@ -624,7 +624,7 @@ pub(crate) mod tests {
     fn the_plan_agrees_with_dynamic_message_on_every_message_of_the_test_file() {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/tests/data/formats/protobuf.mcap"
+            "/../../tests/data/formats/protobuf.mcap"
         );
         let bytes = std::fs::read(path).unwrap();
         let mut layouts: HashMap<String, (ProtoLayout, Box<dyn MessageDecoder>)> = HashMap::new();

@@ -34,7 +34,7 @@
 //!
 //! # Example
 //! ```
-//! use bogieval::plot::{Chart, HLine, Series, Style, render_svg};
+//! use bogieval_report::plot::{Chart, HLine, Series, Style, render_svg};
 //!
 //! let simulated: Vec<(f64, f64)> = (5..=14).map(|v| {
 //!     let v = 10.0 * v as f64;
@@ -45,7 +45,7 @@
 //!     .with_hline(HLine { y: 0.96, label: "measured mean, 117 km/h".into(), dashed: true, color: None });
 //! let svg = render_svg(&chart, 800, 500)?;
 //! assert!(svg.starts_with("<svg") && svg.contains("simulated QN2"));
-//! # Ok::<(), bogieval::plot::PlotError>(())
+//! # Ok::<(), bogieval_report::plot::PlotError>(())
 //! ```
 
 mod draw;
