@@ -204,30 +204,32 @@ fn route_with(bytes: &[u8], cfg: &ChannelsConfig, generic: Option<OpenFn>) -> Mc
     let mut seen = vec![false; named.len()];
     let mut foreign = false;
     let mut any_not_json = false;
-    let Ok(stream) = ::mcap::MessageStream::new(bytes) else {
-        return McapRoute::Blocks;
-    };
-    for m in stream.take(ROUTE_SCAN_MESSAGES) {
-        let Ok(m) = m else { break };
-        let json = m.channel.message_encoding == super::mcap::MESSAGE_ENCODING;
-        any_not_json |= !json;
-        for (k, (q, t)) in named.iter().enumerate() {
-            if seen[k] || m.channel.topic != *t {
-                continue;
+    // The guarded message loop: mcap's `MessageStream` trusts a damaged file's lengths.
+    let mut messages = super::mcap::Messages::new(bytes);
+    for _ in 0..ROUTE_SCAN_MESSAGES {
+        let Some(()) = messages.next_with(|m| {
+            let json = m.message_encoding == super::mcap::MESSAGE_ENCODING;
+            any_not_json |= !json;
+            for (k, (q, t)) in named.iter().enumerate() {
+                if seen[k] || m.topic != *t {
+                    continue;
+                }
+                seen[k] = true;
+                let ours = json
+                    && match q {
+                        Quantity::Speed => parse_speed(m.data).is_ok(),
+                        Quantity::Accel(_) => {
+                            let mut v = Vec::new();
+                            parse_accel(m.data, 1.0, &mut v).is_ok_and(|h| {
+                                (h.has_values && h.rate_hz.is_some()) || h.value.is_some()
+                            })
+                        }
+                    };
+                foreign |= !ours;
             }
-            seen[k] = true;
-            let ours = json
-                && match q {
-                    Quantity::Speed => parse_speed(&m.data).is_ok(),
-                    Quantity::Accel(_) => {
-                        let mut v = Vec::new();
-                        parse_accel(&m.data, 1.0, &mut v).is_ok_and(|h| {
-                            (h.has_values && h.rate_hz.is_some()) || h.value.is_some()
-                        })
-                    }
-                };
-            foreign |= !ours;
-        }
+        }) else {
+            break;
+        };
         if seen.iter().all(|&s| s) {
             break;
         }

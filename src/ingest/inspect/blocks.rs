@@ -34,79 +34,83 @@ pub(super) fn inspect(bytes: &[u8], source: &str, cfg: &Config, release: &dyn Fn
     let mut first_log: Option<u64> = None;
     let mut vals: Vec<f32> = Vec::new();
     let mut wide: Vec<f64> = Vec::new();
-    match ::mcap::MessageStream::new(bytes) {
-        Err(e) => warnings.push(format!("not a readable MCAP file: {e}")),
-        Ok(stream) => {
-            for m in stream {
-                let m = match m {
-                    Ok(m) => m,
-                    Err(e) => {
-                        warnings.push(format!(
-                            "read stopped after {messages} messages: {e}; the figures cover the data before it"
-                        ));
-                        break;
-                    }
-                };
-                messages += 1;
-                if messages.is_multiple_of(RELEASE_MESSAGES) {
-                    release();
-                }
-                first_log = Some(first_log.map_or(m.log_time, |f| f.min(m.log_time)));
-                let k = *by_id.entry(m.channel.id).or_insert_with(|| {
-                    topics.push(Topic {
-                        info: SignalInfo {
-                            name: m.channel.topic.clone(),
-                            ..SignalInfo::default()
-                        },
-                        tally: Tally::new(),
-                        messages: 0,
-                        foreign: 0,
-                        encoding: m.channel.message_encoding.clone(),
-                        schema: m
-                            .channel
-                            .schema
-                            .as_ref()
-                            .map_or(String::new(), |s| s.name.clone()),
-                    });
-                    topics.len() - 1
-                });
-                let t = &mut topics[k];
-                t.messages += 1;
-                if t.encoding != crate::ingest::mcap::MESSAGE_ENCODING {
-                    t.foreign += 1;
-                    continue;
-                }
-                let log = m.log_time as i128;
-                vals.clear();
-                match parse_accel(&m.data, 1.0, &mut vals) {
-                    Ok(h) if h.has_values && h.rate_hz.is_some() => {
-                        wide.clear();
-                        wide.extend(vals.iter().map(|&v| f64::from(v)));
-                        t.tally.piece(&Piece::Block {
-                            t_ns: h.t0_ns.map_or(log, i128::from),
-                            rate_hz: h.rate_hz.expect("checked"),
-                            values: &wide,
-                        });
-                    }
-                    Ok(h) if h.value.is_some() => {
-                        t.tally.piece(&Piece::Stamped {
-                            t_ns: &[log],
-                            values: &[h.value.expect("checked")],
-                        });
-                    }
-                    _ => match parse_speed(&m.data) {
-                        Ok(v) => {
-                            t.info.unit = Some("km/h".into());
-                            t.tally.piece(&Piece::Stamped {
-                                t_ns: &[log],
-                                values: &[v],
-                            });
-                        }
-                        Err(_) => t.foreign += 1,
-                    },
-                }
-            }
+    // The guarded message loop: mcap's `MessageStream` trusts a damaged file's lengths.
+    let mut stream = crate::ingest::mcap::Messages::new(bytes);
+    while let Some(()) = stream.next_with(|m| {
+        messages += 1;
+        if messages.is_multiple_of(RELEASE_MESSAGES) {
+            release();
         }
+        first_log = Some(first_log.map_or(m.log_time, |f| f.min(m.log_time)));
+        let k = *by_id.entry(m.channel_id).or_insert_with(|| {
+            topics.push(Topic {
+                info: SignalInfo {
+                    name: m.topic.to_string(),
+                    ..SignalInfo::default()
+                },
+                tally: Tally::new(),
+                messages: 0,
+                foreign: 0,
+                encoding: m.message_encoding.to_string(),
+                schema: m.schema_name.to_string(),
+            });
+            topics.len() - 1
+        });
+        let t = &mut topics[k];
+        t.messages += 1;
+        if t.encoding != crate::ingest::mcap::MESSAGE_ENCODING {
+            t.foreign += 1;
+            return;
+        }
+        let log = m.log_time as i128;
+        vals.clear();
+        match parse_accel(m.data, 1.0, &mut vals) {
+            Ok(h) if h.has_values && h.rate_hz.is_some() => {
+                wide.clear();
+                wide.extend(vals.iter().map(|&v| f64::from(v)));
+                t.tally.piece(&Piece::Block {
+                    t_ns: h.t0_ns.map_or(log, i128::from),
+                    rate_hz: h.rate_hz.expect("checked"),
+                    values: &wide,
+                });
+            }
+            Ok(h) if h.value.is_some() => {
+                t.tally.piece(&Piece::Stamped {
+                    t_ns: &[log],
+                    values: &[h.value.expect("checked")],
+                });
+            }
+            _ => match parse_speed(m.data) {
+                Ok(v) => {
+                    t.info.unit = Some("km/h".into());
+                    t.tally.piece(&Piece::Stamped {
+                        t_ns: &[log],
+                        values: &[v],
+                    });
+                }
+                Err(_) => t.foreign += 1,
+            },
+        }
+    }) {}
+    for (off, e) in stream.skipped() {
+        warnings.push(format!(
+            "the chunk at byte {off} is damaged ({e}) and was skipped: its messages are not in the figures"
+        ));
+    }
+    if stream.orphans() > 0 {
+        warnings.push(format!(
+            "{} messages name a channel no channel record defines (lost to damage?) and were left out",
+            stream.orphans()
+        ));
+    }
+    if let Some((off, e)) = stream.damage() {
+        warnings.push(if messages == 0 && *off <= 8 {
+            format!("not a readable MCAP file: {e}")
+        } else {
+            format!(
+                "read stopped at byte {off} after {messages} messages: {e}; the figures cover the data before it"
+            )
+        });
     }
     let mut infos = Vec::new();
     let mut tallies = Vec::new();

@@ -17,6 +17,7 @@
 mod cdr;
 mod json_fields;
 mod layout;
+mod messages;
 mod protobuf;
 mod rate;
 mod read;
@@ -26,6 +27,7 @@ mod signals;
 mod stream;
 mod write;
 
+pub use messages::{MessageRef, Messages};
 pub use read::read;
 pub use signals::{
     DecodedMessage, McapSignals, PEEK_BYTES, STAMPED_BATCH, decode_message, open_signals,

@@ -222,6 +222,22 @@ pub fn open_signals<'a>(bytes: &'a [u8], source: &str) -> Result<McapSignals<'a>
             properties.push(("messages".into(), st.message_count.to_string()));
         }
         for mi in &s.metadata_indexes {
+            // mcap's `metadata` adds offset and length unchecked: a damaged index wraps round
+            // into a slice panic. An index that points outside the file is passed over.
+            let inside = mi
+                .offset
+                .checked_add(mi.length)
+                .is_some_and(|end| end <= bytes.len() as u64);
+            if !inside {
+                properties.push((
+                    "metadata".into(),
+                    format!(
+                        "index of `{}` points outside the file (offset {}, length {}); not read",
+                        mi.name, mi.offset, mi.length
+                    ),
+                ));
+                continue;
+            }
             if let Ok(m) = mcap::read::metadata(bytes, mi) {
                 for (k, v) in m.metadata {
                     properties.push((format!("{}.{k}", m.name), v));
