@@ -638,11 +638,27 @@ pub fn build_report(
         .map(|f| format!("{f}; the file was not used, the other files were"))
         .collect();
     if pooled.is_empty() {
-        warnings.push(
-            "no constant-speed sequence was found in any recording: see the rejected windows \
-             for the reasons, and `bogieval config` for the segmentation thresholds"
-                .to_string(),
-        );
+        // Name the recordings read, so the message says which files it is about.
+        let read: Vec<String> = measured
+            .iter()
+            .map(|m| {
+                format!(
+                    "{}: {:.1} s, {} rejected windows",
+                    m.path,
+                    m.measurement.duration_s,
+                    m.measurement.rejected.len()
+                )
+            })
+            .collect();
+        let read = if read.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", read.join("; "))
+        };
+        warnings.push(format!(
+            "no constant-speed sequence was found in any recording{read}: see the rejected \
+             windows for the reasons, and `bogieval config` for the segmentation thresholds"
+        ));
     }
 
     let inputs = measured
