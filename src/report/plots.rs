@@ -8,8 +8,8 @@
 //! - `plots/rms_vs_speed.svg`: simulated RMS against speed per level, with each group's
 //!   measured mean and its 95 % interval (at the group's speed + 1 km/h) and min-max range
 //!   (at - 1 km/h), one panel per channel (the paper's Fig. 6 with the measurements).
-//! - `plots/speed_f<i>_<file>.svg`: speed over time per file, detected sequences shaded,
-//!   rejected windows hatched.
+//! - `plots/speed_f<i>_<stem>.svg`: speed over time per file (named by the file's stem, `<i>`
+//!   its place in the campaign), detected sequences shaded, rejected windows hatched.
 //! - `plots/psd_g<i>_<group>.svg`: measured and simulated PSD per channel of a group, log-log,
 //!   the analysis band shaded.
 //! - `plots/tornado_failed_groups.svg`: when the validation failed, the elasticities of the
@@ -129,8 +129,15 @@ fn psd_path(i: usize, label: &str) -> String {
 
 const RMS_VS_SPEED_PATH: &str = "plots/rms_vs_speed.svg";
 
+/// The file's stem names its speed plot (`speed_f1_demo-run1.svg` for
+/// `recordings/demo/demo-run1.mcap`), not its whole path, which filled the 40 characters of a
+/// slug with folder names. The index `f<i>` keeps two files of the same stem apart.
 fn speed_path(i: usize, file: &str) -> String {
-    format!("plots/speed_f{}_{}.svg", i + 1, slug(file))
+    let stem = std::path::Path::new(file)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or(file);
+    format!("plots/speed_f{}_{}.svg", i + 1, slug(stem))
 }
 
 fn has_psd(g: &GroupComparison, r: &ValidationReport) -> bool {
@@ -460,7 +467,22 @@ fn speed_figure(
 
 #[cfg(test)]
 mod tests {
-    use super::slug;
+    use super::{slug, speed_path};
+
+    #[test]
+    fn speed_plots_are_named_by_the_file_stem() {
+        assert_eq!(
+            speed_path(0, "recordings/demo/demo-run1.mcap"),
+            "plots/speed_f1_demo-run1.svg"
+        );
+        assert_eq!(
+            speed_path(1, "/work/main/fixtures/degraded-qn2-x1.5.mcap"),
+            "plots/speed_f2_degraded-qn2-x1_5.svg"
+        );
+        // The same stem in two folders: two names.
+        assert_ne!(speed_path(0, "a/run.mcap"), speed_path(1, "b/run.mcap"));
+        assert_eq!(speed_path(2, "run"), "plots/speed_f3_run.svg");
+    }
 
     #[test]
     fn slugs_are_file_name_safe() {
