@@ -124,3 +124,26 @@ fn plot_files_are_standalone_svg() {
         eprintln!("preview written to {}", w.dir.display());
     }
 }
+
+/// Every group table sits in a box that scrolls sideways and may take the window's width
+/// (in Chromium at 1400 px the last column, "check vs QN2", was cut off at the 1180 px text
+/// column); the page's style gives that box its overflow and its width.
+#[test]
+fn group_tables_scroll_inside_a_box_that_may_be_wider_than_the_text() {
+    let r = build_report(25, 20, 60);
+    let html = html_of(&r);
+    let groups = html.matches("<table class=\"group\">").count();
+    assert_eq!(groups, r.comparison.groups.len());
+    assert_eq!(
+        html.matches("<div class=\"wide bleed\"><table class=\"group\">")
+            .count(),
+        groups
+    );
+    let style = &html[html.find("<style>").unwrap()..html.find("</style>").unwrap()];
+    assert!(style.contains(".wide { overflow-x: auto; }"), "{style}");
+    let bleed = &style[style.find(".wide.bleed {").unwrap()..];
+    let bleed = &bleed[..bleed.find('}').unwrap()];
+    for rule in ["width: max-content", "max-width: calc(100vw - 3rem)", "min-width: 100%"] {
+        assert!(bleed.contains(rule), "{bleed}");
+    }
+}

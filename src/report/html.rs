@@ -70,6 +70,11 @@ td.skip { color: var(--skip); background: var(--skip-bg) !important; }
 .tag.inconclusive { color: var(--inc); background: var(--inc-bg); }
 .tag.skip { color: var(--skip); background: var(--skip-bg); }
 .wide { overflow-x: auto; }
+/* A group table (about 1230 px with two levels, wider with more) may take the window's width,
+   centred on the text column, and scrolls inside its box only when the window is narrower
+   still; one narrower than the column stays where the column starts. */
+.wide.bleed { width: max-content; min-width: 100%; max-width: calc(100vw - 3rem);
+  position: relative; left: 50%; transform: translateX(-50%); }
 .note { color: #57606a; font-size: .88rem; }
 figure { margin: 1rem 0 1.6rem; }
 figure svg { display: block; max-width: 100%; height: auto; border: 1px solid var(--line); }
@@ -86,6 +91,7 @@ footer { margin-top: 3rem; font-size: .8rem; color: #57606a; }
   figure, .verdict, table.group { break-inside: avoid; }
   thead { display: table-header-group; }
   .wide { overflow: visible; }
+  .wide.bleed { width: auto; max-width: none; left: 0; transform: none; }
   table { font-size: 8.5pt; }
   figure svg { border: none; }
   tbody tr:nth-child(even) td { background: none; }
@@ -389,7 +395,7 @@ fn group_block(
         .unwrap_or_default();
     writeln!(
         s,
-        "<div class=\"wide\"><table class=\"group\">\n<thead><tr><th rowspan=\"2\">channel</th><th rowspan=\"2\" class=\"num\">n</th><th colspan=\"4\">measured RMS (m/s²)</th>"
+        "<div class=\"wide bleed\"><table class=\"group\">\n<thead><tr><th rowspan=\"2\">channel</th><th rowspan=\"2\" class=\"num\">n</th><th colspan=\"4\">measured RMS (m/s²)</th>"
     )?;
     for q in &levels {
         write!(s, "<th colspan=\"3\">{q} simulated</th>")?;
