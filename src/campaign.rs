@@ -17,6 +17,7 @@ use crate::ingest::{self, ReadOptions};
 use crate::model::{self, SimRequest, TrackMemo};
 use crate::pipeline::{self, Measurement, SequenceResult};
 use crate::predictive::{self, GroupLayout, Odometer, PredictiveOptions, SequencePlace, TrackPool};
+use crate::progress::FileBytes;
 pub use crate::progress::{NoProgress, Progress};
 use crate::recording::Damage;
 use crate::report::{
@@ -201,13 +202,24 @@ pub fn measure_file(
     cfg: &Config,
     read: &ReadOptions,
 ) -> Result<FileMeasurement, FileFailure> {
+    measure_file_with(path, cfg, read, &|_| {})
+}
+
+/// [`measure_file`], telling `read_to` the byte offsets of the file a streamed read gets past
+/// (for progress; see [`ingest::stream_recording_with`]).
+pub fn measure_file_with(
+    path: &Path,
+    cfg: &Config,
+    read: &ReadOptions,
+    read_to: &(dyn Fn(u64) + Sync),
+) -> Result<FileMeasurement, FileFailure> {
     let name = path.display().to_string();
     let fail = |error: String| FileFailure {
         path: name.clone(),
         error,
     };
     let format = ingest::format_of(path);
-    if let Some((measurement, damage, _)) = pipeline::measure_path(path, cfg, read) {
+    if let Some((measurement, damage, _)) = pipeline::measure_path_with(path, cfg, read, read_to) {
         return Ok(FileMeasurement {
             path: name,
             format: format.to_string(),
@@ -283,14 +295,21 @@ pub fn read_files(
     memo: &TrackMemo,
 ) -> Result<(Vec<FileMeasurement>, Vec<FileFailure>), CampaignError> {
     let files = expand_inputs(&opts.inputs)?;
-    progress.stage("reading recordings", files.len() as u64);
+    // Counted in bytes, so that one long recording moves as it is read.
+    let lens: Vec<u64> = files
+        .iter()
+        .map(|f| std::fs::metadata(f).map_or(0, |m| m.len()))
+        .collect();
+    progress.stage_bytes("reading recordings", lens.iter().sum());
     let (results, ()) = rayon::join(
         || -> Vec<Result<FileMeasurement, FileFailure>> {
             files
                 .par_iter()
-                .map(|f| {
-                    let r = measure_file(f, cfg, &opts.read);
-                    progress.step();
+                .zip(&lens)
+                .map(|(f, &len)| {
+                    let bytes = FileBytes::new(progress, len);
+                    let r = measure_file_with(f, cfg, &opts.read, &|at| bytes.reached(at));
+                    bytes.finish();
                     r
                 })
                 .collect()

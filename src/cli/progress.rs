@@ -41,6 +41,29 @@ impl Progress for Bar {
             pb.finish_and_clear();
         }
     }
+
+    /// Bytes read of all, the read rate and the time left: one long file moves as it is read.
+    fn stage_bytes(&self, name: &str, total_bytes: u64) {
+        let pb = ProgressBar::new(total_bytes);
+        pb.set_style(
+            ProgressStyle::with_template(
+                "{msg:>20} [{bar:40}] {bytes}/{total_bytes} {bytes_per_sec}, {eta} left",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        pb.set_message(name.to_string());
+        // Redrawn on a clock too, so the rate and the time left move between the readers'
+        // reports (every few MB).
+        pb.enable_steady_tick(std::time::Duration::from_millis(250));
+        *self.bar.lock().expect("progress lock") = Some(pb);
+    }
+
+    fn advance(&self, bytes: u64) {
+        if let Some(pb) = self.bar.lock().expect("progress lock").as_ref() {
+            pb.inc(bytes);
+        }
+    }
 }
 
 /// A spinner with a message, for one long step whose length is not known in advance.

@@ -1,6 +1,7 @@
 //! `bogieval sequences`: list a recording's constant-speed sequences with their band-passed RMS.
 
 use bogieval::ingest;
+use bogieval::progress::{FileBytes, Progress};
 use bogieval::{pipeline, report::listing};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -39,17 +40,23 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     let mut cfg = super::load_config(config)?;
     args.read.rate.apply(&mut cfg)?;
     let opts = args.read.options();
-    let size_mb = std::fs::metadata(&args.recording)
-        .map(|m| m.len() as f64 / 1e6)
-        .unwrap_or(0.0);
-    let spin = super::progress::spinner(format!(
-        "reading {} ({size_mb:.1} MB)",
-        args.recording.display()
-    ));
-    // Streamed when the file allows it (MCAP in time order); otherwise read whole.
-    let m = match pipeline::measure_path(&args.recording, &cfg, &opts) {
+    let size = std::fs::metadata(&args.recording).map_or(0, |m| m.len());
+    // Streamed when the file allows it; the bar counts the bytes read.
+    let bar = super::progress::Bar::new();
+    bar.stage_bytes("reading", size);
+    let bytes = FileBytes::new(&bar, size);
+    let streamed =
+        pipeline::measure_path_with(&args.recording, &cfg, &opts, &|at| bytes.reached(at));
+    bar.finish();
+    // Otherwise read whole.
+    let m = match streamed {
         Some((m, _, _)) => m,
         None => {
+            let spin = super::progress::spinner(format!(
+                "reading {} ({:.1} MB)",
+                args.recording.display(),
+                size as f64 / 1e6
+            ));
             let rec = ingest::read_recording(&args.recording, &cfg, &opts);
             let rec = match rec {
                 Ok(r) => r,
@@ -65,10 +72,10 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
             ));
             let m = pipeline::measure(&rec, &cfg);
             drop(rec);
+            spin.finish_and_clear();
             m?
         }
     };
-    spin.finish_and_clear();
     let groups = pipeline::group_stats(&m, cfg.segmentation.group_width_kmh);
     match args.format {
         Format::Table => print!("{}", listing::table(&m, &groups)),

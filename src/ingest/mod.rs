@@ -145,13 +145,29 @@ pub fn stream_recording(
     opts: &ReadOptions,
     sink: &mut dyn RecordingSink,
 ) -> Result<StreamEnd, NotStreamed> {
+    stream_recording_with(path, cfg, opts, sink, &|_| {})
+}
+
+/// [`stream_recording`], telling `read_to` now and then the byte offset of the file the read
+/// has got past (for a progress bar): the readers say it as they give the file's pages back,
+/// every few MB. Offsets may come from another thread and, across a file's parts, out of order.
+pub fn stream_recording_with(
+    path: &Path,
+    cfg: &Config,
+    opts: &ReadOptions,
+    sink: &mut dyn RecordingSink,
+    read_to: &(dyn Fn(u64) + Sync),
+) -> Result<StreamEnd, NotStreamed> {
     if opts.gps.is_some() {
         return Err(NotStreamed("a separate GPS file"));
     }
     let source = path.display().to_string();
     let opened = open(path, &source).map_err(|_| NotStreamed("cannot open"))?;
     let map = opened.map(&source).map_err(|_| NotStreamed("cannot map"))?;
-    let release = |upto: usize| release_pages(&map, upto);
+    let release = |upto: usize| {
+        release_pages(&map, upto);
+        read_to(upto as u64);
+    };
     let release_all = || release_pages(&map, map.len());
     match opened.format {
         Format::Mcap => {

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 mod stream;
 
-pub use stream::{Streamer, measure_path};
+pub use stream::{Streamer, measure_path, measure_path_with};
 
 /// Length of the Welch segments of the sequence PSDs, s (rounded to a power of two samples).
 pub const PSD_SEGMENT_S: f64 = 4.0;

@@ -151,8 +151,19 @@ pub fn measure_path(
     cfg: &Config,
     opts: &ReadOptions,
 ) -> Option<(Measurement, Option<Damage>, usize)> {
+    measure_path_with(path, cfg, opts, &|_| {})
+}
+
+/// [`measure_path`], telling `read_to` the byte offsets of the file the read gets past (see
+/// [`ingest::stream_recording_with`]).
+pub fn measure_path_with(
+    path: &Path,
+    cfg: &Config,
+    opts: &ReadOptions,
+    read_to: &(dyn Fn(u64) + Sync),
+) -> Option<(Measurement, Option<Damage>, usize)> {
     let mut streamer = Streamer::new(cfg);
-    let end = ingest::stream_recording(path, cfg, opts, &mut streamer).ok()?;
+    let end = ingest::stream_recording_with(path, cfg, opts, &mut streamer, read_to).ok()?;
     streamer.seg.as_ref()?;
     let damage = end.damage.clone();
     let peak = streamer.peak_held_samples();
