@@ -13,6 +13,7 @@
 use super::records::{Records, SummaryChannels};
 use mcap::records::Record;
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 
 /// One message and what its channel says about it. Borrows the reader's buffer.
 #[derive(Debug, Clone, Copy)]
@@ -98,26 +99,25 @@ impl<'a> Messages<'a> {
                 }
                 Record::Message { header, data } => {
                     let id = header.channel_id;
-                    if !channels.contains_key(&id) {
-                        // Its channel record was lost to damage (or never written): the summary
-                        // section may still have it.
-                        let Some(ch) = summary.get(bytes, id) else {
-                            *orphans += 1;
-                            return Step::Other;
-                        };
-                        channels.insert(
-                            id,
-                            Chan {
+                    let ch = match channels.entry(id) {
+                        Entry::Occupied(e) => e.into_mut(),
+                        Entry::Vacant(v) => {
+                            // Its channel record was lost to damage (or never written): the
+                            // summary section may still have it.
+                            let Some(ch) = summary.get(bytes, id) else {
+                                *orphans += 1;
+                                return Step::Other;
+                            };
+                            v.insert(Chan {
                                 topic: ch.topic.clone(),
                                 message_encoding: ch.message_encoding.clone(),
                                 schema_name: ch
                                     .schema
                                     .as_ref()
                                     .map_or(String::new(), |s| s.name.clone()),
-                            },
-                        );
-                    }
-                    let ch = &channels[&id];
+                            })
+                        }
+                    };
                     let g = f.take().expect("one message per call");
                     Step::Message(g(MessageRef {
                         channel_id: id,
