@@ -143,7 +143,11 @@ fn group_tables_scroll_inside_a_box_that_may_be_wider_than_the_text() {
     assert!(style.contains(".wide { overflow-x: auto; }"), "{style}");
     let bleed = &style[style.find(".wide.bleed {").unwrap()..];
     let bleed = &bleed[..bleed.find('}').unwrap()];
-    for rule in ["width: max-content", "max-width: calc(100vw - 3rem)", "min-width: 100%"] {
+    for rule in [
+        "width: max-content",
+        "max-width: calc(100vw - 3rem)",
+        "min-width: 100%",
+    ] {
         assert!(bleed.contains(rule), "{bleed}");
     }
 }
