@@ -11,7 +11,10 @@
 //! is exactly `fixture::DEFAULT_PROFILE`).
 //!
 //! `benches/verdict_oc.rs` prints the README's table from these rows; `tests/verdict_oc.rs`
-//! runs a reduced version.
+//! runs a reduced version. [`layout`] judges campaigns of several recordings laid out like a
+//! given one (the demo's, `benches/demo_oc.rs`).
+
+pub mod layout;
 
 use crate::campaign::{self, CampaignError, CampaignOptions, FileMeasurement, NoProgress};
 use crate::compare::Outcome;
@@ -30,6 +33,9 @@ pub enum OcError {
     Measure(String),
     #[error(transparent)]
     Campaign(#[from] CampaignError),
+    /// A campaign's layout (its truth files) could not be read.
+    #[error("layout: {0}")]
+    Layout(String),
 }
 
 /// The schedule of a campaign of `minutes`: half at 117 km/h, a 10 s ramp, half at 137 km/h.
@@ -139,6 +145,16 @@ fn judge(
         memo,
         pool,
     )?;
+    Ok(result_of(cfg, &report, scale, seed))
+}
+
+/// What the table counts of one judged campaign, whose true track amplitude factor is `scale`.
+fn result_of(
+    cfg: &Config,
+    report: &crate::report::ValidationReport,
+    scale: f64,
+    seed: u64,
+) -> CampaignResult {
     let truth = 100.0 * (1.0 / scale - 1.0);
     let v = &report.comparison.verdict;
     let checks = v
@@ -157,14 +173,14 @@ fn judge(
         .filter_map(|c| c.deviation_ci95_pct.map(|[lo, hi]| 0.5 * (hi - lo)))
         .collect();
     let paper = crate::compare::paper_verdict(&report.comparison.groups, &cfg.comparison);
-    Ok(CampaignResult {
+    CampaignResult {
         seed,
         scale,
         outcome: v.outcome,
         paper_outcome: paper.outcome,
         checks,
         half_widths_pct,
-    })
+    }
 }
 
 /// The counts of one row.

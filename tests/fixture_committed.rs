@@ -125,6 +125,7 @@ fn demo_campaign_matches_its_truth() {
     for rel in [
         "recordings/demo/demo-run1.mcap",
         "recordings/demo/demo-run2.mcap",
+        "recordings/demo/demo-run3.mcap",
     ] {
         let (t, m, _) = load(rel);
         assert!(t.description.contains("SYNTHETIC"));

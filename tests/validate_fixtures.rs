@@ -151,6 +151,47 @@ fn committed_perfect_model_recordings_pass_or_are_inconclusive() {
     );
 }
 
+/// The README's first command, `validate recordings/demo` with the default configuration,
+/// passes (exit 0) with a margin: every check's campaign-wide 95 % interval stays at least
+/// 3 percentage points inside the limit a pass must rule out (`benches/demo_oc.rs` measures
+/// how often campaigns of the demo's layout do so with other seeds).
+#[test]
+fn the_demo_campaign_passes_with_a_margin() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("report");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/demo");
+    let out = Command::new(BIN)
+        .args(["validate", demo.to_str().unwrap(), "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(stdout.contains("(interval rule): PASS"), "{stdout}");
+    let json: Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["comparison"]["verdict"]["outcome"], "pass");
+    let checks = json["comparison"]["verdict"]["checks"].as_array().unwrap();
+    assert_eq!(checks.len(), 4, "one group of four channels");
+    for c in checks {
+        let ci = c["deviation_campaign_ci95_pct"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        let k = c["rule_out_pct"].as_f64().unwrap();
+        assert!(
+            lo.abs().max(hi.abs()) <= k - 3.0,
+            "{}: campaign interval {lo} to {hi} against +-{k}",
+            c["channel"]
+        );
+        assert!(
+            lo < 0.0 && 0.0 < hi,
+            "{}: {lo} to {hi} misses 0",
+            c["channel"]
+        );
+    }
+    assert_eq!(groups(&json).len(), 1);
+    assert!(groups(&json)[0]["n_sequences"].as_u64().unwrap() >= 30);
+}
+
 /// A track 1.5 times worse than QN2 fails, and the output names every failing channel.
 #[test]
 fn degraded_track_fails_and_names_the_channels() {

@@ -4,7 +4,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 B="cargo run --release --quiet --"
-$B fixture --force --out recordings/demo/demo-run1.mcap --seed 1003 \
-  --profile '0-15:100>117,15-140:117' --noise 0.02 --out-of-band --gps-noise-kmh 0.15
-$B fixture --force --out recordings/demo/demo-run2.mcap --seed 2003 \
-  --profile '0-15:120>137,15-140:137' --noise 0.02 --out-of-band --gps-noise-kmh 0.15
+rm -f recordings/demo/demo-run*.mcap recordings/demo/demo-run*.truth.json
+for k in 1 2 3; do
+  $B fixture --force --out "recordings/demo/demo-run$k.mcap" --seed "${k}003" \
+    --profile '0-15:100>117,15-215:117' --noise 0.02 --out-of-band --gps-noise-kmh 0.15 \
+    --resolution 0.005
+done
