@@ -229,6 +229,7 @@ fn the_estimated_track_validates_the_frame_channels() {
     let (g, _) = clean();
     let est = estimate_track(&cfg, &g.recording, 0.0).unwrap();
     let geo = TrackGeometry {
+        columns: String::new(),
         source: "estimated.csv".into(),
         chainage_m: est.chainage_m.clone(),
         level_m: est.level_m.clone(),

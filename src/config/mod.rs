@@ -6,6 +6,7 @@
 //! [`Config::validate`]; an error names the key, the value and what was expected.
 
 mod deterministic;
+mod geometry;
 mod validate;
 
 use crate::channel::Channel;
@@ -13,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 pub use deterministic::{DeterministicConfig, DeterministicThresholds};
+pub use geometry::{GeometryMap, LevelColumnNames, LevelUnit, TextEncoding};
 pub use validate::ConfigError;
 pub(crate) use validate::edit_distance;
 
@@ -31,6 +33,9 @@ pub struct Config {
     pub filter: FilterConfig,
     pub comparison: ComparisonConfig,
     pub deterministic: DeterministicConfig,
+    /// How a track geometry file names its columns; `None`: `chainage_m`, `level_mm`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geometry: Option<GeometryMap>,
 }
 
 /// The bogie-track model's parameters (the paper's Table 1, Minden-Deutz bogie).

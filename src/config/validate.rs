@@ -389,6 +389,9 @@ impl Config {
             ));
         }
         c.deterministic.validate()?;
+        if let Some(g) = &self.geometry {
+            g.validate()?;
+        }
         self.deterministic.validate()
     }
 }

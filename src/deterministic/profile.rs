@@ -290,6 +290,7 @@ mod tests {
 
     fn geo(x: &[f64], y: &[f64]) -> TrackGeometry {
         TrackGeometry {
+            columns: String::new(),
             source: "g.csv".into(),
             chainage_m: x.to_vec(),
             level_m: y.to_vec(),

@@ -37,6 +37,7 @@ pub mod nmea;
 pub mod registry;
 pub mod source;
 pub mod tdms;
+pub(crate) mod text_decode;
 
 pub use error::IngestError;
 pub use grid::{MAX_GAP_S, MAX_RATE_HZ};
