@@ -5,9 +5,10 @@ use bogieval::campaign;
 use bogieval::channel::CHANNELS;
 use bogieval::config::Config;
 use bogieval::deterministic::{
-    self, DeterministicOptions, DeterministicOutcome, DeterministicResult, GeometryBand,
+    self, ChainageDirection, DeterministicOptions, DeterministicOutcome, DeterministicResult,
+    GeometryBand,
 };
-use bogieval::ingest::geometry::{TrackGeometry, read_geometry_file};
+use bogieval::ingest::geometry::{TrackGeometry, read_geometry_file_with};
 use bogieval::ingest::{ReadOptions, read_recording};
 use std::path::PathBuf;
 
@@ -15,7 +16,8 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 pub struct GeometryArgs {
     /// Track geometry of the line: CSV `chainage_m,level_mm` (or `level_left_mm,level_right_mm`,
-    /// averaged), any spacing, gaps allowed, as a track recording car or `bogieval
+    /// averaged; other layouts and encodings through the config's [geometry] map), any
+    /// spacing, rows in any order, gaps allowed, as a track recording car or `bogieval
     /// estimate-track` writes it. The model then also runs over this track along the
     /// recording's chainage and is compared with it signal against signal (correlation, RMS
     /// deviation, transmissibility; thresholds in [comparison.deterministic]); the exit code
@@ -37,6 +39,11 @@ pub struct GeometryArgs {
         requires = "track_geometry"
     )]
     pub chainage_start: Option<f64>,
+    /// Whether the recording's chainage grows (`increasing`) or falls (`decreasing`: a train
+    /// running towards lower kilometres) with the distance run from --chainage-start
+    /// [default: increasing].
+    #[arg(long, value_name = "DIR", requires = "track_geometry")]
+    pub chainage_direction: Option<String>,
 }
 
 impl GeometryArgs {
@@ -50,15 +57,25 @@ impl GeometryArgs {
         if !chainage_start_m.is_finite() {
             bail!("--chainage-start {chainage_start_m}: expected a chainage in m");
         }
+        let direction = match &self.chainage_direction {
+            Some(d) => ChainageDirection::parse(d)
+                .map_err(|e| anyhow::anyhow!("--chainage-direction: {e}"))?,
+            None => ChainageDirection::Increasing,
+        };
         Ok(DeterministicOptions {
             chainage_start_m,
             band,
+            direction,
         })
     }
 
     /// Check the options and read the geometry before anything runs, when one is given: a bad
     /// geometry file is refused before the campaign is read.
-    pub fn prepare(&self, recordings: &[PathBuf]) -> anyhow::Result<Option<Prepared>> {
+    pub fn prepare(
+        &self,
+        recordings: &[PathBuf],
+        cfg: &Config,
+    ) -> anyhow::Result<Option<Prepared>> {
         let Some(geometry) = &self.track_geometry else {
             return Ok(None);
         };
@@ -76,7 +93,7 @@ impl GeometryArgs {
                     .join(", ")
             );
         }
-        let geometry = read_geometry_file(geometry)?;
+        let geometry = read_geometry_file_with(geometry, cfg.geometry.as_ref())?;
         Ok(Some(Prepared {
             recording: files[0].clone(),
             geometry,
@@ -110,15 +127,17 @@ impl Prepared {
 pub fn print_summary(d: &DeterministicResult) {
     println!(
         "deterministic comparison on {} ({}, wavelengths {}-{} m): alignment offset {:+.2} m \
-         (correlation {:.3}, chainage start {} m)",
+         (correlation {:.3}, chainage start {} m, {})",
         d.geometry.file,
         d.geometry.band.describe(),
         d.wavelength_min_m,
         d.wavelength_max_m,
         d.alignment.offset_m,
         d.alignment.peak_correlation,
-        d.alignment.chainage_start_m
+        d.alignment.chainage_start_m,
+        d.geometry.chainage_direction.name()
     );
+    println!("  geometry columns: {}", d.geometry.columns);
     for n in &d.notes {
         println!("  {n}");
     }

@@ -1,7 +1,8 @@
 //! `bogieval estimate-track`: the vertical track level under a recording, from its axle-boxes.
 
 use anyhow::{Context, bail};
-use bogieval::deterministic::estimate::{EstimatedTrack, estimate_track};
+use bogieval::deterministic::direction::estimate_track_directed;
+use bogieval::deterministic::estimate::EstimatedTrack;
 use bogieval::fixture::output::{check_target, write_atomic};
 use bogieval::ingest::geometry::{ESTIMATED_FROM_KEY, write_geometry};
 use std::path::{Path, PathBuf};
@@ -38,6 +39,11 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     chainage_start: f64,
+    /// Whether the chainage grows (`increasing`) or falls (`decreasing`: a train running
+    /// towards lower kilometres) with the distance run from --chainage-start; the profile is
+    /// written in increasing chainage either way.
+    #[arg(long, value_name = "DIR", default_value = "increasing")]
+    chainage_direction: String,
     #[command(flatten)]
     read: super::rate::ReadArgs,
     /// Also draw the profile, its PSD against ORE B176 at QN1 and QN2, and the section
@@ -124,7 +130,9 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     }
     let read = args.read.options();
     let rec = bogieval::ingest::read_recording(&args.recording, &cfg, &read)?;
-    let est = estimate_track(&cfg, &rec, args.chainage_start)
+    let direction = bogieval::deterministic::ChainageDirection::parse(&args.chainage_direction)
+        .map_err(|e| anyhow::anyhow!("--chainage-direction: {e}"))?;
+    let est = estimate_track_directed(&cfg, &rec, args.chainage_start, direction)
         .with_context(|| format!("estimating the track under `{}`", args.recording.display()))?;
     let provenance = vec![
         (ESTIMATED_FROM_KEY.to_string(), rec.source.clone()),
@@ -135,6 +143,10 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         (
             "chainage_start_m".to_string(),
             args.chainage_start.to_string(),
+        ),
+        (
+            "chainage_direction".to_string(),
+            direction.name().to_string(),
         ),
         (
             "band_m".to_string(),

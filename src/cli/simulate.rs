@@ -314,7 +314,7 @@ struct GeometryRunJson<'a> {
 /// `simulate --track-geometry`: one run over the geometry.
 fn run_on_geometry(args: &Args, cfg: &Config, path: &Path) -> anyhow::Result<ExitCode> {
     use bogieval::deterministic::{Profile, simulate::constant_speed_run};
-    let geo = bogieval::ingest::geometry::read_geometry_file(path)?;
+    let geo = bogieval::ingest::geometry::read_geometry_file_with(path, cfg.geometry.as_ref())?;
     let profile = Profile::from_geometry(&geo, cfg.deterministic.max_bridged_gap_m)?;
     for w in &profile.warnings {
         eprintln!("warning: {w}");

@@ -165,7 +165,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         command_line: std::env::args().collect(),
         timestamp_utc: campaign::timestamp_utc(),
     };
-    let track = args.geometry.prepare(&args.recordings)?;
+    let track = args.geometry.prepare(&args.recordings, &cfg)?;
     let mut outcome = campaign::run(&cfg, &opts, &Bar::new())?;
     if let Some(t) = &track {
         outcome.report.deterministic = Some(t.run(&cfg, &opts.read)?);

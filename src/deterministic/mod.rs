@@ -28,12 +28,14 @@
 
 pub mod align;
 pub mod compare;
+pub mod direction;
 pub mod estimate;
 pub mod profile;
 pub mod simulate;
 pub mod transmissibility;
 
 pub use compare::{DeterministicOutcome, DeterministicVerdict, NotCompared, SequenceComparison};
+pub use direction::ChainageDirection;
 pub use profile::{Gap, GeometryBand, Profile};
 
 use crate::channel::{CHANNELS, Channel, PerChannel};
@@ -97,6 +99,8 @@ pub struct DeterministicOptions {
     pub chainage_start_m: f64,
     /// The band the geometry was filtered to.
     pub band: GeometryBand,
+    /// Whether the recording's chainage grows or falls with the distance run.
+    pub direction: ChainageDirection,
 }
 
 impl Default for DeterministicOptions {
@@ -104,6 +108,7 @@ impl Default for DeterministicOptions {
         DeterministicOptions {
             chainage_start_m: 0.0,
             band: GeometryBand::Raw,
+            direction: ChainageDirection::Increasing,
         }
     }
 }
@@ -121,6 +126,10 @@ pub struct GeometryInfo {
     pub chainage_to_m: f64,
     /// Whether its level is the mean of two rails.
     pub sides_averaged: bool,
+    /// Which columns were read, their unit, the encoding and the row order, in words.
+    pub columns: String,
+    /// Whether the recording's chainage grew or fell along the run.
+    pub chainage_direction: ChainageDirection,
     /// Whether irregular spacing was resampled.
     pub resampled: bool,
     /// The band it was filtered to.
@@ -234,6 +243,9 @@ pub fn run(
     geometry: &TrackGeometry,
     opts: &DeterministicOptions,
 ) -> Result<DeterministicResult, DeterministicError> {
+    if opts.direction == ChainageDirection::Decreasing {
+        return direction::run_decreasing(cfg, rec, geometry, opts);
+    }
     let d = &cfg.deterministic;
     let fs = rec.sample_rate_hz;
     let sys = BogieSystem::new(&cfg.vehicle)?;
@@ -391,6 +403,8 @@ pub fn run(
             chainage_from_m: profile.x0_m,
             chainage_to_m: profile.end_m(),
             sides_averaged: geometry.sides_averaged,
+            columns: geometry.columns.clone(),
+            chainage_direction: ChainageDirection::Increasing,
             resampled: profile.resampled,
             band: opts.band.clone(),
             estimated_from: geometry.estimated_from().map(str::to_string),

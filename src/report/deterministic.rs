@@ -40,7 +40,8 @@ fn method_items(d: &DeterministicResult) -> Vec<Cell> {
             Cell::lit("Track geometry "),
             Cell::Code(g.file.clone()),
             Cell::Lit(format!(
-                ": spacing {} m, chainage from {} to {} m, {}{}, {} gap(s) ({} bridged).",
+                ": spacing {} m, chainage from {} to {} m, {}{}, {} gap(s) ({} bridged); \
+                 columns read: {}; the recording's chainage {} along the run.",
                 trim_num(g.spacing_m),
                 fix(g.chainage_from_m, 1),
                 fix(g.chainage_to_m, 1),
@@ -51,7 +52,12 @@ fn method_items(d: &DeterministicResult) -> Vec<Cell> {
                     ""
                 },
                 g.gaps.len(),
-                g.gaps.iter().filter(|x| x.bridged).count()
+                g.gaps.iter().filter(|x| x.bridged).count(),
+                g.columns,
+                match g.chainage_direction {
+                    crate::deterministic::ChainageDirection::Increasing => "increases",
+                    crate::deterministic::ChainageDirection::Decreasing => "decreases",
+                }
             )),
         ]),
         Cell::Lit(format!(
