@@ -41,6 +41,7 @@ fn opts(chainage_start_m: f64) -> DeterministicOptions {
     DeterministicOptions {
         chainage_start_m,
         band: GeometryBand::Raw,
+        ..DeterministicOptions::default()
     }
 }
 
