@@ -79,6 +79,9 @@ enum LevelColumns {
     Sides(usize, usize),
 }
 
+/// The header as read: names, delimiter, chainage column, km column, level columns.
+type Header = (Vec<String>, char, usize, Option<usize>, LevelColumns);
+
 /// Read a track geometry file in the default layout (`chainage_m`, `level_mm`, UTF-8).
 pub fn read_geometry_file(path: &Path) -> Result<TrackGeometry, IngestError> {
     read_geometry_file_with(path, None)
@@ -130,8 +133,7 @@ pub fn read_geometry_with(
             found,
             expected: expected.to_string(),
         };
-    // Header: names, delimiter, chainage column, km column, level columns.
-    let mut header: Option<(Vec<String>, char, usize, Option<usize>, LevelColumns)> = None;
+    let mut header: Option<Header> = None;
     let mut geo = TrackGeometry {
         source: source.to_string(),
         chainage_m: Vec::new(),
