@@ -5,9 +5,9 @@
 //! pass; a damaged file is inspected up to the damage.
 
 use super::{Inspection, Property, Tally, assemble_inspection};
-use bogieval_core::config::Config;
 use crate::json::{parse_accel, parse_speed};
 use crate::source::{Piece, SignalInfo};
+use bogieval_core::config::Config;
 use std::collections::HashMap;
 
 /// Log times at or after 2000-01-01 are taken as Unix time (ns).

@@ -164,8 +164,8 @@ impl<'a> Messages<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bogieval_core::channel::PerChannel;
     use crate::mcap::{McapWriteOptions, write};
+    use bogieval_core::channel::PerChannel;
     use bogieval_core::recording::{Recording, SpeedSample};
 
     fn small_file() -> Vec<u8> {
