@@ -66,6 +66,73 @@ pub struct CampaignResult {
     pub half_widths_pct: Vec<f64>,
 }
 
+/// How a campaign's track varies beyond the model's own variation: between its recordings
+/// and between the 2000 m sections of each. The default is the model's world (one recording,
+/// no extra variation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heterogeneity {
+    /// The campaign is this many recordings, each the two-speed schedule of `minutes /
+    /// recordings` (1: one recording of the whole length).
+    pub recordings: usize,
+    /// s: recording i's track amplitude is multiplied by `exp(s z_i - s^2 / 2)`, z_i standard
+    /// normal from the stream `seeds::rng(seed, "oc-recording-factor", i)` (mean factor 1).
+    pub between_recordings: f64,
+    /// `--quality-spread` of every recording: each 2000 m section's own factor.
+    pub within_recordings: f64,
+}
+
+impl Default for Heterogeneity {
+    fn default() -> Self {
+        Heterogeneity {
+            recordings: 1,
+            between_recordings: 0.0,
+            within_recordings: 0.0,
+        }
+    }
+}
+
+impl Heterogeneity {
+    /// The amplitude factor of recording `i` of the campaign with seed `seed`.
+    pub fn recording_factor(&self, seed: u64, i: usize) -> f64 {
+        let s = self.between_recordings;
+        if s == 0.0 {
+            return 1.0;
+        }
+        let mut rng = fixture::seeds::rng(seed, "oc-recording-factor", i as u64);
+        let z = fixture::effects::standard_normal(&mut rng);
+        (s * z - 0.5 * s * s).exp()
+    }
+
+    /// The fixture seed of recording `i` (the campaign's own seed for a one-recording
+    /// campaign, so those rows are the model-world rows).
+    pub fn recording_seed(&self, seed: u64, i: usize) -> u64 {
+        if self.recordings <= 1 {
+            seed
+        } else {
+            fixture::seeds::derive(seed, "oc-recording", i as u64)
+        }
+    }
+
+    /// In words, for tables ("6 recordings, s = 0.2 between them").
+    pub fn describe(&self) -> String {
+        let mut parts = Vec::new();
+        if self.recordings > 1 {
+            parts.push(format!("{} recordings", self.recordings));
+        }
+        if self.between_recordings > 0.0 {
+            parts.push(format!("s = {} between recordings", self.between_recordings));
+        }
+        if self.within_recordings > 0.0 {
+            parts.push(format!("--quality-spread {}", self.within_recordings));
+        }
+        if parts.is_empty() {
+            "model track".to_string()
+        } else {
+            parts.join(", ")
+        }
+    }
+}
+
 /// Make one campaign of `minutes` with route seed `seed` and judge it at every track
 /// amplitude factor of `scales`. `memo` and `pool` are shared across campaigns run with one
 /// config (the model's tracks do not depend on the campaign).
@@ -83,53 +150,92 @@ pub fn run_campaigns(
     memo: &TrackMemo,
     pool: &TrackPool,
 ) -> Result<Vec<CampaignResult>, OcError> {
-    let opts = FixtureOptions {
-        profile: two_speed_profile(minutes),
-        quality: cfg.comparison.reference_quality,
+    run_heterogeneous(
+        cfg,
+        minutes,
+        &Heterogeneity::default(),
+        scales,
         seed,
-        ..FixtureOptions::default()
-    };
-    let g = fixture::generate::generate(cfg, &opts, "oc.mcap")?;
-    let base = g.recording;
-    drop(g.truth_recording);
+        memo,
+        pool,
+    )
+}
+
+/// [`run_campaigns`] on track that varies beyond the model's: the campaign is
+/// `het.recordings` recordings (fixture seeds [`Heterogeneity::recording_seed`]), recording i
+/// made at `--quality-scale` [`Heterogeneity::recording_factor`] and `--quality-spread`
+/// `het.within_recordings`. The mean of every factor is 1, so the true long-run deviation is
+/// still `100 (1 / scale - 1)`.
+pub fn run_heterogeneous(
+    cfg: &Config,
+    minutes: f64,
+    het: &Heterogeneity,
+    scales: &[f64],
+    seed: u64,
+    memo: &TrackMemo,
+    pool: &TrackPool,
+) -> Result<Vec<CampaignResult>, OcError> {
+    let n = het.recordings.max(1);
+    let mut base = Vec::with_capacity(n);
+    for i in 0..n {
+        let opts = FixtureOptions {
+            profile: two_speed_profile(minutes / n as f64),
+            quality: cfg.comparison.reference_quality,
+            quality_scale: het.recording_factor(seed, i),
+            quality_spread: het.within_recordings,
+            seed: het.recording_seed(seed, i),
+            ..FixtureOptions::default()
+        };
+        let g = fixture::generate::generate(cfg, &opts, "oc.mcap")?;
+        base.push(g.recording);
+    }
     scales
         .iter()
         .map(|&scale| {
-            let mut rec = base.clone();
-            if scale != 1.0 {
-                for c in crate::CHANNELS {
-                    rec.accel
-                        .get_mut(c)
-                        .iter_mut()
-                        .for_each(|v| *v = (f64::from(*v) * scale) as f32);
-                }
-            }
-            judge(cfg, rec, minutes, scale, seed, memo, pool)
+            let recs = base
+                .iter()
+                .map(|r| {
+                    let mut rec = r.clone();
+                    if scale != 1.0 {
+                        for c in crate::CHANNELS {
+                            rec.accel
+                                .get_mut(c)
+                                .iter_mut()
+                                .for_each(|v| *v = (f64::from(*v) * scale) as f32);
+                        }
+                    }
+                    rec
+                })
+                .collect();
+            judge(cfg, recs, minutes, scale, seed, memo, pool)
         })
         .collect()
 }
 
-/// Measure and judge one recording made at track amplitude factor `scale`.
+/// Measure and judge the recordings of one campaign made at track amplitude factor `scale`.
 fn judge(
     cfg: &Config,
-    mut rec: crate::Recording,
+    recs: Vec<crate::Recording>,
     minutes: f64,
     scale: f64,
     seed: u64,
     memo: &TrackMemo,
     pool: &TrackPool,
 ) -> Result<CampaignResult, OcError> {
-    let name = format!("oc-{minutes}min-x{scale}-seed{seed}.mcap");
-    rec.source = name.clone();
-    let measurement =
-        crate::pipeline::measure(&rec, cfg).map_err(|e| OcError::Measure(e.to_string()))?;
-    drop(rec);
-    let files = [FileMeasurement {
-        path: name,
-        format: "mcap".into(),
-        damage: None,
-        measurement,
-    }];
+    let mut files = Vec::with_capacity(recs.len());
+    for (i, mut rec) in recs.into_iter().enumerate() {
+        let name = format!("oc-{minutes}min-x{scale}-seed{seed}-{i}.mcap");
+        rec.source = name.clone();
+        let measurement =
+            crate::pipeline::measure(&rec, cfg).map_err(|e| OcError::Measure(e.to_string()))?;
+        drop(rec);
+        files.push(FileMeasurement {
+            path: name,
+            format: "mcap".into(),
+            damage: None,
+            measurement,
+        });
+    }
     let report = campaign::build_report(
         cfg,
         &CampaignOptions::default(),

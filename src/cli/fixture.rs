@@ -27,6 +27,12 @@ pub struct Args {
     /// Factor on the track amplitude (1.5 = a track 50 % worse than the level).
     #[arg(long, value_name = "X", default_value_t = 1.0)]
     quality_scale: f64,
+    /// Spread of the track quality between 2000 m sections: each section's amplitude is also
+    /// multiplied by exp(S z - S^2/2), z standard normal from the section's seed (mean factor
+    /// 1; 0.3 is a line whose sections differ like a real one's). The truth file gives each
+    /// section's factor.
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    quality_spread: f64,
     /// Route seed (section and effect seeds are derived from it).
     #[arg(long, value_name = "S", default_value_t = 1)]
     seed: u64,
@@ -90,6 +96,7 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         profile,
         quality: args.quality,
         quality_scale: args.quality_scale,
+        quality_spread: args.quality_spread,
         seed: args.seed,
         effects: Effects {
             noise_mps2: args.noise,
