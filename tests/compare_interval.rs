@@ -38,6 +38,7 @@ fn predicted(relative_means: Vec<PerChannel<f64>>, growth: Vec<Growth>) -> Predi
         sections: 4,
         sequence_length_m: 650.0,
         growth,
+        blocks: Vec::new(),
     }
 }
 

@@ -156,6 +156,15 @@ fn json_carries_schema_units_and_round_trips_numbers() {
         "extra_sequences",
         "campaign_tail",
         "rule_out_factor",
+        // comparison.groups[].heterogeneity: block counts, ratios of spreads, p-values and
+        // the excess sd of a log, all dimensionless.
+        "blocks",
+        "ratio",
+        "ratio_ci95",
+        "ratio_per_channel",
+        "p_value",
+        "tau",
+        "width_factor",
         // [comparison.deterministic]: a correlation coefficient, dimensionless.
         "min_correlation",
     ];

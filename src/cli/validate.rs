@@ -3,7 +3,7 @@
 use super::progress::Bar;
 use super::simulate::{MethodArg, ScalingArg};
 use bogieval::campaign::{self, CampaignOptions, Status};
-use bogieval::config::{VerdictRule, parse_quality_list};
+use bogieval::config::{TrackSpread, VerdictRule, parse_quality_list};
 use bogieval::report;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -79,6 +79,12 @@ pub struct Args {
     /// paper's range + threshold rule) [default: comparison.rule, interval].
     #[arg(long, value_enum)]
     rule: Option<RuleArg>,
+    /// Whose track spread the intervals assume: campaign (widened where the campaign's
+    /// recordings and 2000 m sections differ more than model track's would) or model (the
+    /// model's spread only; assumes real track varies like model track) [default:
+    /// comparison.track_spread, campaign].
+    #[arg(long, value_enum, value_name = "WHOSE")]
+    track_spread: Option<TrackSpreadArg>,
     /// Report an inconclusive campaign as a pass (exit 0) or a failure (exit 1) instead of
     /// exit 3, for a CI that knows two states; the report still says inconclusive.
     #[arg(long, value_enum, value_name = "AS")]
@@ -90,6 +96,13 @@ pub struct Args {
 pub enum RuleArg {
     Interval,
     Paper,
+}
+
+/// `--track-spread`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum TrackSpreadArg {
+    Campaign,
+    Model,
 }
 
 /// `--inconclusive`.
@@ -147,6 +160,12 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         cfg.comparison.rule = match r {
             RuleArg::Interval => VerdictRule::Interval,
             RuleArg::Paper => VerdictRule::Paper,
+        };
+    }
+    if let Some(t) = args.track_spread {
+        cfg.comparison.track_spread = match t {
+            TrackSpreadArg::Campaign => TrackSpread::Campaign,
+            TrackSpreadArg::Model => TrackSpread::Model,
         };
     }
     if let Some(r) = args.read.rate.rate {

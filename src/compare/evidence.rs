@@ -4,7 +4,7 @@
 
 use super::{
     CHANNELS, CompareError, ComparisonConfig, Coverage, GroupCase, GroupComparison, PerChannel,
-    Predictive, interval, rule, select_levels,
+    Predictive, heterogeneity, interval, rule, select_levels,
 };
 
 /// How the simulated means' uncertainty enters the intervals, in words.
@@ -47,6 +47,10 @@ pub(super) fn check_predictive(p: &Predictive, n_cases: usize) -> Result<(), Com
 
 /// Fill every interval of the groups from the replicates; return the evidence of each
 /// group's reference-level checks for the verdict.
+///
+/// Each interval is the hull over the sets of replicates of the measured side: the model's
+/// own, then (under `comparison.track_spread = "campaign"`) one studentised by each block
+/// level's between-block spread ([`super::heterogeneity`]).
 pub(super) fn attach_intervals(
     groups: &mut [GroupComparison],
     cases: &[GroupCase],
@@ -59,22 +63,28 @@ pub(super) fn attach_intervals(
     let mut index_sets: std::collections::BTreeMap<usize, Vec<Vec<usize>>> = Default::default();
     let mut evidence = Vec::with_capacity(groups.len());
     for ((g, case), pg) in groups.iter_mut().zip(cases).zip(&p.groups) {
-        let y = &pg.relative_means;
         g.coverage = Some(Coverage {
             distance_m: pg.distance_m,
             sections: pg.sections,
         });
-        // The measured means' intervals.
+        let (mut het, studs) = heterogeneity::assess(&g.sequences, &pg.blocks, cfg.track_spread);
+        // The measured side's replicates: the model's, then each studentised level's.
+        let mut ysets: Vec<Vec<PerChannel<f64>>> = vec![pg.relative_means.clone()];
+        for st in &studs {
+            ysets.push(heterogeneity::widen(&pg.relative_means, st));
+        }
+        // The measured means' intervals (centred by the model's mean of Y).
         for ch in &mut g.channels {
             let c = ch.channel;
-            let ys: Vec<f64> = y.iter().map(|r| *r.get(c)).collect();
-            let mean_y = ys.iter().sum::<f64>() / b as f64;
-            let s = sorted(&ys);
+            let mean_y = pg.relative_means.iter().map(|r| *r.get(c)).sum::<f64>() / b as f64;
             let m = ch.measured.mean_mps2;
-            ch.mean_ci95_mps2 = Some([
-                m * mean_y / interval::quantile_sorted(&s, 0.975),
-                m * mean_y / interval::quantile_sorted(&s, 0.025),
-            ]);
+            ch.mean_ci95_mps2 = Some(heterogeneity::hull(ysets.iter().map(|y| {
+                let s = sorted(&y.iter().map(|r| *r.get(c)).collect::<Vec<_>>());
+                [
+                    m * mean_y / interval::quantile_sorted(&s, 0.975),
+                    m * mean_y / interval::quantile_sorted(&s, 0.025),
+                ]
+            })));
         }
         let mut group_ev: Vec<rule::Evidence> = Vec::new();
         let levels = select_levels(case, cfg, &mut Vec::new()).expect("checked by compare_group");
@@ -84,22 +94,32 @@ pub(super) fn attach_intervals(
                 .entry(r)
                 .or_insert_with(|| (0..b).map(|i| bootstrap_indices(p.seed, i, r)).collect());
             let z = simulation_ratios(&lvl.per_realization, idx);
-            let mut pivots = Vec::with_capacity(4);
+            // pivots[c][set]
+            let mut pivots: Vec<Vec<PivotSample>> = Vec::with_capacity(4);
+            let mut ln_zs = Vec::with_capacity(4);
             for ch in &mut g.channels {
                 let c = ch.channel;
-                let v: Vec<f64> = y
+                let sets: Vec<PivotSample> = ysets
                     .iter()
-                    .zip(&z)
-                    .map(|(yb, zb)| yb.get(c) / zb.get(c))
+                    .map(|y| {
+                        PivotSample::new(
+                            y.iter()
+                                .zip(&z)
+                                .map(|(yb, zb)| yb.get(c) / zb.get(c))
+                                .collect(),
+                        )
+                    })
                     .collect();
-                let pivot = PivotSample::new(v);
                 let l = &mut ch.levels[li];
                 let ratio = l.simulated.mean_mps2 / ch.measured.mean_mps2;
-                l.deviation_ci95_pct = Some(interval::deviation_interval(
-                    ratio,
-                    pivot.two_sided(rule::CHECK_TAIL),
-                ));
-                pivots.push((pivot, z.iter().map(|zb| zb.get(c).ln()).collect::<Vec<_>>()));
+                let v = heterogeneity::hull(sets.iter().map(|s| s.two_sided(rule::CHECK_TAIL)));
+                l.deviation_ci95_pct = Some(interval::deviation_interval(ratio, v));
+                if lvl.quality == cfg.reference_quality {
+                    let m = sets[0].two_sided(rule::CHECK_TAIL);
+                    *het.width_factor.get_mut(c) = (v[1] - v[0]) / (m[1] - m[0]);
+                }
+                pivots.push(sets);
+                ln_zs.push(z.iter().map(|zb| zb.get(c).ln()).collect::<Vec<_>>());
             }
             if lvl.quality == cfg.reference_quality {
                 let seq_s = g
@@ -117,16 +137,22 @@ pub(super) fn attach_intervals(
                     .map(|ch| ch.measured.mean_mps2 / ch.levels[li].simulated.mean_mps2)
                     .collect();
                 let per = PerChannel::from_fn(|c| {
-                    let [lo, hi] = pivots[c.index()].0.two_sided(rule::CHECK_TAIL);
+                    let [lo, hi] = heterogeneity::hull(
+                        pivots[c.index()]
+                            .iter()
+                            .map(|s| s.two_sided(rule::CHECK_TAIL)),
+                    );
                     [
                         e.eta_adm_ref_mm * ratios[c.index()] / hi,
                         e.eta_adm_ref_mm * ratios[c.index()] / lo,
                     ]
                 });
-                let mean_v: Vec<f64> = (0..b)
-                    .map(|i| pivots.iter().map(|(pv, _)| pv.values[i]).sum::<f64>() / 4.0)
-                    .collect();
-                let [lo, hi] = PivotSample::new(mean_v).two_sided(rule::CHECK_TAIL);
+                let [lo, hi] = heterogeneity::hull((0..ysets.len()).map(|set| {
+                    let mean_v: Vec<f64> = (0..b)
+                        .map(|i| pivots.iter().map(|pv| pv[set].values[i]).sum::<f64>() / 4.0)
+                        .collect();
+                    PivotSample::new(mean_v).two_sided(rule::CHECK_TAIL)
+                }));
                 let mean_ratio = ratios.iter().sum::<f64>() / 4.0;
                 e.eta_eq_ci95_mm = Some(per);
                 e.eta_eq_mean_ci95_mm = Some([
@@ -137,10 +163,10 @@ pub(super) fn attach_intervals(
                     e.sigma_ref_mm * mean_ratio / hi,
                     e.sigma_ref_mm * mean_ratio / lo,
                 ]);
-                for (c, (pivot, ln_z)) in CHANNELS.iter().zip(pivots) {
+                for (c, (sets, ln_z)) in CHANNELS.iter().zip(pivots.drain(..).zip(&ln_zs)) {
                     group_ev.push(rule::Evidence {
-                        pivot,
-                        log_sd_sim: sd(&ln_z),
+                        pivots: sets,
+                        log_sd_sim: sd(ln_z),
                         growth: pg
                             .growth
                             .iter()
@@ -152,6 +178,7 @@ pub(super) fn attach_intervals(
                 }
             }
         }
+        g.heterogeneity = Some(het);
         evidence.push(group_ev);
     }
     evidence

@@ -103,6 +103,11 @@ pub struct PredictedGroup {
     /// How the spread of the group mean would shrink with more sequences at the group's
     /// speed on further track; empty when not computed.
     pub growth: Vec<Growth>,
+    /// The group's sequences cut into blocks (by recording, by 2000 m section) with the
+    /// replicates' between-block spread, for the test of the model's track assumption and
+    /// the widening ([`super::heterogeneity`]); empty when not computed.
+    #[serde(default)]
+    pub blocks: Vec<super::heterogeneity::BlockReplicates>,
 }
 
 /// The spread of a group mean with `extra_sequences` more sequences at the group's speed,

@@ -28,6 +28,7 @@
 //!   both are given, and [`EquivalentTrack::scaling`] says which one drove the simulation.
 
 mod evidence;
+pub mod heterogeneity;
 mod input;
 pub mod interval;
 pub mod rule;
@@ -294,6 +295,10 @@ pub struct GroupComparison {
     pub sequences: Vec<MeasuredSequence>,
     /// How much track the predictive check found the sequences on; `None` without one.
     pub coverage: Option<Coverage>,
+    /// The test of the model's track assumption (between recordings and between sections)
+    /// and how much it widened the intervals; `None` without a predictive check.
+    #[serde(default)]
+    pub heterogeneity: Option<heterogeneity::Heterogeneity>,
 }
 
 /// The track a group's sequences cover, as the predictive check laid them out.
@@ -405,6 +410,33 @@ pub fn compare_with(
         groups.push(compare_group(case, cfg, track, &mut warnings)?);
     }
     let evidence = predictive.map(|p| evidence::attach_intervals(&mut groups, cases, p, cfg));
+    for g in &groups {
+        if let Some(h) = &g.heterogeneity
+            && h.significant
+            && let Some(t) = h.strongest()
+        {
+            let widened = match (h.track_spread, h.widened()) {
+                (crate::config::TrackSpread::Model, _) => {
+                    "the intervals assume model track (comparison.track_spread = \"model\") \
+                     and are too narrow for this campaign; set it to \"campaign\" to widen them"
+                        .to_string()
+                }
+                (_, true) => format!(
+                    "the intervals of its deviations have been widened for it (up to {:.1} x)",
+                    h.width_factor
+                        .iter()
+                        .map(|(_, f)| *f)
+                        .fold(1.0f64, f64::max)
+                ),
+                (_, false) => "its intervals were already wider than that needs".to_string(),
+            };
+            warnings.push(format!(
+                "group `{}`: {}; {widened}",
+                g.label,
+                heterogeneity::describe_test(g.speed_kmh, t),
+            ));
+        }
+    }
     let verdict = verdict::judge(&groups, cfg, evidence.as_deref());
     Ok(Comparison {
         groups,
@@ -606,6 +638,7 @@ fn compare_group(
             .collect(),
         sequences: g.sequences.clone(),
         coverage: None,
+        heterogeneity: None,
     })
 }
 

@@ -36,8 +36,10 @@ pub const CHECK_TAIL: f64 = 0.05;
 /// What the predictive check says about one check's channel.
 #[derive(Debug, Clone)]
 pub(super) struct Evidence {
-    /// The replicates' `V = Y / Z` at the reference level.
-    pub pivot: PivotSample,
+    /// The replicates' `V = Y / Z` at the reference level: the model's first, then one per
+    /// block level studentised by the campaign's between-block spread
+    /// ([`super::heterogeneity`]). The check's intervals are their hull.
+    pub pivots: Vec<PivotSample>,
     /// Standard deviation of ln Z (the simulated mean's own spread).
     pub log_sd_sim: f64,
     /// `(extra sequences, sd of ln Y)` of the group's growth curve for this channel.
@@ -45,6 +47,19 @@ pub(super) struct Evidence {
     /// Mean length and duration of the group's sequences, m and s.
     pub sequence_length_m: f64,
     pub sequence_s: f64,
+}
+
+impl Evidence {
+    /// The hull of the sets' two-sided intervals of V, set s at tail `tails[s]` (the model's
+    /// tail for a set a family lacks).
+    fn interval(&self, tails: &[f64]) -> [f64; 2] {
+        super::heterogeneity::hull(
+            self.pivots
+                .iter()
+                .enumerate()
+                .map(|(s, p)| p.two_sided(tails.get(s).copied().unwrap_or(tails[0]))),
+        )
+    }
 }
 
 /// The decision of one check (see the module docs). `ci` and `campaign_ci` in %.
@@ -118,25 +133,37 @@ type Judged<'a> = (
 );
 
 /// The checks of the judged groups under the interval rule, and the per-check tail of the
-/// campaign-wide intervals.
+/// model's campaign-wide intervals.
+///
+/// Each set of replicates (the model's, and each block level's studentised one) is a family
+/// of its own: its per-check tail is found over all checks from that set's joint replicates
+/// (a check without that set takes its model set), and each check's campaign-wide interval
+/// is the hull of its sets' intervals at their family's tail.
 pub(super) fn judge_interval(
     judged: &[Judged],
     evidence: &[Vec<Evidence>],
     cfg: &ComparisonConfig,
 ) -> (Vec<Check>, f64) {
-    let pivots: Vec<&PivotSample> = judged
+    let evs: Vec<&Evidence> = judged
         .iter()
-        .map(|(gi, _, ch, _)| &evidence[*gi][ch.channel.index()].pivot)
+        .map(|(gi, _, ch, _)| &evidence[*gi][ch.channel.index()])
         .collect();
-    let tail = simultaneous_tail(&pivots, CAMPAIGN_ERROR);
-    let checks = judged
-        .iter()
-        .map(|&(gi, g, ch, lvl)| {
-            let ev = &evidence[gi][ch.channel.index()];
-            interval_check(g, ch, lvl, ev, tail, cfg)
+    let n_sets = evs.iter().map(|e| e.pivots.len()).max().unwrap_or(1);
+    let tails: Vec<f64> = (0..n_sets)
+        .map(|s| {
+            let family: Vec<&PivotSample> = evs
+                .iter()
+                .map(|e| e.pivots.get(s).unwrap_or(&e.pivots[0]))
+                .collect();
+            simultaneous_tail(&family, CAMPAIGN_ERROR)
         })
         .collect();
-    (checks, tail)
+    let checks = judged
+        .iter()
+        .zip(&evs)
+        .map(|(&(_, g, ch, lvl), ev)| interval_check(g, ch, lvl, ev, &tails, cfg))
+        .collect();
+    (checks, tails[0])
 }
 
 fn interval_check(
@@ -144,7 +171,7 @@ fn interval_check(
     ch: &ChannelComparison,
     lvl: &LevelComparison,
     ev: &Evidence,
-    tail: f64,
+    tails: &[f64],
     cfg: &ComparisonConfig,
 ) -> Check {
     let thr = threshold_pct(cfg, ch.channel);
@@ -153,8 +180,10 @@ fn interval_check(
     let sim = lvl.simulated.mean_mps2;
     let ratio = sim / m.mean_mps2;
     let d = lvl.deviation_pct;
-    let ci = deviation_interval(ratio, ev.pivot.two_sided(CHECK_TAIL));
-    let camp = deviation_interval(ratio, ev.pivot.two_sided(tail));
+    let q_check = ev.interval(&[CHECK_TAIL]);
+    let q_camp = ev.interval(tails);
+    let ci = deviation_interval(ratio, q_check);
+    let camp = deviation_interval(ratio, q_camp);
     let outcome = decide(d, ci, camp, thr, k);
     let dir = Direction::of(d);
     let head = format!(
@@ -190,7 +219,7 @@ fn interval_check(
             ))
         }
         Outcome::Inconclusive => {
-            let need = more_data_for(d, ratio, ev, tail, thr, k, g.speed_kmh);
+            let need = more_data_for(d, ratio, ev, [q_check, q_camp], thr, k, g.speed_kmh);
             let advice = match (need.extra_sequences, need.extra_min, need.extra_km) {
                 (Some(n), Some(min), Some(km)) => format!(
                     "about {n} more sequence{} at {:.0} km/h ({}, {:.1} km of further track) \
@@ -275,7 +304,7 @@ fn more_data_for(
     d: f64,
     ratio: f64,
     ev: &Evidence,
-    tail: f64,
+    [q_check, q_camp]: [[f64; 2]; 2],
     thr: f64,
     k: f64,
     speed_kmh: f64,
@@ -285,14 +314,12 @@ fn more_data_for(
     } else {
         Outcome::Fail
     };
-    let med = super::interval::quantile_sorted(&ev.pivot.sorted, 0.5).ln();
+    let med = super::interval::quantile_sorted(&ev.pivots[0].sorted, 0.5).ln();
     let s_now = (growth_sd(&ev.growth, 0).powi(2) + ev.log_sd_sim.powi(2)).sqrt();
     let scaled = |q: [f64; 2], s: f64| -> [f64; 2] {
         let f = if s_now > 0.0 { s / s_now } else { 1.0 };
         q.map(|v| (med + (v.ln() - med) * f).exp())
     };
-    let q_check = ev.pivot.two_sided(CHECK_TAIL);
-    let q_camp = ev.pivot.two_sided(tail);
     let decides = |extra: usize, sim_sd: f64| -> bool {
         let s = (growth_sd(&ev.growth, extra).powi(2) + sim_sd.powi(2)).sqrt();
         let ci = deviation_interval(ratio, scaled(q_check, s));

@@ -657,6 +657,32 @@ impl VerdictRule {
     }
 }
 
+/// What the measured means' intervals assume about how the campaign's track varies (see
+/// [`crate::compare::heterogeneity`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackSpread {
+    /// The default: the spread of the measured RMS between the campaign's blocks
+    /// (recordings, and 2000 m sections within them) is compared with the model track's,
+    /// and where it is larger the intervals widen by the excess (studentised by the
+    /// replicates, so honest with few blocks; never narrower than the model's).
+    Campaign,
+    /// The model's own spread only: the intervals assume real track varies between
+    /// recordings and along the line as the model's independent 2000 m sections do. The
+    /// test of that assumption is still reported.
+    Model,
+}
+
+impl TrackSpread {
+    /// Name as written in files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrackSpread::Campaign => "campaign",
+            TrackSpread::Model => "model",
+        }
+    }
+}
+
 /// The comparison and the verdict (DESIGN section 7).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -683,6 +709,9 @@ pub struct ComparisonConfig {
     pub replicates: usize,
     /// Model track realisations the predictive check draws its sections from.
     pub pool_tracks: usize,
+    /// Whose track spread the intervals assume: `campaign` (the default: widened by the
+    /// campaign's between-block spread where it exceeds the model's) or `model`.
+    pub track_spread: TrackSpread,
     /// Thresholds of the deterministic route's verdict (`[comparison.deterministic]`).
     pub deterministic: DeterministicThresholds,
 }
@@ -700,6 +729,7 @@ impl Default for ComparisonConfig {
             rule_out_factor: 1.5,
             replicates: 4000,
             pool_tracks: 512,
+            track_spread: TrackSpread::Campaign,
             deterministic: DeterministicThresholds::default(),
         }
     }

@@ -55,6 +55,7 @@ pub use layout::{GroupLayout, Odometer, SequencePlace};
 pub use replay::TrackPool;
 
 use crate::channel::PerChannel;
+use crate::compare::heterogeneity::{BlockLevel, BlockReplicates, block_spread};
 use crate::compare::{Growth, PredictedGroup, Predictive};
 use crate::config::Config;
 use crate::model::ModelError;
@@ -158,8 +159,23 @@ pub fn predict(
     let assign = Assignments::draw(opts.seed, "predictive-replicate", b, n_sections, p);
     let mut out_groups = Vec::with_capacity(groups.len());
     for (gi, (g, (own, ext))) in groups.iter().zip(&tables).enumerate() {
-        let mut sums = vec![[0.0f64; 4]; b];
-        add_windows(own, 0..own.len(), &assign, &mut sums);
+        // Per replicate, the windows' RMS summed by block (route, section of the midpoint):
+        // the group sums and the between-block spreads come from them.
+        let cut = BlockCut::of(&g.places, section_m);
+        let by_block = add_windows_by_block(own, &cut.section_of, cut.n_sections(), &assign, b);
+        let sums: Vec<[f64; 4]> = by_block
+            .iter()
+            .map(|blocks| {
+                blocks.iter().fold([0.0; 4], |mut a, s| {
+                    for (x, y) in a.iter_mut().zip(s) {
+                        *x += y;
+                    }
+                    a
+                })
+            })
+            .collect();
+        let blocks = cut.replicates(&by_block);
+        drop(by_block);
         let n_own = own.len();
         let mu = own.expected_rms;
         let relative = |acc: &[f64; 4], n: usize| {
@@ -208,6 +224,7 @@ pub fn predict(
                 g.distance_m() / g.places.len() as f64
             },
             growth,
+            blocks,
         });
     }
     Ok(Predictive {
@@ -239,6 +256,128 @@ fn add_windows(
     acc.par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(ci, chunk)| table.accumulate(range.clone(), assign, ci * CHUNK, chunk));
+}
+
+/// The windows' RMS of every replicate summed by section block: `out[b][j]` per channel.
+fn add_windows_by_block(
+    table: &WindowTable,
+    block_of: &[usize],
+    n_blocks: usize,
+    assign: &Assignments,
+    b: usize,
+) -> Vec<Vec<[f64; 4]>> {
+    let mut acc = vec![vec![[0.0f64; 4]; n_blocks]; b];
+    acc.par_chunks_mut(CHUNK).enumerate().for_each(|(ci, chunk)| {
+        for (i, &j) in block_of.iter().enumerate().take(table.len()) {
+            for (k, a) in chunk.iter_mut().enumerate() {
+                let r = table.window_rms(i, |s| assign.get(s, ci * CHUNK + k));
+                for (x, y) in a[j].iter_mut().zip(r) {
+                    *x += y;
+                }
+            }
+        }
+    });
+    acc
+}
+
+/// A group's sequences cut into blocks: by (route, 2000 m section of the window's midpoint),
+/// and those grouped by route.
+struct BlockCut {
+    /// Section block of each window, numbered in order of first use.
+    section_of: Vec<usize>,
+    /// Route block of each section block, numbered in order of first use.
+    route_of_section: Vec<usize>,
+    n_routes: usize,
+}
+
+impl BlockCut {
+    fn of(places: &[SequencePlace], section_m: f64) -> BlockCut {
+        let mut sections = std::collections::HashMap::new();
+        let mut routes = std::collections::HashMap::new();
+        let mut route_of_section = Vec::new();
+        let section_of = places
+            .iter()
+            .map(|p| {
+                let k = ((p.x_start_m + 0.5 * p.length_m) / section_m).floor() as i64;
+                let next = sections.len();
+                *sections.entry((p.route, k)).or_insert_with(|| {
+                    let nr = routes.len();
+                    route_of_section.push(*routes.entry(p.route).or_insert(nr));
+                    next
+                })
+            })
+            .collect();
+        BlockCut {
+            section_of,
+            route_of_section,
+            n_routes: routes.len(),
+        }
+    }
+
+    fn n_sections(&self) -> usize {
+        self.route_of_section.len()
+    }
+
+    /// The block levels with at least two blocks (recordings, then sections when they cut
+    /// finer), with every replicate's between-block spread.
+    fn replicates(&self, by_block: &[Vec<[f64; 4]>]) -> Vec<BlockReplicates> {
+        let counts_sec = {
+            let mut c = vec![0usize; self.n_sections()];
+            for &j in &self.section_of {
+                c[j] += 1;
+            }
+            c
+        };
+        let counts_route = {
+            let mut c = vec![0usize; self.n_routes];
+            for (j, &k) in counts_sec.iter().enumerate() {
+                c[self.route_of_section[j]] += k;
+            }
+            c
+        };
+        let to_routes = |blocks: &[[f64; 4]]| {
+            let mut r = vec![[0.0f64; 4]; self.n_routes];
+            for (j, s) in blocks.iter().enumerate() {
+                for (x, y) in r[self.route_of_section[j]].iter_mut().zip(s) {
+                    *x += y;
+                }
+            }
+            r
+        };
+        let spreads = |f: &(dyn Fn(&[[f64; 4]]) -> ([f64; 4], f64) + Sync)| {
+            let both: Vec<([f64; 4], f64)> = by_block.par_iter().map(|b| f(b)).collect();
+            let per = both.iter().map(|(p, _)| PerChannel::from_array(*p)).collect();
+            let mean = both.iter().map(|(_, m)| *m).collect();
+            (per, mean)
+        };
+        let mut out = Vec::new();
+        if self.n_routes >= 2 {
+            let (spread, spread_mean) =
+                spreads(&|b| block_spread(&to_routes(b), &counts_route));
+            out.push(BlockReplicates {
+                level: BlockLevel::Recordings,
+                n_blocks: self.n_routes,
+                block_of: self
+                    .section_of
+                    .iter()
+                    .map(|&j| self.route_of_section[j])
+                    .collect(),
+                spread,
+                spread_mean,
+            });
+        }
+        if self.n_sections() >= 2 && self.n_sections() > self.n_routes {
+            let (spread, spread_mean) = spreads(&|b| block_spread(b, &counts_sec));
+            out.push(BlockReplicates {
+                level: BlockLevel::Sections,
+                n_blocks: self.n_sections(),
+                block_of: self.section_of.clone(),
+                spread,
+                spread_mean,
+            });
+        }
+        out
+    }
 }
 
 /// A run at constant speed, laid out by [`contiguous_replicates`].

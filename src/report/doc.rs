@@ -564,6 +564,62 @@ pub fn coverage_words(g: &GroupComparison, section_m: Option<f64>) -> String {
     }
 }
 
+/// The test of the model's track assumption for a group, in one sentence: the between-block
+/// spread against model track's at each block level, and what it did to the intervals; `None`
+/// without a predictive check.
+pub fn heterogeneity_sentence(g: &GroupComparison) -> Option<String> {
+    use crate::compare::heterogeneity::{describe_test, fmt_p};
+    use crate::config::TrackSpread;
+    let h = g.heterogeneity.as_ref()?;
+    let mut s = String::from("Track spread: ");
+    if h.tests.is_empty() {
+        s.push_str(
+            "the sequences lie in one recording and one 2000 m section, so the campaign cannot \
+             tell whether its track varies more than model track; the intervals assume it \
+             does not",
+        );
+    } else {
+        let mut parts = Vec::new();
+        for (i, t) in h.tests.iter().enumerate() {
+            if i == 0 {
+                parts.push(describe_test(g.speed_kmh, t));
+            } else {
+                parts.push(format!(
+                    "between {} ({} blocks) {} x (95 %: {}-{}, p = {})",
+                    t.level.words(),
+                    t.blocks,
+                    fix(t.ratio, 2),
+                    fix(t.ratio_ci95[0], 2),
+                    fix(t.ratio_ci95[1], 2),
+                    fmt_p(t.p_value)
+                ));
+            }
+        }
+        s.push_str(&parts.join("; "));
+        let widest = h
+            .width_factor
+            .iter()
+            .map(|(_, f)| *f)
+            .fold(1.0f64, f64::max);
+        s.push_str(&match h.track_spread {
+            TrackSpread::Model => {
+                ". The intervals assume model track (comparison.track_spread = \"model\")"
+                    .to_string()
+            }
+            TrackSpread::Campaign if h.widened() => format!(
+                ". The 95 % intervals of the deviations were widened for it, up to {} x the \
+                 model-only width",
+                fix(widest, 2)
+            ),
+            TrackSpread::Campaign => {
+                ". The 95 % intervals are the model-only ones (no excess to widen for)".to_string()
+            }
+        });
+    }
+    s.push('.');
+    Some(s)
+}
+
 /// The equivalent track of a group in one sentence, amplitudes in mm: eta_eq per channel and
 /// its mean, sigma_eq, their 95 % intervals, and where they fall against the UIC QN1 and QN2
 /// limits.

@@ -430,6 +430,9 @@ fn group_block(
         writeln!(s, "{}</tr>", status_td(ch.check))?;
     }
     writeln!(s, "</tbody></table></div>")?;
+    if let Some(h) = doc::heterogeneity_sentence(g) {
+        writeln!(s, "<p>{}</p>", esc(&h))?;
+    }
 
     writeln!(
         s,

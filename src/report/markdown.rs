@@ -251,6 +251,9 @@ fn group_table(
         writeln!(s, "{row} {} |", status(ch.check))?;
     }
     writeln!(s)?;
+    if let Some(h) = doc::heterogeneity_sentence(g) {
+        writeln!(s, "{}\n", md(&h))?;
+    }
 
     writeln!(
         s,

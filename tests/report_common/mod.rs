@@ -3,6 +3,7 @@
 //! report is self-consistent), and a snapshot helper.
 #![allow(dead_code)]
 
+use bogieval::compare::heterogeneity::{BlockLevel, BlockReplicates, block_spread, sums_by_block};
 use bogieval::compare::{
     GroupCase, Growth, MeasuredGroup, MeasuredSequence, PredictedGroup, Predictive, SimulatedLevel,
     compare_with, student_t_quantile,
@@ -200,12 +201,41 @@ pub fn predictive_for(cases: &[GroupCase]) -> Predictive {
                     log_sd: width.map(|_, w| w * f),
                 })
                 .collect();
+            // Sequences in order over ceil(sections) blocks of track; the replicates'
+            // between-block spread uniform over 0.2-1.8 x 100 x the measured one, so the
+            // track varies less than the model's (ratio about 0.1, no widening).
+            let nb = sections.ceil() as usize;
+            let block_of: Vec<usize> = (0..n).map(|i| i * nb / n).collect();
+            let blocks = if nb >= 2 {
+                let (sums, counts) = sums_by_block(
+                    c.measured
+                        .sequences
+                        .iter()
+                        .map(|s| CHANNELS.map(|ch| *s.rms_mps2.get(ch))),
+                    &block_of,
+                    nb,
+                );
+                let q = 100.0 * block_spread(&sums, &counts).1;
+                let spread: Vec<f64> = (0..b)
+                    .map(|i| q * (0.2 + 1.6 * (((i * 37 + gi) % b) as f64 + 0.5) / b as f64))
+                    .collect();
+                vec![BlockReplicates {
+                    level: BlockLevel::Sections,
+                    n_blocks: nb,
+                    block_of,
+                    spread: spread.iter().map(|&q| PerChannel::from_array([q; 4])).collect(),
+                    spread_mean: spread,
+                }]
+            } else {
+                Vec::new()
+            };
             PredictedGroup {
                 relative_means,
                 distance_m: n as f64 * 650.0,
-                sections: sections.ceil() as usize,
+                sections: nb,
                 sequence_length_m: 650.0,
                 growth,
+                blocks,
             }
         })
         .collect();
