@@ -83,7 +83,9 @@ fn main() {
         println!("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     }
     let track = match cfg.comparison.track_spread {
-        bogieval::config::TrackSpread::Model => format!("{} (model-only intervals)", het.describe()),
+        bogieval::config::TrackSpread::Model => {
+            format!("{} (model-only intervals)", het.describe())
+        }
         _ => het.describe(),
     };
     for &m in &minutes {

@@ -64,6 +64,8 @@ pub struct CampaignResult {
     pub checks: Vec<(Outcome, bool)>,
     /// Half-widths of the checks' 95 % intervals, percentage points.
     pub half_widths_pct: Vec<f64>,
+    /// Groups whose test of the model's track assumption is significant (p < 0.05).
+    pub significant_groups: usize,
 }
 
 /// How a campaign's track varies beyond the model's own variation: between its recordings
@@ -120,7 +122,10 @@ impl Heterogeneity {
             parts.push(format!("{} recordings", self.recordings));
         }
         if self.between_recordings > 0.0 {
-            parts.push(format!("s = {} between recordings", self.between_recordings));
+            parts.push(format!(
+                "s = {} between recordings",
+                self.between_recordings
+            ));
         }
         if self.within_recordings > 0.0 {
             parts.push(format!("--quality-spread {}", self.within_recordings));
@@ -263,6 +268,12 @@ fn judge(
         .filter_map(|c| c.deviation_ci95_pct.map(|[lo, hi]| 0.5 * (hi - lo)))
         .collect();
     let paper = crate::compare::paper_verdict(&report.comparison.groups, &cfg.comparison);
+    let significant_groups = report
+        .comparison
+        .groups
+        .iter()
+        .filter(|g| g.heterogeneity.as_ref().is_some_and(|h| h.significant))
+        .count();
     Ok(CampaignResult {
         seed,
         scale,
@@ -270,6 +281,7 @@ fn judge(
         paper_outcome: paper.outcome,
         checks,
         half_widths_pct,
+        significant_groups,
     })
 }
 

@@ -8,6 +8,10 @@
 //!   checks.
 //! - 10 campaigns of 20 min (2 x 10 min at 117 and 137 km/h) on track 1.35 x rougher than the
 //!   model's (the model reads 26 % low): every one is failed.
+//! - 5 campaigns of 20 min in 6 recordings whose track amplitudes differ by a lognormal
+//!   factor (s = 0.35, mean 1) with a perfect model: the test of the track assumption sees
+//!   it, none is failed, and the widened intervals cover the truth in most checks (with the
+//!   model-only intervals the same campaigns cover it far less often).
 
 use bogieval::Config;
 use bogieval::compare::Outcome;
@@ -93,4 +97,56 @@ fn a_scaled_recording_is_the_scaled_track_recording() {
             assert!((u / v - 1.0).abs() < 1e-3, "{c}: {u} vs {v}");
         }
     }
+}
+
+#[test]
+fn track_varying_between_recordings_widens_the_intervals_instead_of_failing() {
+    let cfg = Config::default();
+    let memo = TrackMemo::new();
+    let pool = bogieval::campaign::predictive_pool(&cfg).unwrap();
+    let het = oc::Heterogeneity {
+        recordings: 6,
+        between_recordings: 0.35,
+        within_recordings: 0.0,
+    };
+    let model_only = Config {
+        comparison: bogieval::config::ComparisonConfig {
+            track_spread: bogieval::config::TrackSpread::Model,
+            ..cfg.comparison.clone()
+        },
+        ..cfg.clone()
+    };
+    let mut wide = Vec::new();
+    let mut narrow = Vec::new();
+    for i in 0..5 {
+        let seed = 700 + i;
+        wide.push(oc::run_heterogeneous(&cfg, 20.0, &het, &[1.0], seed, &memo, &pool).unwrap());
+        narrow.push(
+            oc::run_heterogeneous(&model_only, 20.0, &het, &[1.0], seed, &memo, &pool).unwrap(),
+        );
+    }
+    let wide: Vec<_> = wide.into_iter().map(|mut r| r.remove(0)).collect();
+    let narrow: Vec<_> = narrow.into_iter().map(|mut r| r.remove(0)).collect();
+    let w = RowSummary::of(&wide);
+    let n = RowSummary::of(&narrow);
+    assert_eq!(w.fail, 0, "{wide:?}");
+    assert_eq!(w.checks, 40);
+    assert!(
+        w.covered >= 32,
+        "widened intervals cover 0 in {} of 40",
+        w.covered
+    );
+    assert!(
+        n.covered + 6 <= w.covered,
+        "model-only {} vs widened {} of 40",
+        n.covered,
+        w.covered
+    );
+    // Six recordings 0.35 apart in log amplitude: the test sees it in most groups.
+    let seen: usize = wide.iter().map(|r| r.significant_groups).sum();
+    assert!(seen >= 6, "significant in {seen} of 10 groups");
+    assert!(
+        w.median_half_width_pct > 1.5 * n.median_half_width_pct,
+        "{w:?} {n:?}"
+    );
 }

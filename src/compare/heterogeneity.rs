@@ -99,7 +99,9 @@ pub fn block_spread(sums: &[[f64; 4]], counts: &[usize]) -> ([f64; 4], f64) {
     }
     let spread = |f: &dyn Fn(&[f64; 4]) -> f64| {
         let m: f64 = logs.iter().map(|(w, y)| w * f(y)).sum();
-        logs.iter().map(|(w, y)| w * (f(y) - m).powi(2)).sum::<f64>()
+        logs.iter()
+            .map(|(w, y)| w * (f(y) - m).powi(2))
+            .sum::<f64>()
     };
     let per = std::array::from_fn(|c| spread(&|y| y[c]));
     let mean = spread(&|y| 0.25 * y.iter().sum::<f64>());
@@ -195,23 +197,20 @@ pub(super) fn assess(
             continue;
         }
         let (sums, counts) = sums_by_block(
-            sequences.iter().map(|s| CHANNELS.map(|c| *s.rms_mps2.get(c))),
+            sequences
+                .iter()
+                .map(|s| CHANNELS.map(|c| *s.rms_mps2.get(c))),
             &br.block_of,
             br.n_blocks,
         );
         let (q_obs, q_obs_mean) = block_spread(&sums, &counts);
         let b = br.spread.len() as f64;
-        let e0 = PerChannel::from_fn(|c| {
-            br.spread.iter().map(|q| *q.get(c)).sum::<f64>() / b
-        });
+        let e0 = PerChannel::from_fn(|c| br.spread.iter().map(|q| *q.get(c)).sum::<f64>() / b);
         let e0_mean = br.spread_mean.iter().sum::<f64>() / b;
         let sorted_mean = sorted(&br.spread_mean);
         let exceed = br.spread_mean.iter().filter(|&&q| q >= q_obs_mean).count();
         let n: usize = counts.iter().sum();
-        let sum_w2: f64 = counts
-            .iter()
-            .map(|&k| (k as f64 / n as f64).powi(2))
-            .sum();
+        let sum_w2: f64 = counts.iter().map(|&k| (k as f64 / n as f64).powi(2)).sum();
         let tau2 = (q_obs_mean - e0_mean).max(0.0) / (1.0 - sum_w2).max(1e-12);
         tests.push(SpreadTest {
             level: br.level,
@@ -271,13 +270,17 @@ pub(super) fn hull(intervals: impl Iterator<Item = [f64; 2]>) -> [f64; 2] {
 }
 
 /// The sentence reports print for a group's strongest test ("the sequences at 117 km/h vary
-/// 2.3 x more between recordings than model track would make them (95 %: 1.6-3.4, p =
-/// 0.001)").
+/// 2.30 x more between recordings (6 blocks) than model track would make them (95 %:
+/// 1.60-3.40, p = 0.002)").
 pub fn describe_test(speed_kmh: f64, t: &SpreadTest) -> String {
     format!(
         "the sequences at {speed_kmh:.0} km/h vary {:.2} x {} between {} ({} blocks) than \
-         model track would make them (95 %: {:.2}-{:.2}, p = {})",
-        if t.ratio >= 1.0 { t.ratio } else { 1.0 / t.ratio },
+         model track would make them (95 %: {:.2}-{:.2}, {})",
+        if t.ratio >= 1.0 {
+            t.ratio
+        } else {
+            1.0 / t.ratio
+        },
         if t.ratio >= 1.0 { "more" } else { "less" },
         t.level.words(),
         t.blocks,
@@ -287,12 +290,14 @@ pub fn describe_test(speed_kmh: f64, t: &SpreadTest) -> String {
     )
 }
 
-/// A p-value to two significant digits, or "< 0.001".
+/// A p-value as reports print it: "p = 0.03", or "p below 0.001".
 pub fn fmt_p(p: f64) -> String {
     if p < 0.001 {
-        "< 0.001".to_string()
+        "p below 0.001".to_string()
+    } else if p < 0.01 {
+        format!("p = {p:.3}")
     } else {
-        format!("{p:.2}")
+        format!("p = {p:.2}")
     }
 }
 

@@ -28,7 +28,11 @@
 //!    the root of its pieces' integrals over its length; the group mean per channel is divided
 //!    by the pool's expected steady-state RMS. Replicate b of every group comes from the same
 //!    draw, so the replicates carry the correlation between groups and between channels.
-//! 5. **Growth.** For the "how much more data" advice: the same for the group's sequences plus
+//! 5. **Blocks.** Each replicate also keeps its windows' RMS summed by block, (route, section
+//!    of the window's midpoint), from which the between-block spread of every replicate is
+//!    computed by recording and by section ([`crate::compare::heterogeneity`]): what the
+//!    campaign's own spread is tested against and studentised by.
+//! 6. **Growth.** For the "how much more data" advice: the same for the group's sequences plus
 //!    n more of the group's mean length end to end on fresh track, for n on a grid up to
 //!    [`GROWTH_MAX_EXTRA`]; only the spread of the log mean is kept.
 //!
@@ -38,7 +42,9 @@
 //!   fixture` that is exactly true (up to its 50 m cross-fades and the fade-in of its first
 //!   100 m); for real track it is the hypothesis under test: the interval is the one the
 //!   campaign would have if real track varied along the line as the model's does. Track whose
-//!   quality drifts over longer distances than 2000 m would make the real spread wider.
+//!   quality drifts over longer distances than 2000 m, or differs between recordings, makes
+//!   the real spread wider: the blocks of step 5 are what the comparison tests that with and
+//!   widens the intervals by.
 //! - Different recordings run on different track. Two runs over the same line share it, and
 //!   the interval is then too narrow.
 //! - Steady state: the response at a point does not remember the previous section (the
@@ -267,18 +273,23 @@ fn add_windows_by_block(
     b: usize,
 ) -> Vec<Vec<[f64; 4]>> {
     let mut acc = vec![vec![[0.0f64; 4]; n_blocks]; b];
-    acc.par_chunks_mut(CHUNK).enumerate().for_each(|(ci, chunk)| {
-        for (i, &j) in block_of.iter().enumerate().take(table.len()) {
-            for (k, a) in chunk.iter_mut().enumerate() {
-                let r = table.window_rms(i, |s| assign.get(s, ci * CHUNK + k));
-                for (x, y) in a[j].iter_mut().zip(r) {
-                    *x += y;
+    acc.par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(ci, chunk)| {
+            for (i, &j) in block_of.iter().enumerate().take(table.len()) {
+                for (k, a) in chunk.iter_mut().enumerate() {
+                    let r = table.window_rms(i, |s| assign.get(s, ci * CHUNK + k));
+                    for (x, y) in a[j].iter_mut().zip(r) {
+                        *x += y;
+                    }
                 }
             }
-        }
-    });
+        });
     acc
 }
+
+/// The between-block spread of one replicate's block sums: per channel and channel mean.
+type BlockSpreadFn<'a> = dyn Fn(&[[f64; 4]]) -> ([f64; 4], f64) + Sync + 'a;
 
 /// A group's sequences cut into blocks: by (route, 2000 m section of the window's midpoint),
 /// and those grouped by route.
@@ -344,16 +355,18 @@ impl BlockCut {
             }
             r
         };
-        let spreads = |f: &(dyn Fn(&[[f64; 4]]) -> ([f64; 4], f64) + Sync)| {
+        let spreads = |f: &BlockSpreadFn<'_>| {
             let both: Vec<([f64; 4], f64)> = by_block.par_iter().map(|b| f(b)).collect();
-            let per = both.iter().map(|(p, _)| PerChannel::from_array(*p)).collect();
+            let per = both
+                .iter()
+                .map(|(p, _)| PerChannel::from_array(*p))
+                .collect();
             let mean = both.iter().map(|(_, m)| *m).collect();
             (per, mean)
         };
         let mut out = Vec::new();
         if self.n_routes >= 2 {
-            let (spread, spread_mean) =
-                spreads(&|b| block_spread(&to_routes(b), &counts_route));
+            let (spread, spread_mean) = spreads(&|b| block_spread(&to_routes(b), &counts_route));
             out.push(BlockReplicates {
                 level: BlockLevel::Recordings,
                 n_blocks: self.n_routes,

@@ -585,7 +585,7 @@ pub fn heterogeneity_sentence(g: &GroupComparison) -> Option<String> {
                 parts.push(describe_test(g.speed_kmh, t));
             } else {
                 parts.push(format!(
-                    "between {} ({} blocks) {} x (95 %: {}-{}, p = {})",
+                    "between {} ({} blocks) {} x (95 %: {}-{}, {})",
                     t.level.words(),
                     t.blocks,
                     fix(t.ratio, 2),
@@ -608,8 +608,13 @@ pub fn heterogeneity_sentence(g: &GroupComparison) -> Option<String> {
             }
             TrackSpread::Campaign if h.widened() => format!(
                 ". The 95 % intervals of the deviations were widened for it, up to {} x the \
-                 model-only width",
-                fix(widest, 2)
+                 model-only width{}",
+                fix(widest, 2),
+                if h.strongest().is_some_and(|t| t.ratio < 1.0) {
+                    " (so few blocks cannot rule out a larger spread)"
+                } else {
+                    ""
+                }
             ),
             TrackSpread::Campaign => {
                 ". The 95 % intervals are the model-only ones (no excess to widen for)".to_string()

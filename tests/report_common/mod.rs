@@ -223,7 +223,10 @@ pub fn predictive_for(cases: &[GroupCase]) -> Predictive {
                     level: BlockLevel::Sections,
                     n_blocks: nb,
                     block_of,
-                    spread: spread.iter().map(|&q| PerChannel::from_array([q; 4])).collect(),
+                    spread: spread
+                        .iter()
+                        .map(|&q| PerChannel::from_array([q; 4]))
+                        .collect(),
                     spread_mean: spread,
                 }]
             } else {
