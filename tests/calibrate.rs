@@ -99,7 +99,14 @@ fn validate(rec: &Path, config: Option<&Path>, out: &Path) -> Output {
     if let Some(c) = config {
         cmd.arg("--config").arg(c);
     }
-    cmd.arg("validate").arg(rec).arg("--out").arg(out);
+    // The campaign is a fixture on model track, for which the model-only intervals are exact;
+    // with its few 2000 m sections per group the track-spread widening would leave the 100
+    // km/h group inconclusive even for the fitted model.
+    cmd.arg("validate")
+        .arg(rec)
+        .arg("--out")
+        .arg(out)
+        .args(["--track-spread", "model"]);
     cmd.output().unwrap()
 }
 

@@ -41,7 +41,12 @@ fn fixture() -> &'static (tempfile::TempDir, PathBuf, PathBuf) {
 
 fn validate(rec: &Path, track: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
     let mut args = vec![
+        // Fixtures on model track: the model-only intervals are exact for them (the default
+        // track-spread widening leaves their two-section groups inconclusive; README, "Track that
+        // varies more than the model's").
         "validate",
+        "--track-spread",
+        "model",
         s(rec),
         "--track-geometry",
         s(track),
@@ -234,7 +239,12 @@ fn with_a_geometry_every_output_follows_the_deciding_comparison() {
     // Without the geometry the same recording fails, and the report says so at the top.
     let plain = dir.path().join("rep_deg_plain");
     let o = run(&[
+        // Fixtures on model track: the model-only intervals are exact for them (the default
+        // track-spread widening leaves their two-section groups inconclusive; README, "Track that
+        // varies more than the model's").
         "validate",
+        "--track-spread",
+        "model",
         s(&rec),
         "--realizations",
         "5",

@@ -51,7 +51,12 @@ fn recording() -> &'static Path {
 
 fn validate(reference: &str, out_dir: &Path) -> (i32, Value, String) {
     let out = run(&[
+        // Fixtures on model track: the model-only intervals are exact for them (the default
+        // track-spread widening leaves their two-section groups inconclusive; README, "Track that
+        // varies more than the model's").
         "validate",
+        "--track-spread",
+        "model",
         recording().to_str().unwrap(),
         "--reference",
         reference,
@@ -188,7 +193,12 @@ fn unreadable_file_is_reported_and_the_others_go_on() {
     std::fs::write(&bad, b"not an mcap file at all").unwrap();
     let out_dir = tmp.path().join("rep");
     let out = run(&[
+        // Fixtures on model track: the model-only intervals are exact for them (the default
+        // track-spread widening leaves their two-section groups inconclusive; README, "Track that
+        // varies more than the model's").
         "validate",
+        "--track-spread",
+        "model",
         recording().to_str().unwrap(),
         bad.to_str().unwrap(),
         "--realizations",

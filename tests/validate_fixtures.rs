@@ -18,7 +18,12 @@ fn validate_path(name: &str, extra: &[&str]) -> (Output, Option<Value>, tempfile
     let out_dir = tmp.path().join("report");
     let path: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
     let mut args = vec![
+        // Fixtures on model track: the model-only intervals are exact for them (the default
+        // track-spread widening leaves their two-section groups inconclusive; README, "Track that
+        // varies more than the model's").
         "validate",
+        "--track-spread",
+        "model",
         path.to_str().unwrap(),
         "--out",
         out_dir.to_str().unwrap(),
