@@ -51,16 +51,12 @@ fn bad_geometry_files_are_refused_with_the_line_and_the_fix() {
             ],
         ),
         (
-            "geometry-backwards.csv",
-            &[
-                "line 5",
-                "chainage 0.4 m is before 0.5 m on line 4",
-                "sort the file",
-            ],
+            "geometry-duplicate.csv",
+            &["1 duplicate chainage(s)", "0.25 m on lines 3 and 5"],
         ),
         (
             "geometry-not-mm.csv",
-            &["line 3", "level 1520.5 mm", "in m or um"],
+            &["line 3", "level 1520.5 mm", "set geometry.unit"],
         ),
         (
             "geometry-cells.csv",
@@ -84,6 +80,12 @@ fn bad_geometry_files_are_refused_with_the_line_and_the_fix() {
         }
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    // Rows out of chainage order are read, sorted (recording cars running towards lower
+    // kilometres write them descending).
+    let g =
+        bogieval::ingest::geometry::read_geometry_file(&corpus("geometry-backwards.csv")).unwrap();
+    assert_eq!(g.chainage_m, vec![0.0, 0.25, 0.4, 0.5]);
+    assert!(g.columns.contains("out of chainage order"), "{}", g.columns);
 }
 
 #[test]
