@@ -153,7 +153,8 @@ fn empty_and_headerless() {
     );
     assert!(err("# only a comment\n").contains("no header row"));
     let e = err("0,1,2,3,4\n0.01,1,2,3,4\n");
-    assert!(e.contains("line 1: no header row (`0,1,2,3,4` looks like data), expected a header naming the columns time_s, axle1, axle2, frame1, frame2"), "{e}");
+    // A first row of numbers is a table without a header: columns by position.
+    assert!(e.contains("channel `time` (column `time_s`) not found among the columns of a file without a header (line 1 is data; columns are named by position, `1`, `2`, ...); present are columns `1`, `2`, `3`, `4`, `5`"), "{e}");
 }
 
 #[test]

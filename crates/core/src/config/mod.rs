@@ -421,6 +421,15 @@ pub struct ChannelsConfig {
     /// header. A file with a time column takes its rate from the times.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rate_hz: Option<f64>,
+    /// CSV column holding each row's time step (the time since the previous row, as phone
+    /// loggers write `dt_ms`), accumulated into the rows' times; it takes the place of a time
+    /// column. Unset: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_step_column: Option<String>,
+    /// Unit of `time_step_column`: `s` or `ms`. Unset: the column's own unit (units row or
+    /// `dt [ms]`), else s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_step_unit: Option<String>,
     /// Channel map of axle-box 1 (`[channels.axle1]`); overrides the shorthand keys.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub axle1: Option<ChannelMap>,
@@ -551,6 +560,8 @@ impl Default for ChannelsConfig {
             accel_unit: AccelUnit::MetresPerSecond2,
             gps_time_offset_s: 0.0,
             rate_hz: None,
+            time_step_column: None,
+            time_step_unit: None,
             axle1: None,
             axle2: None,
             frame1: None,

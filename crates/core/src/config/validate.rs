@@ -283,6 +283,24 @@ impl Config {
                 ),
             ));
         }
+        if let Some(c) = &self.channels.time_step_column
+            && c.trim().is_empty()
+        {
+            return Err(invalid(
+                "channels.time_step_column",
+                "\"\"",
+                "a column name (or leave the key out)",
+            ));
+        }
+        if let Some(u) = &self.channels.time_step_unit
+            && !matches!(u.trim(), "s" | "ms")
+        {
+            return Err(invalid(
+                "channels.time_step_unit",
+                format!("{u:?}"),
+                "\"s\" or \"ms\"",
+            ));
+        }
         for (key, name) in [
             ("channels.axle1_topic", &self.channels.axle1_topic),
             ("channels.axle2_topic", &self.channels.axle2_topic),
@@ -530,6 +548,14 @@ mod tests {
             (
                 "[segmentation]\nsequence_s = 1e-6\n",
                 "segmentation.sequence_s",
+            ),
+            (
+                "[channels]\ntime_step_unit = \"us\"\n",
+                "channels.time_step_unit",
+            ),
+            (
+                "[channels]\ntime_step_column = \" \"\n",
+                "channels.time_step_column",
             ),
         ] {
             let e = err(text);

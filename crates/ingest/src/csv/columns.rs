@@ -24,7 +24,10 @@
 //! parsed. Every error names the line (and column), as the first bad line in the file.
 
 use super::layout::{self, Layout, names_any, rate_from};
-use super::read::{cell_count_problem, clean_bytes, parse_num_bytes, short};
+use super::read::{
+    cell_count_problem, clean_bytes, delimiter_name, is_coordinate, parse_km_plus_m,
+    parse_num_bytes, short, split_cells,
+};
 use super::time::{Clock, RATE_PROBE_ROWS, estimate_rate, parse_timestamp};
 use crate::IngestError;
 use crate::assemble::map::{self, names_tried, table, trim_rate};
@@ -67,6 +70,9 @@ enum Timing {
     Stamps { col: usize },
     /// No time column: rows `1 / rate_hz` apart.
     Rows { rate_hz: f64 },
+    /// A column of time steps (`channels.time_step_column`, `to_s`: value x to_s = s), each
+    /// row's time the sum of the steps up to it.
+    Steps { col: usize, to_s: f64 },
 }
 
 /// An opened CSV file (see the module docs).
@@ -83,6 +89,10 @@ pub struct CsvColumns<'a> {
     /// Columns read as sparse samples (an empty cell is no sample): the speed column, and
     /// any column whose unit is a speed unit.
     sparse: Vec<bool>,
+    /// Columns of `km+m` chainages (`130+0663.25`), read as metres.
+    chainage: Vec<bool>,
+    /// No time column, time step column or rate: opened to describe, the rows 1 s apart.
+    untimed: bool,
     properties: Vec<(String, String)>,
     start_ns: Option<i128>,
     warnings: Vec<String>,
@@ -135,6 +145,34 @@ impl<'a> CsvColumns<'a> {
     /// Open the CSV text `bytes` (named `source`), finding its parts by the names `cfg`'s
     /// channel map looks for (see the module docs).
     pub fn open(bytes: &'a [u8], source: &str, cfg: &ChannelsConfig) -> Result<Self, IngestError> {
+        Self::open_with(bytes, source, cfg, false)
+    }
+
+    /// [`CsvColumns::open`] for a description (`inspect`): what a read would refuse for want
+    /// of a map or a rate is taken as it is instead. Lines above the data of which none is
+    /// shaped like it are metadata over a headerless table; a file with no time column, no
+    /// time step column and no rate is read row by row ([`CsvColumns::untimed`]), its rows
+    /// numbered as if 1 s apart.
+    pub fn open_to_describe(
+        bytes: &'a [u8],
+        source: &str,
+        cfg: &ChannelsConfig,
+    ) -> Result<Self, IngestError> {
+        Self::open_with(bytes, source, cfg, true)
+    }
+
+    /// Whether the rows have no time (opened by [`CsvColumns::open_to_describe`] with no time
+    /// column, time step column or rate).
+    pub fn untimed(&self) -> bool {
+        self.untimed
+    }
+
+    fn open_with(
+        bytes: &'a [u8],
+        source: &str,
+        cfg: &ChannelsConfig,
+        describe: bool,
+    ) -> Result<Self, IngestError> {
         let accel_names = CHANNELS.map(|c| names_tried(cfg, Quantity::Accel(c)));
         let mut expected = vec![cfg.time_column.clone()];
         for c in CHANNELS {
@@ -145,7 +183,8 @@ impl<'a> CsvColumns<'a> {
                     .to_string(),
             );
         }
-        let l = layout::find(bytes, source, &accel_names, &expected.join(", "))?;
+        let l = layout::find(bytes, source, &accel_names, &expected.join(", "), describe)?;
+        let mut untimed = false;
         let names = &l.names;
         let unit_row = l.units.as_ref().map(|(_, u)| u);
         let unit_of = |i: usize| -> Option<(String, usize)> {
@@ -157,7 +196,14 @@ impl<'a> CsvColumns<'a> {
         let mut warnings = Vec::new();
         let mut properties = vec![(
             "header".to_string(),
-            if l.by_names {
+            if l.headerless {
+                format!(
+                    "none: line {} is data, so the {} columns are named by position, `1` to `{}`",
+                    l.header.no,
+                    names.len(),
+                    names.len()
+                )
+            } else if l.by_names {
                 format!("line {}, found by the map's column names", l.header.no)
             } else {
                 format!(
@@ -182,8 +228,72 @@ impl<'a> CsvColumns<'a> {
                         .is_some_and(|c| parse_timestamp(c.as_bytes()).is_some())
                 })
             });
-        let timing = match time_col {
-            Some(col) => {
+        let step_col = match cfg.time_step_column.as_deref().map(str::trim) {
+            None => None,
+            Some(want) => match names.iter().position(|n| {
+                n.eq_ignore_ascii_case(want)
+                    || header_unit(n).is_some_and(|_| {
+                        n[..n.rfind(['[', '(']).unwrap_or(n.len())]
+                            .trim()
+                            .eq_ignore_ascii_case(want)
+                    })
+            }) {
+                Some(i) => Some(i),
+                None => {
+                    return Err(IngestError::MissingChannel {
+                        file: source.to_string(),
+                        channel: "time step".into(),
+                        source_name: format!("column `{want}`, from channels.time_step_column"),
+                        problem: format!(
+                            "not found {}; present are columns {}",
+                            header_where(&l),
+                            present(names)
+                        ),
+                    });
+                }
+            },
+        };
+        let timing = match (step_col, time_col) {
+            (Some(col), _) => {
+                let (to_s, unit) = match cfg.time_step_unit.as_deref().map(str::trim) {
+                    Some("ms") => (1e-3, "ms, from channels.time_step_unit"),
+                    Some(_) => (1.0, "s, from channels.time_step_unit"),
+                    None => match unit_of(col) {
+                        None => (1.0, "s"),
+                        Some((u, line)) => match units::parse_time_unit(&u) {
+                            Some(t) => (t.to_s, t.name),
+                            None => {
+                                return Err(IngestError::Text {
+                                    file: source.to_string(),
+                                    line,
+                                    column: Some(label(names, col)),
+                                    found: format!("unit `{}` for the time step column", short(&u)),
+                                    expected: format!(
+                                        "a time unit: {}, or `channels.time_step_unit`",
+                                        units::TIME_SPELLINGS
+                                    ),
+                                });
+                            }
+                        },
+                    },
+                };
+                if let Some(r) = cfg.rate_hz {
+                    warnings.push(format!(
+                        "channels.rate_hz (--rate) = {} Hz is not used: the file's time steps, column `{}`, give the times",
+                        trim_rate(r),
+                        names[col]
+                    ));
+                }
+                properties.push((
+                    "time step column".into(),
+                    format!(
+                        "`{}`, each row's step in {unit}, accumulated into the time",
+                        names[col]
+                    ),
+                ));
+                Timing::Steps { col, to_s }
+            }
+            (None, Some(col)) => {
                 let stamps = l
                     .first_data
                     .as_ref()
@@ -225,7 +335,7 @@ impl<'a> CsvColumns<'a> {
                     Timing::Seconds { col, to_s }
                 }
             }
-            None => {
+            (None, None) => {
                 let rate = match (cfg.rate_hz, &meta_rate) {
                     (Some(r), Some((m, k, v))) => {
                         if (r - m).abs() > 1e-9 * r {
@@ -254,14 +364,18 @@ impl<'a> CsvColumns<'a> {
                         ));
                         *m
                     }
+                    (None, None) if describe => {
+                        untimed = true;
+                        1.0
+                    }
                     (None, None) => {
                         return Err(IngestError::MissingChannel {
                             file: source.to_string(),
                             channel: "time".into(),
                             source_name: format!("column `{}`", cfg.time_column),
                             problem: format!(
-                                "not found in the header on line {}; present are columns {}; set `channels.time_column` to the time column's name, or for a file without one give its sample rate (`--rate HZ`, `channels.rate_hz`, or a `Sample rate` line before the header)",
-                                l.header.no,
+                                "not found {}; present are columns {}; set `channels.time_column` to the time column's name, or for a file without one give its sample rate (`--rate HZ`, `channels.rate_hz`, or a `Sample rate` line before the header)",
+                                header_where(&l),
                                 present(names)
                             ),
                         });
@@ -283,23 +397,55 @@ impl<'a> CsvColumns<'a> {
             properties.push(("units row".into(), u.no.to_string()));
         }
         let tcol = match timing {
-            Timing::Seconds { col, .. } | Timing::Stamps { col } => Some(col),
+            Timing::Seconds { col, .. } | Timing::Stamps { col } | Timing::Steps { col, .. } => {
+                Some(col)
+            }
             Timing::Rows { .. } => None,
         };
+        let first_cell = |i: usize| l.first_data.as_ref().and_then(|d| d.get(i));
+        let coordinate: Vec<usize> = (0..names.len())
+            .filter(|&i| first_cell(i).is_some_and(|c| is_coordinate(c)))
+            .collect();
+        for &i in &coordinate {
+            properties.push((
+                format!("column {} (`{}`)", i + 1, names[i]),
+                format!(
+                    "coordinates (first row `{}`), kept as metadata, not read as a signal",
+                    short(first_cell(i).map_or("", |c| c.as_str()))
+                ),
+            ));
+        }
+        let chainage: Vec<bool> = (0..names.len())
+            .map(|i| {
+                first_cell(i).is_some_and(|c| {
+                    parse_num_bytes(c.as_bytes(), false).is_none()
+                        && parse_km_plus_m(c.as_bytes()).is_some()
+                })
+            })
+            .collect();
         let columns: Vec<usize> = (0..names.len())
-            .filter(|&i| Some(i) != tcol && !names[i].is_empty())
+            .filter(|&i| Some(i) != tcol && !names[i].is_empty() && !coordinate.contains(&i))
             .collect();
         let rate = match timing {
-            Timing::Rows { rate_hz } => Some(rate_hz),
+            Timing::Rows { rate_hz } if !untimed => Some(rate_hz),
             _ => None,
         };
         let signals: Vec<SignalInfo> = columns
             .iter()
             .map(|&i| SignalInfo {
                 name: names[i].clone(),
-                unit: unit_of(i).map(|(u, _)| u),
+                unit: unit_of(i)
+                    .map(|(u, _)| u)
+                    .or_else(|| chainage[i].then(|| "m".to_string())),
                 rate_hz: rate,
-                properties: vec![("column".into(), (i + 1).to_string())],
+                properties: if chainage[i] {
+                    vec![
+                        ("column".into(), (i + 1).to_string()),
+                        ("notation".into(), "km+m chainage, read as m".into()),
+                    ]
+                } else {
+                    vec![("column".into(), (i + 1).to_string())]
+                },
                 ..SignalInfo::default()
             })
             .collect();
@@ -333,6 +479,8 @@ impl<'a> CsvColumns<'a> {
             signals,
             speed_col,
             sparse,
+            chainage,
+            untimed,
             properties: props,
             start_ns,
             warnings,
@@ -409,8 +557,8 @@ impl<'a> CsvColumns<'a> {
                     channel: q.name().to_string(),
                     source_name: format!("column `{want}`{from}"),
                     problem: format!(
-                        "not found in the header on line {}; present are columns {}{near}",
-                        self.layout.header.no,
+                        "not found {}; present are columns {}{near}",
+                        header_where(&self.layout),
                         present(names)
                     ),
                 });
@@ -461,6 +609,18 @@ impl<'a> CsvColumns<'a> {
     }
 }
 
+/// Where the column names come from, for messages.
+fn header_where(l: &Layout) -> String {
+    if l.headerless {
+        format!(
+            "among the columns of a file without a header (line {} is data; columns are named by position, `1`, `2`, ...)",
+            l.header.no
+        )
+    } else {
+        format!("in the header on line {}", l.header.no)
+    }
+}
+
 fn present(names: &[String]) -> String {
     names
         .iter()
@@ -490,8 +650,11 @@ struct Parsed {
     lines: usize,
     /// 0-based line in the batch of each row.
     row_line: Vec<u32>,
-    /// Each row's time, ns (empty for [`Timing::Rows`]).
+    /// Each row's time, ns (empty for [`Timing::Rows`]; for [`Timing::Steps`] filled from
+    /// `dt` once the batches before are summed).
     t: Vec<i64>,
+    /// Each row's time step, s ([`Timing::Steps`] only).
+    dt: Vec<f64>,
     /// Per wanted column, per row (NaN for an empty cell).
     v: Vec<Vec<f64>>,
     /// The first bad line; the rows before it are in the batch.
@@ -502,6 +665,7 @@ struct Parsed {
 fn stop(mut p: Parsed, e: LineError) -> Parsed {
     let n = p.row_line.len();
     p.t.truncate(n);
+    p.dt.truncate(n);
     for v in &mut p.v {
         v.truncate(n);
     }
@@ -554,7 +718,13 @@ impl CsvColumns<'_> {
             Timing::Seconds { col, to_s } => (Some(col), to_s, false),
             Timing::Stamps { col } => (Some(col), 1.0, true),
             Timing::Rows { .. } => (None, 1.0, false),
+            Timing::Steps { .. } => (None, 1.0, false),
         };
+        let steps = match self.timing {
+            Timing::Steps { col, to_s } => Some((col, to_s)),
+            _ => None,
+        };
+        p.dt.clear();
         let mut cells: Vec<&[u8]> = Vec::with_capacity(ncells + 1);
         let mut at = 0;
         let mut rel = 0usize;
@@ -612,19 +782,25 @@ impl CsvColumns<'_> {
             {
                 continue;
             }
-            cells.clear();
-            let mut from = 0;
-            for k in memchr::memchr_iter(delim, line) {
-                cells.push(&line[from..k]);
-                from = k + 1;
+            split_cells(line, delim, &mut cells);
+            if cells.is_empty() {
+                // A line of blanks in a whitespace-separated file.
+                continue;
             }
-            cells.push(&line[from..]);
             if cells.len() != ncells {
                 let l = String::from_utf8_lossy(line);
                 let (found, expected) = if unterminated && cells.len() < ncells {
                     (
                         format!("{} cells", cells.len()),
                         format!("{ncells} cells as in the header"),
+                    )
+                } else if self.layout.headerless {
+                    (
+                        format!("{} cells", cells.len()),
+                        format!(
+                            "{ncells} cells as in the first row (line {}; the file has no header)",
+                            self.layout.header.no
+                        ),
                     )
                 } else {
                     cell_count_problem(&l, cells.len(), ncells, delim as char)
@@ -673,12 +849,34 @@ impl CsvColumns<'_> {
                 };
                 p.t.push(ns);
             }
+            if let Some((sc, to_s)) = steps {
+                let cell = clean_bytes(cells[sc]);
+                match parse_num_bytes(cell, comma).map(|v| v * to_s) {
+                    Some(dt) if dt.is_finite() && dt >= 0.0 => p.dt.push(dt),
+                    _ => {
+                        return stop(
+                            p,
+                            err(
+                                this,
+                                Some(sc),
+                                format!("time step `{}`", quote(cell)),
+                                "a time step >= 0 (the time since the previous row)",
+                            ),
+                        );
+                    }
+                }
+            }
             for (k, &c) in cols.iter().enumerate() {
                 let cell = clean_bytes(cells[c]);
+                let parsed = if self.chainage[c] {
+                    parse_km_plus_m(cell).or_else(|| parse_num_bytes(cell, comma))
+                } else {
+                    parse_num_bytes(cell, comma)
+                };
                 let v = if cell.is_empty() {
                     f64::NAN
                 } else {
-                    match parse_num_bytes(cell, comma) {
+                    match parsed {
                         Some(v) => v,
                         None => {
                             let e = err(
@@ -692,14 +890,16 @@ impl CsvColumns<'_> {
                         }
                     }
                 };
-                if Some(c) == self.speed_col && !v.is_finite() && !cell.is_empty() {
+                // `NaN` in the speed column is no GPS update, as an empty cell (a
+                // whitespace-separated file has no empty cells).
+                if Some(c) == self.speed_col && v.is_infinite() {
                     return stop(
                         p,
                         err(
                             this,
                             Some(c),
                             format!("speed `{}`", quote(cell)),
-                            "a finite speed (leave the cell empty where the GPS had no update)",
+                            "a finite speed (leave the cell empty, or write `NaN`, where the GPS had no update)",
                         ),
                     );
                 }
@@ -909,8 +1109,8 @@ impl Feed<'_> {
 impl SignalFile for CsvColumns<'_> {
     fn format_name(&self) -> String {
         format!(
-            "CSV (`{}`-separated{})",
-            (self.layout.delim as char).escape_default(),
+            "CSV ({}-separated{})",
+            delimiter_name(self.layout.delim),
             if self.decimal_comma() {
                 ", decimal comma accepted"
             } else {
@@ -924,9 +1124,32 @@ impl SignalFile for CsvColumns<'_> {
     fn read(&self, wanted: &[usize], sink: &mut dyn PieceSink) -> Result<ReadEnd, IngestError> {
         let cols: Vec<usize> = wanted.iter().map(|&w| self.columns[w]).collect();
         let (tcol, stamps, rate_hz) = match self.timing {
-            Timing::Seconds { col, .. } => (Some(col), false, 0.0),
+            Timing::Seconds { col, .. } | Timing::Steps { col, .. } => (Some(col), false, 0.0),
             Timing::Stamps { col } => (Some(col), true, 0.0),
             Timing::Rows { rate_hz } => (None, false, rate_hz),
+        };
+        let stepped = matches!(self.timing, Timing::Steps { .. });
+        // The time so far of a file of time steps, s.
+        let mut elapsed = 0.0f64;
+        let mut sum_steps = |round: &mut [Parsed]| -> Result<(), IngestError> {
+            if !stepped {
+                return Ok(());
+            }
+            for p in round {
+                p.t.clear();
+                for &dt in &p.dt {
+                    elapsed += dt;
+                    let ns = elapsed * 1e9;
+                    if !(ns < 9.2e18) {
+                        return Err(IngestError::format(
+                            &self.source,
+                            "the time steps add up to more than 292 years",
+                        ));
+                    }
+                    p.t.push(ns.round() as i64);
+                }
+            }
+            Ok(())
         };
         let mut feed = Feed {
             source: &self.source,
@@ -964,6 +1187,7 @@ impl SignalFile for CsvColumns<'_> {
         let mut spare: Vec<Parsed> = Vec::new();
         let (first, mut cut) = batches(body, 0, per_round);
         let mut current = parse_round(&first, &mut spare);
+        sum_steps(&mut current)?;
         let mut fed_to = cut;
         feed.start_clock(&current)?;
         while !current.is_empty() {
@@ -992,6 +1216,7 @@ impl SignalFile for CsvColumns<'_> {
             spare = lend;
             spare.append(&mut current);
             current = next;
+            sum_steps(&mut current)?;
         }
         if feed.rows < 2 {
             return Err(IngestError::TooFewSamples {
@@ -1084,7 +1309,7 @@ mod tests {
         let e = CsvColumns::open(b"1,2\n", "x.csv", &cfg("t"))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("looks like data"), "{e}");
+        assert!(e.contains("file without a header"), "{e}");
     }
 
     #[test]
@@ -1126,5 +1351,131 @@ mod tests {
             )
         );
         assert_eq!(k.0[1], (0, vec![t0 + 1_250_000_000], vec![4.0]));
+    }
+
+    #[test]
+    fn whitespace_text_with_a_header_at_a_given_rate() {
+        let text = "x y z\n0.002 -0.364  9.874\n\t-0.093 -0.325 9.561\n";
+        let mut c = cfg("time_s");
+        c.rate_hz = Some(500.0);
+        let f = CsvColumns::open(text.as_bytes(), "x.txt", &c).unwrap();
+        assert_eq!(f.format_name(), "CSV (whitespace-separated)");
+        let names: Vec<&str> = f.signals().iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["x", "y", "z"]);
+        let mut k = Keep::default();
+        f.read(&[2, 0], &mut k).unwrap();
+        assert_eq!(k.0[0], (0, vec![0, 2_000_000], vec![9.874, 9.561]));
+        assert_eq!(k.0[1], (1, vec![0, 2_000_000], vec![0.002, -0.093]));
+    }
+
+    #[test]
+    fn a_headerless_table_has_columns_by_position() {
+        let text = "# phone log\n0.1 0.2 0.3 2\n0.4 0.5 0.6 2\n0.7 0.8 0.9 2\n";
+        let mut c = cfg("time_s");
+        c.rate_hz = Some(500.0);
+        let f = CsvColumns::open(text.as_bytes(), "p.txt", &c).unwrap();
+        let names: Vec<&str> = f.signals().iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["1", "2", "3", "4"]);
+        assert!(
+            f.properties()[0].1.contains("named by position"),
+            "{:?}",
+            f.properties()
+        );
+        let mut k = Keep::default();
+        f.read(&[1], &mut k).unwrap();
+        assert_eq!(k.0[0].2, [0.2, 0.5, 0.8]);
+        // A ragged row names its line and the first row's count.
+        let text = "0.1 0.2 0.3\n0.4 0.5 0.6\n0.7 0.8\n0.1 0.2 0.3\n";
+        let f = CsvColumns::open(text.as_bytes(), "p.txt", &c).unwrap();
+        let e = f.read(&[0], &mut Keep::default()).unwrap_err().to_string();
+        assert!(
+            e.contains("line 3")
+                && e.contains("2 cells")
+                && e.contains("3 cells as in the first row (line 1"),
+            "{e}"
+        );
+        // A map looking for a name gets told the columns are by position.
+        let e = CsvColumns::open(text.as_bytes(), "p.txt", &cfg("time_s"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("without a header") && e.contains("`1`, `2`, `3`"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_recording_cars_export_keeps_its_preamble_and_coordinates_as_metadata() {
+        let text = "\"Running Date\",\"24/10/2022 1:35:38 PM\"\n\"Location [km+m]\",\"Latitude\",\"Longitude\",\"Speed [km/h]\",\"C1 right [m/s^2]\"\n\"130+0663.25\",\"61.4978° N\",\"23.7610° E\",\"80.5\",\"0.25\"\n\"130+0663.50\",\"61.4978° N\",\"23.7610° E\",\"NaN\",\"NaN\"\n";
+        let mut c = cfg("time_s");
+        c.rate_hz = Some(4.0);
+        let f = CsvColumns::open(text.as_bytes(), "car.csv", &c).unwrap();
+        assert_eq!(
+            f.metadata(),
+            [(
+                "Running Date".to_string(),
+                "24/10/2022 1:35:38 PM".to_string()
+            )]
+        );
+        let names: Vec<&str> = f.signals().iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(
+            names,
+            ["Location [km+m]", "Speed [km/h]", "C1 right [m/s^2]"]
+        );
+        assert!(
+            f.properties()
+                .iter()
+                .any(|(k, v)| k.contains("`Latitude`") && v.contains("61.4978° N")),
+            "{:?}",
+            f.properties()
+        );
+        let mut k = Keep::default();
+        f.read(&[0, 1, 2], &mut k).unwrap();
+        assert_eq!(k.0[0].2, [130_663.25, 130_663.5]);
+        let acc = k.0.iter().find(|p| p.0 == 2).unwrap();
+        assert!(acc.2[0] == 0.25 && acc.2[1].is_nan());
+        // The speed's NaN is no GPS update.
+        let sp = k.0.iter().find(|p| p.0 == 1).unwrap();
+        assert_eq!(sp.2, [80.5]);
+        assert_eq!(super::parse_km_plus_m(b"130+0663.25"), Some(130_663.25));
+        assert_eq!(super::parse_km_plus_m(b"-0+0012.5"), Some(-12.5));
+        assert_eq!(super::parse_km_plus_m(b"1e3+5"), None);
+        assert_eq!(super::parse_km_plus_m(b"+5"), None);
+    }
+
+    #[test]
+    fn time_steps_are_summed_into_the_time() {
+        // A headerless phone log `ax ay az dt_ms`.
+        let text = "0.1 0.2 0.3 0\n0.4 0.5 0.6 2.5\n0.7 0.8 0.9 2.5\n1.0 1.1 1.2 5\n";
+        let mut c = cfg("time_s");
+        c.time_step_column = Some("4".into());
+        c.time_step_unit = Some("ms".into());
+        let f = CsvColumns::open(text.as_bytes(), "p.txt", &c).unwrap();
+        let names: Vec<&str> = f.signals().iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["1", "2", "3"]);
+        let mut k = Keep::default();
+        f.read(&[0], &mut k).unwrap();
+        // 400 Hz from the steps; the 5 ms step is one sample skipped (a gap).
+        assert_eq!(
+            k.0[0],
+            (0, vec![0, 2_500_000, 5_000_000], vec![0.1, 0.4, 0.7])
+        );
+        assert_eq!(k.0[1], (0, vec![10_000_000], vec![1.0]));
+        // A negative step names its line.
+        let f = CsvColumns::open(b"t a dt\n0 1 1\n0 1 -1\n", "p.txt", &{
+            let mut c = cfg("x");
+            c.time_step_column = Some("dt".into());
+            c
+        })
+        .unwrap();
+        let e = f.read(&[0], &mut Keep::default()).unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("time step `-1`"), "{e}");
+        // A missing step column is named with the columns there are.
+        let mut c = cfg("x");
+        c.time_step_column = Some("dt_ms".into());
+        let e = CsvColumns::open(b"a b\n1 2\n", "p.txt", &c)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`dt_ms`") && e.contains("`a`, `b`"), "{e}");
     }
 }

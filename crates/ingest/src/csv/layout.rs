@@ -2,7 +2,10 @@
 //! units row, the first data row.
 //!
 //! Lines are read from the start, blank lines and `#` comments skipped, up to the first *data
-//! line* (every non-empty cell a number or a timestamp) or [`SCAN_LINES`] lines. Of the lines
+//! line* (every non-empty cell a number, a timestamp, a `km+m` chainage or a `61.4978° N`
+//! coordinate) or [`SCAN_LINES`] lines. When the data line is the first line (no preamble, no
+//! header), the file is **headerless**: its columns are named by position, `1`, `2`, ...
+//! from 1, and every row must have as many cells as that first one. Else, of the lines
 //! before it:
 //! - the **header** is the first that names the four acceleration columns the channel map
 //!   looks for (a table's `source`, else the `*_column` keys and the defaults); when none does
@@ -19,7 +22,9 @@
 //! Text before the data that is not UTF-8 is read as Latin-1 (Windows exports write `m/s²`
 //! and `µs` so); the data rows must be ASCII or UTF-8.
 
-use super::read::{clean, detect_delimiter, parse_num};
+use super::read::{
+    clean, detect_table_delimiter, is_coordinate, parse_km_plus_m, parse_num, split_clean,
+};
 use super::time::parse_timestamp;
 use crate::IngestError;
 use bogieval_core::units;
@@ -33,7 +38,8 @@ pub(crate) struct Line {
     /// 1-based line number.
     pub no: usize,
     pub text: String,
-    /// Byte offset after the line.
+    /// Byte offset of the line's start (after a BOM) and after the line.
+    pub start: usize,
     pub end: usize,
 }
 
@@ -47,6 +53,10 @@ pub(crate) struct Layout {
     pub names: Vec<String>,
     /// Whether the header was found by the mapped names (else by the layout).
     pub by_names: bool,
+    /// The file has no header: its first line that is not a comment is data. The columns are
+    /// then named by position, `1`, `2`, ... (`header` is the first data line, whose cells
+    /// set the count every row must have).
+    pub headerless: bool,
     /// The units row and its cells, cleaned.
     pub units: Option<(Line, Vec<String>)>,
     /// Metadata before the header: (key, value), in file order, and the lines they span.
@@ -80,22 +90,24 @@ pub(crate) fn skipped(l: &str) -> bool {
 }
 
 fn cells(l: &str, delim: u8) -> Vec<String> {
-    l.split(delim as char)
-        .map(|c| clean(c).to_string())
-        .collect()
+    split_clean(l, delim)
 }
 
-/// Whether a line is data: every non-empty cell a number (a decimal comma with `;` or tab) or
-/// a timestamp, and at least one not empty.
+/// Whether a line is data: every non-empty cell a number (a decimal comma with `;` or tab), a
+/// timestamp, a `km+m` chainage or a coordinate with a degree sign (`61.4978° N`), and at
+/// least one a number, a timestamp or a chainage.
 fn is_data(l: &str) -> bool {
-    let delim = detect_delimiter(l);
-    let comma = delim != b',';
+    let delim = detect_table_delimiter(l);
+    let comma = delim == b';' || delim == b'\t';
     let mut any = false;
-    for c in l.split(delim as char).map(clean) {
-        if c.is_empty() {
+    for c in cells(l, delim) {
+        if c.is_empty() || is_coordinate(&c) {
             continue;
         }
-        if parse_num(c, comma).is_none() && parse_timestamp(c.as_bytes()).is_none() {
+        if parse_num(&c, comma).is_none()
+            && parse_timestamp(c.as_bytes()).is_none()
+            && parse_km_plus_m(c.as_bytes()).is_none()
+        {
             return false;
         }
         any = true;
@@ -136,12 +148,15 @@ pub(crate) fn names_any(cell: &str, names: &[String]) -> bool {
 }
 
 /// Find the parts of `bytes` (see the module docs). `accel_names` are the names the map looks
-/// each of the four accelerations up by; `expected` lists the columns for messages.
+/// each of the four accelerations up by; `expected` lists the columns for messages. `lenient`
+/// (for `inspect`, which describes what it can): lines above the data of which none is shaped
+/// like it are all metadata, and the table is read as headerless instead of refused.
 pub(crate) fn find(
     bytes: &[u8],
     source: &str,
     accel_names: &[Vec<String>; 4],
     expected: &str,
+    lenient: bool,
 ) -> Result<Layout, IngestError> {
     let mut at = 0;
     let mut no = 0;
@@ -149,6 +164,11 @@ pub(crate) fn find(
     let mut data: Option<Line> = None;
     while let Some((raw, next)) = next_line(bytes, at) {
         no += 1;
+        let start = if no == 1 && raw.starts_with("\u{feff}".as_bytes()) {
+            at + 3
+        } else {
+            at
+        };
         at = next;
         let text = match std::str::from_utf8(raw) {
             Ok(t) => t.to_string(),
@@ -168,6 +188,7 @@ pub(crate) fn find(
         let line = Line {
             no,
             text,
+            start,
             end: next,
         };
         if is_data(&line.text) {
@@ -179,28 +200,22 @@ pub(crate) fn find(
             break;
         }
     }
-    if before.is_empty() {
-        return Err(match data {
-            None if no == 0 => {
+    if before.is_empty() || lenient {
+        let Some(d) = data.clone() else {
+            return Err(if no == 0 {
                 IngestError::format(source, "empty file: expected a header row and data rows")
-            }
-            None => IngestError::format(
-                source,
-                "no header row: the file holds only comments or blank lines",
-            ),
-            Some(d) => IngestError::Text {
-                file: source.to_string(),
-                line: d.no,
-                column: None,
-                found: format!(
-                    "no header row (`{}` looks like data)",
-                    super::read::short(&d.text)
-                ),
-                expected: format!("a header naming the columns {expected}"),
-            },
-        });
+            } else {
+                IngestError::format(
+                    source,
+                    "no header row: the file holds only comments or blank lines",
+                )
+            });
+        };
+        if before.is_empty() {
+            return Ok(headerless(d, Vec::new()));
+        }
     }
-    let split = |l: &Line| cells(&l.text, detect_delimiter(&l.text));
+    let split = |l: &Line| cells(&l.text, detect_table_delimiter(&l.text));
     // By the mapped names.
     let named = before.iter().position(|l| {
         let c = split(l);
@@ -223,6 +238,11 @@ pub(crate) fn find(
                 .find(|&i| data_cells.is_none_or(|n| split(&before[i]).len() == n));
             match shaped {
                 Some(i) => i,
+                None if lenient => {
+                    let d = data.expect("no data line means every line fits");
+                    let metadata = before.iter().map(|l| key_value(&l.text)).collect();
+                    return Ok(headerless(d, metadata));
+                }
                 None => {
                     let d = data.as_ref().expect("no data line means every line fits");
                     let (a, b) = (before[0].no, before[before.len() - 1].no);
@@ -250,7 +270,13 @@ pub(crate) fn find(
         }
     };
     let header = before[header_at].clone();
-    let delim = detect_delimiter(&header.text);
+    // The header's delimiter, unless it is a one-cell line (then the data's).
+    let mut delim = detect_table_delimiter(&header.text);
+    if let Some(d) = &data
+        && cells(&header.text, delim).len() == 1
+    {
+        delim = detect_table_delimiter(&d.text);
+    }
     let names = cells(&header.text, delim);
     let units = before
         .get(header_at + 1)
@@ -262,8 +288,9 @@ pub(crate) fn find(
         .collect();
     Ok(Layout {
         delim,
-        decimal_comma: delim != b',',
+        decimal_comma: delim == b';' || delim == b'\t',
         by_names: named.is_some(),
+        headerless: false,
         body: last_before.end.min(bytes.len()),
         body_after_line: last_before.no,
         first_data: data.map(|d| cells(&d.text, delim)),
@@ -272,6 +299,26 @@ pub(crate) fn find(
         units,
         metadata,
     })
+}
+
+/// The layout of a table without a header from its first data line `d`: the columns by
+/// position, from 1.
+fn headerless(d: Line, metadata: Vec<(String, String)>) -> Layout {
+    let delim = detect_table_delimiter(&d.text);
+    let first = cells(&d.text, delim);
+    Layout {
+        delim,
+        decimal_comma: delim == b';' || delim == b'\t',
+        by_names: false,
+        headerless: true,
+        names: (1..=first.len()).map(|i| i.to_string()).collect(),
+        units: None,
+        metadata,
+        body: d.start,
+        body_after_line: d.no - 1,
+        first_data: Some(first),
+        header: d,
+    }
 }
 
 /// The sample rate a metadata item gives, Hz: `Sample rate`, `Sampling rate`, `Samplerate`,
@@ -340,7 +387,7 @@ mod tests {
     #[test]
     fn preamble_header_units() {
         let text = "DIAdem export\r\nSample rate;2048 Hz\r\nStart: 2025-06-15 10:00:00\r\n\r\nTime;AB1_Z;AB2_Z;BF1_Z;BF2_Z;Speed\r\n# units\r\ns;m/s^2;m/s^2;g;g;km/h\r\n0;0,5;1;2;3;\r\n";
-        let l = find(text.as_bytes(), "x.csv", &names(), "...").unwrap();
+        let l = find(text.as_bytes(), "x.csv", &names(), "...", false).unwrap();
         assert!(l.by_names);
         assert_eq!(l.header.no, 5);
         assert_eq!(l.names[1], "AB1_Z");
@@ -363,7 +410,7 @@ mod tests {
     #[test]
     fn by_layout_when_the_names_are_not_there() {
         let text = "Test;run 7\nTime;A;B\n[s];[g];[g]\n0;1;2\n";
-        let l = find(text.as_bytes(), "x.csv", &names(), "...").unwrap();
+        let l = find(text.as_bytes(), "x.csv", &names(), "...", false).unwrap();
         assert!(!l.by_names);
         assert_eq!(l.header.no, 2);
         assert_eq!(l.units.unwrap().0.no, 3);
@@ -372,29 +419,27 @@ mod tests {
 
     #[test]
     fn what_is_refused() {
-        let e = find(b"", "x.csv", &names(), "a, b")
+        let e = find(b"", "x.csv", &names(), "a, b", false)
             .unwrap_err()
             .to_string();
         assert_eq!(e, "x.csv: empty file: expected a header row and data rows");
-        let e = find(b"# c\n\n", "x.csv", &names(), "a, b")
+        let e = find(b"# c\n\n", "x.csv", &names(), "a, b", false)
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("no header row: the file holds only comments"),
             "{e}"
         );
-        let e = find(b"1;2\n3;4\n", "x.csv", &names(), "a, b")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("line 1: no header row (`1;2` looks like data)"),
-            "{e}"
-        );
+        // A first row of numbers: no header, the columns by position.
+        let l = find(b"# c\n1;2\n3;4\n", "x.csv", &names(), "a, b", false).unwrap();
+        assert!(l.headerless && l.names == ["1", "2"] && l.header.no == 2);
+        assert_eq!(l.body, 4);
         let e = find(
             b"Sample rate;2048\nStart;now\n1;2;3\n",
             "x.csv",
             &names(),
             "a, b",
+            false,
         )
         .unwrap_err()
         .to_string();
@@ -402,6 +447,16 @@ mod tests {
             e.contains("line 3: no header row above the data: lines 1-2 hold no row of 3 cells"),
             "{e}"
         );
+        // For `inspect`: the lines above are metadata, the table headerless.
+        let l = find(
+            b"Sample rate;2048\nStart;now\n1;2;3\n",
+            "x.csv",
+            &names(),
+            "a, b",
+            true,
+        )
+        .unwrap();
+        assert!(l.headerless && l.names.len() == 3 && l.metadata.len() == 2);
     }
 
     #[test]

@@ -6,9 +6,14 @@
 //! rate;2048`, `Start;2025-06-15 10:00:00`, a test's name), the header row (found by the
 //! column names the map looks for), a units row (`s;g;g;g;g;km/h`), data rows. Lines starting
 //! with `#` and blank lines are skipped anywhere. The delimiter is detected from the header:
-//! tab if it has one, else `;` if it has one, else `,`. With `;` or tab a decimal comma is
-//! accepted (`0,125`); with `,` it cannot be told from the delimiter, so a row with more cells
-//! than the header is refused as ambiguous. A UTF-8 BOM and CRLF line ends are accepted.
+//! tab if it has one, else `;` if it has one, else `,` if it has one, else whitespace (runs of
+//! spaces or tabs, as loggers write `x y z`) when it has a space between cells. With `;` or
+//! tab a decimal comma is accepted (`0,125`); with `,` it cannot be told from the delimiter,
+//! so a row with more cells than the header is refused as ambiguous. A UTF-8 BOM and CRLF
+//! line ends are accepted. A file whose first line is data has no header: its columns are
+//! named by position, `1`, `2`, ... from 1. Cells may be double-quoted (`"C1 right [g]"`);
+//! a column of coordinates with a degree sign (`61.4978° N`) is kept as metadata, not read; a
+//! column of `km+m` chainages (`130+0663.25` = 130,663.25 m) is read as metres.
 //!
 //! Time (`csv/time.rs`): a time column in s (or the unit its units row gives), or timestamps
 //! (`2025-06-15 10:00:00.000488`, ISO 8601), or none with a sample rate from

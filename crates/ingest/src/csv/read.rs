@@ -32,6 +32,113 @@ pub(crate) fn detect_delimiter(header: &str) -> u8 {
     }
 }
 
+/// The delimiter value that stands for whitespace: cells split by runs of spaces or tabs.
+pub(crate) const WHITESPACE: u8 = b' ';
+
+/// Pick a recording's delimiter from a line: [`detect_delimiter`]'s `\t`, `;` or `,` when the
+/// line has one, else [`WHITESPACE`] when it has a space between two cells (`x y z`,
+/// `0.002 -0.364 9.874`), else `,` (one cell). Only the recording reader splits by
+/// whitespace; GPS and geometry files keep [`detect_delimiter`].
+pub(crate) fn detect_table_delimiter(line: &str) -> u8 {
+    if line.contains(['\t', ';', ',']) {
+        return detect_delimiter(line);
+    }
+    if line.trim().contains(' ') {
+        WHITESPACE
+    } else {
+        b','
+    }
+}
+
+/// The cells of `line` split by `delim`; with [`WHITESPACE`] by runs of spaces and tabs,
+/// leading and trailing ones ignored, a double-quoted cell kept whole (`"C1 right [g]"`).
+pub(crate) fn split_cells<'a>(line: &'a [u8], delim: u8, cells: &mut Vec<&'a [u8]>) {
+    cells.clear();
+    if delim != WHITESPACE {
+        let mut from = 0;
+        for k in memchr::memchr_iter(delim, line) {
+            cells.push(&line[from..k]);
+            from = k + 1;
+        }
+        cells.push(&line[from..]);
+        return;
+    }
+    let blank = |c: u8| c == b' ' || c == b'\t';
+    let mut i = 0;
+    while i < line.len() {
+        while i < line.len() && blank(line[i]) {
+            i += 1;
+        }
+        if i == line.len() {
+            break;
+        }
+        let start = i;
+        if line[i] == b'"' {
+            i += 1;
+            while i < line.len() && line[i] != b'"' {
+                i += 1;
+            }
+            i = (i + 1).min(line.len());
+        }
+        while i < line.len() && !blank(line[i]) {
+            i += 1;
+        }
+        cells.push(&line[start..i]);
+    }
+}
+
+/// [`split_cells`] on text, each cell [`clean`]ed.
+pub(crate) fn split_clean(line: &str, delim: u8) -> Vec<String> {
+    let mut cells = Vec::new();
+    split_cells(line.as_bytes(), delim, &mut cells);
+    cells
+        .iter()
+        .map(|c| clean(std::str::from_utf8(c).unwrap_or_default()).to_string())
+        .collect()
+}
+
+/// The delimiter as named in messages and in the format's name.
+pub(crate) fn delimiter_name(delim: u8) -> String {
+    if delim == WHITESPACE {
+        "whitespace".to_string()
+    } else {
+        format!("`{}`", (delim as char).escape_default())
+    }
+}
+
+/// A chainage cell in the `km+m` notation of track-recording cars (`130+0663.25` =
+/// 130 km + 663.25 m = 130,663.25 m; `-0+0012.5` = -12.5 m), as metres.
+pub(crate) fn parse_km_plus_m(cell: &[u8]) -> Option<f64> {
+    let (neg, c) = match cell.first() {
+        Some(b'-') => (true, &cell[1..]),
+        _ => (false, cell),
+    };
+    let k = c.iter().position(|&b| b == b'+')?;
+    let (km, m) = (&c[..k], &c[k + 1..]);
+    if km.is_empty() || !km.iter().all(u8::is_ascii_digit) {
+        return None;
+    }
+    if m.first().is_none_or(|b| !b.is_ascii_digit()) {
+        return None;
+    }
+    let km: f64 = std::str::from_utf8(km).ok()?.parse().ok()?;
+    let m = parse_num_bytes(m, false)?;
+    if !(m.is_finite() && m >= 0.0) {
+        return None;
+    }
+    let v = km * 1000.0 + m;
+    Some(if neg { -v } else { v })
+}
+
+/// Whether a cell is a geographic coordinate written with a degree sign and a hemisphere
+/// (`61.4978° N`, `23°45.6' E`, `N 61.4978°`): kept as metadata, never read as data.
+pub(crate) fn is_coordinate(cell: &str) -> bool {
+    let c = cell.trim();
+    c.contains('\u{b0}')
+        && (c.ends_with(['N', 'S', 'E', 'W']) || c.starts_with(['N', 'S', 'E', 'W']))
+        && c.chars().any(|ch| ch.is_ascii_digit())
+}
+
 /// What is wrong with a row of `cells` cells where the header has `expected`, with a hint at
 /// the likely cause (found, expected).
 pub(crate) fn cell_count_problem(

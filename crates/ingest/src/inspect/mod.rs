@@ -1,7 +1,9 @@
 //! `bogieval inspect`: what a recording file holds (format, start, duration, every signal with
 //! its rate, unit, sample count and value range) and a suggested `[channels]` map.
 //!
-//! Formats of named signals (and CSV, column by column) are read through
+//! A CSV or whitespace table is described whatever a read would refuse (`inspect/table.rs`):
+//! with no time column and no rate, row by row with what is missing; up to a bad row, with
+//! the line named. Formats of named signals (and CSV, column by column) are read through
 //! [`SignalFile`] in one pass, keeping only counts and extremes, so memory does not grow with
 //! the file; bogieval's own MCAP layout is read message by message (`inspect/blocks.rs`). Values are
 //! shown in the file's own units (as written, before any map); times in s from the file's
@@ -16,11 +18,11 @@
 
 mod blocks;
 pub mod suggest;
+mod table;
 
 use super::IngestError;
 use super::assemble::map::trim_rate;
 use super::clock::format_utc_ns;
-use super::csv::columns::CsvColumns;
 use super::registry::{self, Format, McapRoute};
 use super::source::{Piece, PieceSink, SignalFile, SignalInfo};
 use bogieval_core::config::Config;
@@ -351,8 +353,7 @@ pub fn inspect_path(path: &Path, cfg: &Config) -> Result<Inspection, IngestError
         },
         Format::Csv => {
             let upto = |u: usize| super::release_pages(&map, u);
-            let f = CsvColumns::open(&map, &source, &cfg.channels)?.releasing(&upto);
-            inspect_signals_releasing(&f, &source, cfg, &|| {})
+            table::inspect_table(&map, &source, cfg, &upto)
         }
         Format::Signals(fmt) => {
             let f = (fmt.open)(&map, &source, Some(&release_upto))?;
