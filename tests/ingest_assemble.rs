@@ -59,6 +59,8 @@ fn map(source: &str) -> Option<ChannelMap> {
         field: None,
         unit: None,
         sign: 1.0,
+        mean_of: Vec::new(),
+        signs: Vec::new(),
     })
 }
 
@@ -259,6 +261,8 @@ fn units_from_the_file_and_their_errors() {
             field: None,
             unit: Some("g".into()),
             sign: 1.0,
+            mean_of: Vec::new(),
+            signs: Vec::new(),
         });
         match n {
             0 => cfg.channels.axle1 = m,

@@ -188,10 +188,12 @@ fn route_with(bytes: &[u8], cfg: &ChannelsConfig, generic: Option<OpenFn>) -> Mc
     let Some(open) = generic else {
         return McapRoute::Blocks;
     };
-    if Quantity::ALL
-        .iter()
-        .any(|&q| cfg.map(q).is_some_and(|m| m.field.is_some()))
-    {
+    if Quantity::ALL.iter().any(|&q| {
+        cfg.map(q)
+            .is_some_and(|m| m.field.is_some() || m.mean_of.len() > 1)
+    }) {
+        // A `field`, or a channel as the mean of several topics: signals by the schema,
+        // through the assembler.
         return McapRoute::Signals(open);
     }
     let named: Vec<(Quantity, String)> = Quantity::ALL
@@ -381,6 +383,8 @@ mod tests {
             field: None,
             unit: None,
             sign: 1.0,
+            mean_of: Vec::new(),
+            signs: Vec::new(),
         });
         assert_eq!(
             routes(&one_topic("/imu", "cdr", b"\x00"), &mapped),

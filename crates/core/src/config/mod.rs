@@ -485,8 +485,12 @@ impl Quantity {
 /// unit = "g"                        # else the file's own unit metadata, else m/s^2 (km/h)
 /// sign = -1                         # a sensor mounted upside down
 /// ```
+///
+/// An acceleration may be the mean of several signals, sample by sample (the right and left
+/// axle-box of one axle: the model is planar): `source = ["C1 right", "C1 left"]`, with
+/// `sign` one number for all or a list with one per signal.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "RawChannelMap", into = "RawChannelMap")]
 pub struct ChannelMap {
     /// The signal's name in the file: MCAP topic, TDMS `group/channel`, MDF4 channel name
     /// (`group/channel` where a name repeats), CSV column header.
@@ -499,13 +503,81 @@ pub struct ChannelMap {
     /// unit metadata; without either, m/s^2 for accelerations and km/h for speed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
-    /// +1, or -1 for a sensor mounted upside down (accelerations only).
-    #[serde(default = "plus_one")]
+    /// +1, or -1 for a sensor mounted upside down (accelerations only); for a mean with a
+    /// list of signs, 1.
     pub sign: f64,
+    /// The signals a channel is the mean of, when `source` is a list (`source` is then the
+    /// first); empty for one signal.
+    pub mean_of: Vec<String>,
+    /// One sign per signal of `mean_of`, when `sign` is a list; empty otherwise (`sign` then
+    /// applies to every signal).
+    pub signs: Vec<f64>,
 }
 
-fn plus_one() -> f64 {
-    1.0
+/// A channel map as written: `source` and `sign` one value or a list.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawChannelMap {
+    source: OneOrMany<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    field: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    unit: Option<String>,
+    #[serde(default = "plus_one")]
+    sign: OneOrMany<f64>,
+}
+
+/// One value, or a list of them.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(untagged)]
+enum OneOrMany<T> {
+    One(T),
+    Many(Vec<T>),
+}
+
+fn plus_one() -> OneOrMany<f64> {
+    OneOrMany::One(1.0)
+}
+
+impl From<RawChannelMap> for ChannelMap {
+    fn from(r: RawChannelMap) -> ChannelMap {
+        let (source, mean_of) = match r.source {
+            OneOrMany::One(s) => (s, Vec::new()),
+            // An empty list keeps an empty `source`, which validation refuses.
+            OneOrMany::Many(v) => (v.first().cloned().unwrap_or_default(), v),
+        };
+        let (sign, signs) = match r.sign {
+            OneOrMany::One(s) => (s, Vec::new()),
+            OneOrMany::Many(v) => (1.0, v),
+        };
+        ChannelMap {
+            source,
+            field: r.field,
+            unit: r.unit,
+            sign,
+            mean_of,
+            signs,
+        }
+    }
+}
+
+impl From<ChannelMap> for RawChannelMap {
+    fn from(m: ChannelMap) -> RawChannelMap {
+        RawChannelMap {
+            source: if m.mean_of.is_empty() {
+                OneOrMany::One(m.source)
+            } else {
+                OneOrMany::Many(m.mean_of)
+            },
+            field: m.field,
+            unit: m.unit,
+            sign: if m.signs.is_empty() {
+                OneOrMany::One(m.sign)
+            } else {
+                OneOrMany::Many(m.signs)
+            },
+        }
+    }
 }
 
 impl ChannelsConfig {
@@ -517,6 +589,17 @@ impl ChannelsConfig {
             Quantity::Accel(Channel::Frame1) => self.frame1.as_ref(),
             Quantity::Accel(Channel::Frame2) => self.frame2.as_ref(),
             Quantity::Speed => self.speed.as_ref(),
+        }
+    }
+
+    /// The `[channels.<name>]` table of a quantity, to set.
+    pub fn map_mut(&mut self, q: Quantity) -> &mut Option<ChannelMap> {
+        match q {
+            Quantity::Accel(Channel::Axle1) => &mut self.axle1,
+            Quantity::Accel(Channel::Axle2) => &mut self.axle2,
+            Quantity::Accel(Channel::Frame1) => &mut self.frame1,
+            Quantity::Accel(Channel::Frame2) => &mut self.frame2,
+            Quantity::Speed => &mut self.speed,
         }
     }
 

@@ -114,6 +114,41 @@ fn validate_map(q: super::Quantity, m: &super::ChannelMap) -> Result<(), ConfigE
             ));
         }
     }
+    if !m.mean_of.is_empty() {
+        if let super::Quantity::Speed = q {
+            return Err(invalid(
+                &format!("{table}.source"),
+                format!("{:?}", m.mean_of),
+                "one signal's name (a mean of several signals is for accelerations)",
+            ));
+        }
+        if let Some(n) = m.mean_of.iter().find(|n| n.trim().is_empty()) {
+            return Err(invalid(
+                &format!("{table}.source"),
+                format!("{n:?}"),
+                "a list of the signals' names, none empty",
+            ));
+        }
+    }
+    if !m.signs.is_empty() {
+        let n = m.mean_of.len().max(1);
+        if m.signs.len() != n || m.mean_of.is_empty() {
+            return Err(invalid(
+                &format!("{table}.sign"),
+                format!("{:?}", m.signs),
+                &format!(
+                    "one sign, or a list of {n} (one per signal of `source`) when `source` is a list"
+                ),
+            ));
+        }
+        if let Some(s) = m.signs.iter().find(|&&s| s != 1.0 && s != -1.0) {
+            return Err(invalid(
+                &format!("{table}.sign"),
+                s,
+                "1 or -1 (-1 for a sensor mounted upside down), for each signal",
+            ));
+        }
+    }
     let sign_ok = match q {
         super::Quantity::Speed => m.sign == 1.0,
         super::Quantity::Accel(_) => m.sign == 1.0 || m.sign == -1.0,

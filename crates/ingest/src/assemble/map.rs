@@ -394,6 +394,26 @@ pub fn lookup(
     Err(not_found(source, signals, q, &looked_for, q.name()))
 }
 
+/// One acceleration under `cfg`'s table for it (one `source`): a signal of a mean
+/// (`assemble/mean.rs`), resolved as a channel of its own.
+pub(crate) fn resolve_one(
+    signals: &[SignalInfo],
+    cfg: &ChannelsConfig,
+    q: Quantity,
+    source: &str,
+) -> Result<Resolved, IngestError> {
+    let i = lookup(signals, cfg, q, source)?
+        .ok_or_else(|| IngestError::format(source, format!("no signal for {}", table(q))))?;
+    let m = cfg.map(q);
+    let (unit, f, unit_from) = unit_of(source, q, &signals[i], m, cfg)?;
+    Ok(Resolved {
+        signal: i,
+        unit,
+        unit_from,
+        factor: f * m.map_or(1.0, |m| m.sign),
+    })
+}
+
 /// Resolve the channel map of `cfg` against the signals of file `source`.
 pub fn resolve(
     signals: &[SignalInfo],

@@ -34,6 +34,7 @@
 
 mod collect;
 pub mod map;
+mod mean;
 pub mod resample;
 
 pub use collect::Collector;
@@ -68,6 +69,19 @@ pub fn read(
     cfg: &Config,
     strict: bool,
 ) -> Result<Recording, IngestError> {
+    // A channel that is the mean of several signals: one more signal of the file.
+    if let Some((f, cfg)) = mean::wrap(file, cfg, source)? {
+        return read_plain(&f, source, &cfg, strict);
+    }
+    read_plain(file, source, cfg, strict)
+}
+
+fn read_plain(
+    file: &dyn SignalFile,
+    source: &str,
+    cfg: &Config,
+    strict: bool,
+) -> Result<Recording, IngestError> {
     let plan = map::resolve(file.signals(), &cfg.channels, source)?;
     let mut out = Collector::with_expected(expected_len(file, &plan));
     let (end, t0) = match run(file, &plan, source, cfg, strict, None, &mut out) {
@@ -89,6 +103,21 @@ pub fn read(
 /// a memory-mapped file can give its pages back there, since the format readers do not say
 /// which bytes they are done with.
 pub fn stream(
+    file: &dyn SignalFile,
+    source: &str,
+    cfg: &Config,
+    strict: bool,
+    sink: &mut dyn RecordingSink,
+    release: &dyn Fn(),
+) -> Result<StreamEnd, NotStreamed> {
+    match mean::wrap(file, cfg, source) {
+        Ok(Some((f, cfg))) => stream_plain(&f, source, &cfg, strict, sink, release),
+        Ok(None) => stream_plain(file, source, cfg, strict, sink, release),
+        Err(_) => Err(NotStreamed("the channel map does not resolve")),
+    }
+}
+
+fn stream_plain(
     file: &dyn SignalFile,
     source: &str,
     cfg: &Config,

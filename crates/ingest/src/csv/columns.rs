@@ -1140,7 +1140,7 @@ impl SignalFile for CsvColumns<'_> {
                 for &dt in &p.dt {
                     elapsed += dt;
                     let ns = elapsed * 1e9;
-                    if !(ns < 9.2e18) {
+                    if ns >= 9.2e18 {
                         return Err(IngestError::format(
                             &self.source,
                             "the time steps add up to more than 292 years",
