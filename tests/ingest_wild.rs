@@ -74,6 +74,117 @@ fn a_headerless_table_with_time_steps_gives_the_truth() {
 }
 
 #[test]
+fn a_recording_cars_export_sampled_by_distance_gives_the_truth() {
+    let cfg = map_of("car_export.csv");
+    mean_rms_as_the_truth("car_export.csv", &cfg, 0.02);
+    let rec = read_recording(&dir().join("car_export.csv"), &cfg, &ReadOptions::default()).unwrap();
+    // One row every 0.25 m at 117 km/h: 130 rows a second, the grid's rate.
+    assert_eq!(rec.sample_rate_hz, 130.0);
+    let note = rec
+        .warnings
+        .iter()
+        .find(|w| w.contains("sampled by distance"))
+        .unwrap_or_else(|| panic!("{:?}", rec.warnings));
+    assert!(
+        note.contains("one row every 0.25 m") && note.contains("130 Hz"),
+        "{note}"
+    );
+    assert!(
+        rec.warnings
+            .iter()
+            .any(|w| w.contains("axle1 is the mean of 2 signals"))
+    );
+}
+
+#[test]
+fn distance_sampling_refuses_what_it_cannot_read() {
+    let tmp = tempfile::tempdir().unwrap();
+    let head = "d,v,a1,a2,f1,f2\n";
+    let cfg = || {
+        let mut c = Config::default();
+        c.channels.distance_column = Some("d".into());
+        c.channels.speed_column = "v".into();
+        for (q, n) in [
+            ("axle1", "a1"),
+            ("axle2", "a2"),
+            ("frame1", "f1"),
+            ("frame2", "f2"),
+        ] {
+            let m = Some(bogieval::config::ChannelMap {
+                source: n.into(),
+                field: None,
+                unit: None,
+                sign: 1.0,
+                mean_of: Vec::new(),
+                signs: Vec::new(),
+            });
+            match q {
+                "axle1" => c.channels.axle1 = m,
+                "axle2" => c.channels.axle2 = m,
+                "frame1" => c.channels.frame1 = m,
+                _ => c.channels.frame2 = m,
+            }
+        }
+        c
+    };
+    let err = |rows: &str| {
+        let p = tmp.path().join("d.csv");
+        std::fs::write(&p, format!("{head}{rows}")).unwrap();
+        read_recording(&p, &cfg(), &ReadOptions::default())
+            .unwrap_err()
+            .to_string()
+    };
+    // Backwards: the line named, with the hint.
+    let e = err("0,100,1,1,1,1\n0.25,100,1,1,1,1\n0.5,100,1,1,1,1\n0.25,100,1,1,1,1\n");
+    assert!(
+        e.contains("line 5") && e.contains("the distance goes backwards") && e.contains("split it"),
+        "{e}"
+    );
+    // Too coarse for a 3 m wavelength.
+    let e = err("0,100,1,1,1,1\n1.5,100,1,1,1,1\n3,100,1,1,1,1\n");
+    assert!(
+        e.contains("every 1.5 m") && e.contains("1 m or less"),
+        "{e}"
+    );
+    // Standing still.
+    let e = err("0,100,1,1,1,1\n0.25,0,1,1,1,1\n0.5,0,1,1,1,1\n");
+    assert!(e.contains("line 3") && e.contains("a speed > 0"), "{e}");
+    // A run against the chainage is read like one along it.
+    let p = tmp.path().join("down.csv");
+    let rows: String = (0..4000)
+        .map(|k| format!("{},100,1,1,1,1\n", 5000.0 - 0.25 * k as f64))
+        .collect();
+    std::fs::write(&p, format!("{head}{rows}")).unwrap();
+    let rec = read_recording(&p, &cfg(), &ReadOptions::default()).unwrap();
+    // 100 km/h over 0.25 m: 111.1 rows a second, the grid at 112 Hz.
+    assert_eq!(rec.sample_rate_hz, 112.0);
+    assert!(
+        (rec.duration_s() - 999.75 / (100.0 / 3.6)).abs() < 0.01,
+        "{}",
+        rec.duration_s()
+    );
+    // A km column and a metre column: across the km boundary.
+    let p = tmp.path().join("km.csv");
+    let rows: String = (0..4000)
+        .map(|k| {
+            let x = 130_500.0 + 0.25 * k as f64;
+            let km = (x / 1000.0).floor();
+            format!("{km},{},100,1,1,1,1\n", x - km * 1000.0)
+        })
+        .collect();
+    std::fs::write(&p, format!("km,d,v,a1,a2,f1,f2\n{rows}")).unwrap();
+    let mut c = cfg();
+    c.channels.distance_km_column = Some("km".into());
+    let rec = read_recording(&p, &c, &ReadOptions::default()).unwrap();
+    assert_eq!(rec.sample_rate_hz, 112.0);
+    assert!(
+        (rec.duration_s() - 999.75 / (100.0 / 3.6)).abs() < 0.01,
+        "{}",
+        rec.duration_s()
+    );
+}
+
+#[test]
 fn the_command_line_reads_whitespace_text_with_rate() {
     let out = Command::new(env!("CARGO_BIN_EXE_bogieval"))
         .arg("sequences")
@@ -160,6 +271,9 @@ fn inspect_describes_a_recording_cars_export() {
             ("C1 vasen [m/s^2]", Some("m/s^2")),
             ("C2 teli [m/s^2]", Some("m/s^2")),
             ("C3 kori [m/s^2]", Some("m/s^2")),
+            ("C4 oikea [m/s^2]", Some("m/s^2")),
+            ("C4 vasen [m/s^2]", Some("m/s^2")),
+            ("C5 teli [m/s^2]", Some("m/s^2")),
         ]
     );
     let rows = 7799;

@@ -23,12 +23,14 @@ formatting (not bogieval's writer):
   `,`-separated quoted cells, one row every 0.25 m of distance (not of time): the location in
   `km+m` (`130+0663.25`), latitude and longitude with `° N` / `° E`, the speed in km/h on
   every row, the right and left axle-box of axle 1 (C1: the fixture's axle 1 plus and minus
-  a tenth of its axle 2, so their mean is axle 1), the bogie (C2: the fixture's frame 1) and
-  the car body (C3: a fifth of frame 2, `NaN` over 50 m where the channel was off). The
-  fixture's signals are anti-aliased before they are sampled at 0.25 m (7.69 ms at 117
-  km/h, 130 Hz): a Blackman-windowed sinc low-pass at 45 Hz, 129 taps at 500 Hz, evaluated
-  at each row's time. Reading it needs `[channels] distance_column` (not built yet); its
-  map is not written, `inspect` describes it.
+  a tenth of its axle 2, so their mean is axle 1), the bogie (C2: the fixture's frame 1),
+  the car body (C3: a fifth of frame 2, `NaN` over 50 m where the channel was off), and,
+  since a reading needs all four of bogieval's channels until a subset is accepted, the
+  right and left axle-box of axle 2 (C4, the same way) and the bogie over axle 2 (C5: frame
+  2). The fixture's signals are anti-aliased before they are sampled at 0.25 m (7.69 ms at
+  117 km/h, 130 Hz): a Blackman-windowed sinc low-pass at 45 Hz, 129 taps at 500 Hz,
+  evaluated at each row's time. Its map (`car_export.toml`) reads it by distance, each axle
+  as the mean of its right and left axle-box.
 """
 import math
 import os
@@ -153,7 +155,8 @@ def car_export(rows):
         '"Running Date","24/10/2022 1:35:38 PM"',
         ",".join(q(h) for h in ["Sijainti [km+m]", "Leveysaste", "Pituusaste", "Nopeus [km/h]",
                                 "C1 oikea [m/s^2]", "C1 vasen [m/s^2]", "C2 teli [m/s^2]",
-                                "C3 kori [m/s^2]"]),
+                                "C3 kori [m/s^2]", "C4 oikea [m/s^2]", "C4 vasen [m/s^2]",
+                                "C5 teli [m/s^2]"]),
     ]
     off_from, off_to = int(600 / dx), int(650 / dx)
     for k in range(n):
@@ -166,10 +169,25 @@ def car_export(rows):
         lon = f"{23.760950 + k * dx * 1.8e-6:.6f}\u00b0 E"
         body = "NaN" if off_from <= k < off_to else f"{0.2 * f2:.4f}"
         cells = [loc, lat, lon, f"{v_kmh:.1f}", f"{a1 + 0.1 * a2:.4f}", f"{a1 - 0.1 * a2:.4f}",
-                 f"{f1:.4f}", body]
+                 f"{f1:.4f}", body, f"{a2 + 0.1 * a1:.4f}", f"{a2 - 0.1 * a1:.4f}", f"{f2:.4f}"]
         out.append(",".join(q(c) for c in cells))
     with open(os.path.join(HERE, "car_export.csv"), "w", newline="\r\n", encoding="utf-8") as f:
         f.write("\n".join(out) + "\n")
+    write("car_export.toml", """# car_export.csv: a track-recording car's export, one row every 0.25 m; the time from the
+# distance and each row's speed; each axle the mean of its right and left axle-box.
+[channels]
+distance_column = "Sijainti"
+[channels.axle1]
+source = ["C1 oikea [m/s^2]", "C1 vasen [m/s^2]"]
+[channels.axle2]
+source = ["C4 oikea [m/s^2]", "C4 vasen [m/s^2]"]
+[channels.frame1]
+source = "C2 teli [m/s^2]"
+[channels.frame2]
+source = "C5 teli [m/s^2]"
+[channels.speed]
+source = "Nopeus [km/h]"
+""")
 
 
 def main():

@@ -430,6 +430,16 @@ pub struct ChannelsConfig {
     /// `dt [ms]`), else s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_step_unit: Option<String>,
+    /// CSV column of the distance along the track of a recording sampled by distance (a
+    /// track-recording car's row every 0.25 m): metres, or the `km+m` notation (`130+0663.25`
+    /// = 130,663.25 m); with `distance_km_column` the metres within the km. The time comes from
+    /// the distance and the speed column (each row's speed). Unset: the rows are timed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance_column: Option<String>,
+    /// CSV column of whole km, when the distance is a km column plus a metre column
+    /// (`distance_column`). Unset: `distance_column` alone.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distance_km_column: Option<String>,
     /// Channel map of axle-box 1 (`[channels.axle1]`); overrides the shorthand keys.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub axle1: Option<ChannelMap>,
@@ -645,6 +655,8 @@ impl Default for ChannelsConfig {
             rate_hz: None,
             time_step_column: None,
             time_step_unit: None,
+            distance_column: None,
+            distance_km_column: None,
             axle1: None,
             axle2: None,
             frame1: None,

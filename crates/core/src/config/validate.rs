@@ -327,6 +327,27 @@ impl Config {
                 "a column name (or leave the key out)",
             ));
         }
+        for (key, v) in [
+            ("channels.distance_column", &self.channels.distance_column),
+            (
+                "channels.distance_km_column",
+                &self.channels.distance_km_column,
+            ),
+        ] {
+            if v.as_ref().is_some_and(|c| c.trim().is_empty()) {
+                return Err(invalid(key, "\"\"", "a column name (or leave the key out)"));
+            }
+        }
+        if self.channels.distance_km_column.is_some() && self.channels.distance_column.is_none() {
+            return Err(invalid(
+                "channels.distance_km_column",
+                format!(
+                    "{:?}",
+                    self.channels.distance_km_column.as_deref().unwrap_or("")
+                ),
+                "a km column beside `channels.distance_column`, the metres within the km",
+            ));
+        }
         if let Some(u) = &self.channels.time_step_unit
             && !matches!(u.trim(), "s" | "ms")
         {

@@ -73,6 +73,9 @@ enum Timing {
     /// A column of time steps (`channels.time_step_column`, `to_s`: value x to_s = s), each
     /// row's time the sum of the steps up to it.
     Steps { col: usize, to_s: f64 },
+    /// Rows by distance (`channels.distance_column`, m or km+m; `km`: a column of whole km
+    /// beside it): each row's time from the distance and the speed (`csv/distance.rs`).
+    Distance { col: usize, km: Option<usize> },
 }
 
 /// An opened CSV file (see the module docs).
@@ -93,6 +96,9 @@ pub struct CsvColumns<'a> {
     chainage: Vec<bool>,
     /// No time column, time step column or rate: opened to describe, the rows 1 s apart.
     untimed: bool,
+    /// The band's shortest wavelength, m (`filter.wavelength_min_m`), for the spacing check of
+    /// a recording sampled by distance; set by a read under a whole config.
+    pub(crate) min_wavelength_m: Option<f64>,
     properties: Vec<(String, String)>,
     start_ns: Option<i128>,
     warnings: Vec<String>,
@@ -228,32 +234,67 @@ impl<'a> CsvColumns<'a> {
                         .is_some_and(|c| parse_timestamp(c.as_bytes()).is_some())
                 })
             });
-        let step_col = match cfg.time_step_column.as_deref().map(str::trim) {
-            None => None,
-            Some(want) => match names.iter().position(|n| {
-                n.eq_ignore_ascii_case(want)
-                    || header_unit(n).is_some_and(|_| {
-                        n[..n.rfind(['[', '(']).unwrap_or(n.len())]
-                            .trim()
-                            .eq_ignore_ascii_case(want)
-                    })
-            }) {
-                Some(i) => Some(i),
-                None => {
-                    return Err(IngestError::MissingChannel {
+        // A column a `[channels]` key names: by its header cell, with or without its unit.
+        let keyed =
+            |key: &str, what: &str, want: Option<&str>| -> Result<Option<usize>, IngestError> {
+                let Some(want) = want.map(str::trim) else {
+                    return Ok(None);
+                };
+                // Without a bracketed unit at the end, known or not (`Location [km+m]`).
+                let base = |n: &str| -> String {
+                    let t = n.trim_end();
+                    match (t.ends_with([']', ')']), t.rfind(['[', '('])) {
+                        (true, Some(i)) if i > 0 => t[..i].trim().to_string(),
+                        _ => t.to_string(),
+                    }
+                };
+                match names.iter().position(|n| {
+                    n.eq_ignore_ascii_case(want) || base(n).eq_ignore_ascii_case(want)
+                }) {
+                    Some(i) => Ok(Some(i)),
+                    None => Err(IngestError::MissingChannel {
                         file: source.to_string(),
-                        channel: "time step".into(),
-                        source_name: format!("column `{want}`, from channels.time_step_column"),
+                        channel: what.into(),
+                        source_name: format!("column `{want}`, from channels.{key}"),
                         problem: format!(
                             "not found {}; present are columns {}",
                             header_where(&l),
                             present(names)
                         ),
-                    });
+                    }),
                 }
-            },
-        };
+            };
+        let step_col = keyed(
+            "time_step_column",
+            "time step",
+            cfg.time_step_column.as_deref(),
+        )?;
+        let dist_col = keyed(
+            "distance_column",
+            "distance",
+            cfg.distance_column.as_deref(),
+        )?;
+        let km_col = keyed(
+            "distance_km_column",
+            "distance (km)",
+            cfg.distance_km_column.as_deref(),
+        )?;
         let timing = match (step_col, time_col) {
+            _ if dist_col.is_some() => {
+                let col = dist_col.expect("matched");
+                properties.push((
+                    "distance column".into(),
+                    format!(
+                        "`{}`{}: sampled by distance, the time from the distance and each row's speed",
+                        names[col],
+                        km_col.map_or(String::new(), |k| format!(
+                            " (m within the km of `{}`)",
+                            names[k]
+                        ))
+                    ),
+                ));
+                Timing::Distance { col, km: km_col }
+            }
             (Some(col), _) => {
                 let (to_s, unit) = match cfg.time_step_unit.as_deref().map(str::trim) {
                     Some("ms") => (1e-3, "ms, from channels.time_step_unit"),
@@ -397,10 +438,15 @@ impl<'a> CsvColumns<'a> {
             properties.push(("units row".into(), u.no.to_string()));
         }
         let tcol = match timing {
-            Timing::Seconds { col, .. } | Timing::Stamps { col } | Timing::Steps { col, .. } => {
-                Some(col)
-            }
+            Timing::Seconds { col, .. }
+            | Timing::Stamps { col }
+            | Timing::Steps { col, .. }
+            | Timing::Distance { col, .. } => Some(col),
             Timing::Rows { .. } => None,
+        };
+        let km_excluded = match timing {
+            Timing::Distance { km, .. } => km,
+            _ => None,
         };
         let first_cell = |i: usize| l.first_data.as_ref().and_then(|d| d.get(i));
         let coordinate: Vec<usize> = (0..names.len())
@@ -424,7 +470,12 @@ impl<'a> CsvColumns<'a> {
             })
             .collect();
         let columns: Vec<usize> = (0..names.len())
-            .filter(|&i| Some(i) != tcol && !names[i].is_empty() && !coordinate.contains(&i))
+            .filter(|&i| {
+                Some(i) != tcol
+                    && Some(i) != km_excluded
+                    && !names[i].is_empty()
+                    && !coordinate.contains(&i)
+            })
             .collect();
         let rate = match timing {
             Timing::Rows { rate_hz } if !untimed => Some(rate_hz),
@@ -453,6 +504,21 @@ impl<'a> CsvColumns<'a> {
             .ok()
             .flatten()
             .map(|s| columns[s]);
+        if matches!(timing, Timing::Distance { .. }) && speed_col.is_none() {
+            return Err(IngestError::MissingChannel {
+                file: source.to_string(),
+                channel: "speed".into(),
+                source_name: format!(
+                    "the speed column (`{}`, or `[channels.speed] source`)",
+                    cfg.speed_column
+                ),
+                problem: format!(
+                    "not found {}; a recording sampled by distance (channels.distance_column) takes its time from each row's speed; present are columns {}",
+                    header_where(&l),
+                    present(names)
+                ),
+            });
+        }
         let sparse = (0..names.len())
             .map(|i| {
                 Some(i) == speed_col
@@ -481,6 +547,7 @@ impl<'a> CsvColumns<'a> {
             sparse,
             chainage,
             untimed,
+            min_wavelength_m: None,
             properties: props,
             start_ns,
             warnings,
@@ -695,6 +762,56 @@ fn batches(body: &[u8], mut at: usize, n: usize) -> (Vec<&[u8]>, usize) {
 }
 
 impl CsvColumns<'_> {
+    /// The file's name and its column names, for `csv/distance.rs`.
+    pub(super) fn parts(&self) -> (&str, &[String]) {
+        (&self.source, &self.layout.names)
+    }
+
+    pub(super) fn column_of(&self, w: usize) -> usize {
+        self.columns[w]
+    }
+
+    pub(super) fn is_sparse(&self, col: usize) -> bool {
+        self.sparse[col]
+    }
+
+    pub(super) fn speed_column(&self) -> Option<usize> {
+        self.speed_col
+    }
+
+    pub(super) fn base_warnings(&self) -> Vec<String> {
+        let mut w = self.warnings.clone();
+        if self.note_metadata && !self.layout.metadata.is_empty() {
+            w.push(self.metadata_note());
+        }
+        w
+    }
+
+    /// Parse the whole body for the columns `cols` (one batch), the error as the read's.
+    pub(super) fn parse_all(
+        &self,
+        cols: &[usize],
+    ) -> Result<(Vec<usize>, Vec<Vec<f64>>), IngestError> {
+        let body = &self.bytes[self.layout.body..];
+        let mut p = self.parse(body, cols, Parsed::default());
+        if let Some(e) = p.err.take() {
+            let line = self.layout.body_after_line + e.rel + 1;
+            return Err(IngestError::Text {
+                file: self.source.clone(),
+                line,
+                column: e.column.map(|i| label(&self.layout.names, i)),
+                found: e.found,
+                expected: e.expected,
+            });
+        }
+        let lines = p
+            .row_line
+            .iter()
+            .map(|&r| self.layout.body_after_line + r as usize + 1)
+            .collect();
+        Ok((lines, p.v))
+    }
+
     fn decimal_comma(&self) -> bool {
         self.layout.decimal_comma
     }
@@ -718,7 +835,7 @@ impl CsvColumns<'_> {
             Timing::Seconds { col, to_s } => (Some(col), to_s, false),
             Timing::Stamps { col } => (Some(col), 1.0, true),
             Timing::Rows { .. } => (None, 1.0, false),
-            Timing::Steps { .. } => (None, 1.0, false),
+            Timing::Steps { .. } | Timing::Distance { .. } => (None, 1.0, false),
         };
         let steps = match self.timing {
             Timing::Steps { col, to_s } => Some((col, to_s)),
@@ -1122,11 +1239,15 @@ impl SignalFile for CsvColumns<'_> {
     crate::source::metadata_accessors!();
 
     fn read(&self, wanted: &[usize], sink: &mut dyn PieceSink) -> Result<ReadEnd, IngestError> {
+        if let Timing::Distance { col, km } = self.timing {
+            return self.read_by_distance(wanted, col, km, sink);
+        }
         let cols: Vec<usize> = wanted.iter().map(|&w| self.columns[w]).collect();
         let (tcol, stamps, rate_hz) = match self.timing {
             Timing::Seconds { col, .. } | Timing::Steps { col, .. } => (Some(col), false, 0.0),
             Timing::Stamps { col } => (Some(col), true, 0.0),
             Timing::Rows { rate_hz } => (None, false, rate_hz),
+            Timing::Distance { .. } => unreachable!("read by distance above"),
         };
         let stepped = matches!(self.timing, Timing::Steps { .. });
         // The time so far of a file of time steps, s.

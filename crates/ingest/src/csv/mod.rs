@@ -24,6 +24,7 @@
 //! on that row.
 
 pub mod columns;
+mod distance;
 pub(crate) mod layout;
 pub(crate) mod read;
 pub(crate) mod time;
@@ -45,6 +46,7 @@ pub fn open_for_read<'a>(
     let mut f = CsvColumns::open(bytes, source, &cfg.channels)?;
     f.check(&cfg.channels)?;
     f.note_metadata = true;
+    f.min_wavelength_m = Some(cfg.filter.wavelength_min_m);
     Ok(f)
 }
 
