@@ -114,6 +114,41 @@ fn validate_map(q: super::Quantity, m: &super::ChannelMap) -> Result<(), ConfigE
             ));
         }
     }
+    if !m.mean_of.is_empty() {
+        if let super::Quantity::Speed = q {
+            return Err(invalid(
+                &format!("{table}.source"),
+                format!("{:?}", m.mean_of),
+                "one signal's name (a mean of several signals is for accelerations)",
+            ));
+        }
+        if let Some(n) = m.mean_of.iter().find(|n| n.trim().is_empty()) {
+            return Err(invalid(
+                &format!("{table}.source"),
+                format!("{n:?}"),
+                "a list of the signals' names, none empty",
+            ));
+        }
+    }
+    if !m.signs.is_empty() {
+        let n = m.mean_of.len().max(1);
+        if m.signs.len() != n || m.mean_of.is_empty() {
+            return Err(invalid(
+                &format!("{table}.sign"),
+                format!("{:?}", m.signs),
+                &format!(
+                    "one sign, or a list of {n} (one per signal of `source`) when `source` is a list"
+                ),
+            ));
+        }
+        if let Some(s) = m.signs.iter().find(|&&s| s != 1.0 && s != -1.0) {
+            return Err(invalid(
+                &format!("{table}.sign"),
+                s,
+                "1 or -1 (-1 for a sensor mounted upside down), for each signal",
+            ));
+        }
+    }
     let sign_ok = match q {
         super::Quantity::Speed => m.sign == 1.0,
         super::Quantity::Accel(_) => m.sign == 1.0 || m.sign == -1.0,
@@ -281,6 +316,45 @@ impl Config {
                     "a sample rate > 0 and <= {} Hz",
                     crate::recording::MAX_RATE_HZ
                 ),
+            ));
+        }
+        if let Some(c) = &self.channels.time_step_column
+            && c.trim().is_empty()
+        {
+            return Err(invalid(
+                "channels.time_step_column",
+                "\"\"",
+                "a column name (or leave the key out)",
+            ));
+        }
+        for (key, v) in [
+            ("channels.distance_column", &self.channels.distance_column),
+            (
+                "channels.distance_km_column",
+                &self.channels.distance_km_column,
+            ),
+        ] {
+            if v.as_ref().is_some_and(|c| c.trim().is_empty()) {
+                return Err(invalid(key, "\"\"", "a column name (or leave the key out)"));
+            }
+        }
+        if self.channels.distance_km_column.is_some() && self.channels.distance_column.is_none() {
+            return Err(invalid(
+                "channels.distance_km_column",
+                format!(
+                    "{:?}",
+                    self.channels.distance_km_column.as_deref().unwrap_or("")
+                ),
+                "a km column beside `channels.distance_column`, the metres within the km",
+            ));
+        }
+        if let Some(u) = &self.channels.time_step_unit
+            && !matches!(u.trim(), "s" | "ms")
+        {
+            return Err(invalid(
+                "channels.time_step_unit",
+                format!("{u:?}"),
+                "\"s\" or \"ms\"",
             ));
         }
         for (key, name) in [
@@ -533,6 +607,14 @@ mod tests {
             (
                 "[segmentation]\nsequence_s = 1e-6\n",
                 "segmentation.sequence_s",
+            ),
+            (
+                "[channels]\ntime_step_unit = \"us\"\n",
+                "channels.time_step_unit",
+            ),
+            (
+                "[channels]\ntime_step_column = \" \"\n",
+                "channels.time_step_column",
             ),
         ] {
             let e = err(text);
