@@ -659,7 +659,14 @@ proptest! {
         let mut col = Collector::new();
         let s = assemble::stream(&f, "w", &cfg, false, &mut col, &|| {});
         if let (Ok(w), Ok(end)) = (&whole, s) {
-            same(&col.into_recording("w", 0, end), w);
+            let mut streamed = col.into_recording("w", 0, end);
+            // A stream without speed says so at its end; the whole read leaves that warning to
+            // `read_recording`, which may first merge a `--gps` log (a rare draw with no speed
+            // piece in a readable file hit this: it is the documented split, not a mismatch).
+            if w.speed.is_empty() {
+                streamed.warnings.retain(|m| !m.contains(": no GPS speed: "));
+            }
+            same(&streamed, w);
         }
     }
 }
