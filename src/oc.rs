@@ -233,30 +233,52 @@ fn judge(
     memo: &TrackMemo,
     pool: &TrackPool,
 ) -> Result<CampaignResult, OcError> {
-    let mut files = Vec::with_capacity(recs.len());
-    for (i, mut rec) in recs.into_iter().enumerate() {
-        let name = format!("oc-{minutes}min-x{scale}-seed{seed}-{i}.mcap");
-        rec.source = name.clone();
-        let measurement = bogieval_measure::pipeline::measure(&rec, cfg)
-            .map_err(|e| OcError::Measure(e.to_string()))?;
-        drop(rec);
-        files.push(FileMeasurement {
-            path: name,
-            format: "mcap".into(),
-            damage: None,
-            measurement,
-        });
-    }
-    let report = campaign::build_report(
+    let files = recs
+        .into_iter()
+        .enumerate()
+        .map(|(i, rec)| {
+            let name = format!("oc-{minutes}min-x{scale}-seed{seed}-{i}.mcap");
+            measured(cfg, rec, name)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let report = judged(cfg, &files, memo, pool)?;
+    Ok(result_of(cfg, &report, scale, seed))
+}
+
+/// A recording held in memory, measured as `validate` measures its file (named `name`); the
+/// samples are dropped once measured.
+fn measured(
+    cfg: &Config,
+    mut rec: bogieval_core::Recording,
+    name: String,
+) -> Result<FileMeasurement, OcError> {
+    rec.source = name.clone();
+    let measurement = bogieval_measure::pipeline::measure(&rec, cfg)
+        .map_err(|e| OcError::Measure(e.to_string()))?;
+    Ok(FileMeasurement {
+        path: name,
+        format: "mcap".into(),
+        damage: None,
+        measurement,
+    })
+}
+
+/// Measured files judged as `validate` judges the folder that holds them.
+fn judged(
+    cfg: &Config,
+    files: &[FileMeasurement],
+    memo: &TrackMemo,
+    pool: &TrackPool,
+) -> Result<bogieval_report::ValidationReport, OcError> {
+    Ok(campaign::build_report(
         cfg,
         &CampaignOptions::default(),
-        &files,
+        files,
         &[],
         &NoProgress,
         memo,
         pool,
-    )?;
-    Ok(result_of(cfg, &report, scale, seed))
+    )?)
 }
 
 /// What the table counts of one judged campaign, whose true track amplitude factor is `scale`.

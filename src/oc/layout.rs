@@ -10,7 +10,6 @@
 //! distinct seeds, and no campaign reuses the committed one's when `offset > 0`.
 
 use super::{CampaignResult, OcError, result_of};
-use crate::campaign::{self, CampaignOptions, FileMeasurement, NoProgress};
 use bogieval_compare::predictive::TrackPool;
 use bogieval_core::config::Config;
 use bogieval_fixture::{self as fixture, Effects, FixtureOptions, SpeedProfile, Truth};
@@ -99,28 +98,11 @@ pub fn run_layout(
             ..r.options.clone()
         };
         let g = fixture::generate::generate(cfg, &opts, &r.name)?;
-        let mut rec = g.recording;
         drop(g.truth_recording);
-        rec.source = r.name.clone();
-        let measurement = bogieval_measure::pipeline::measure(&rec, cfg)
-            .map_err(|e| OcError::Measure(e.to_string()))?;
-        files.push(FileMeasurement {
-            path: r.name.clone(),
-            format: "mcap".into(),
-            damage: None,
-            measurement,
-        });
+        files.push(super::measured(cfg, g.recording, r.name.clone())?);
     }
     let sequences = files.iter().map(|f| f.measurement.sequences.len()).sum();
-    let report = campaign::build_report(
-        cfg,
-        &CampaignOptions::default(),
-        &files,
-        &[],
-        &NoProgress,
-        memo,
-        pool,
-    )?;
+    let report = super::judged(cfg, &files, memo, pool)?;
     let first_seed = layout.first().map_or(0, |r| r.options.seed + shift);
     let mut margin_pp = f64::NAN;
     let mut tightest = String::new();
