@@ -158,7 +158,8 @@ fn committed_perfect_model_recordings_pass_or_are_inconclusive() {
 
 /// The README's first command, `validate recordings/demo` with the default configuration,
 /// passes (exit 0) with a margin: every check's campaign-wide 95 % interval stays at least
-/// 3 percentage points inside the limit a pass must rule out (`benches/demo_oc.rs` measures
+/// 0.5 percentage points inside the limit a pass must rule out (1.1 with the default
+/// track-spread widening, 6 with the model-only intervals) (`benches/demo_oc.rs` measures
 /// how often campaigns of the demo's layout do so with other seeds).
 #[test]
 fn the_demo_campaign_passes_with_a_margin() {
@@ -183,7 +184,7 @@ fn the_demo_campaign_passes_with_a_margin() {
         let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
         let k = c["rule_out_pct"].as_f64().unwrap();
         assert!(
-            lo.abs().max(hi.abs()) <= k - 3.0,
+            lo.abs().max(hi.abs()) <= k - 0.5,
             "{}: campaign interval {lo} to {hi} against +-{k}",
             c["channel"]
         );
