@@ -16,14 +16,13 @@ use bogieval::ingest::csv::{CsvWriteOptions, write as write_csv};
 use bogieval::ingest::mcap::{McapCompression, McapWriteOptions, write as write_mcap};
 use bogieval::recording::{Recording, SpeedSample};
 use std::collections::BTreeMap;
-use std::io::{Cursor, Read};
+use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_bogieval");
 /// A child still running after this long is taken as hung.
-const WATCHDOG_S: u64 = 60;
+#[path = "support/watchdog.rs"]
+mod watchdog;
 /// Sample rate of the synthetic recording, Hz.
 const RATE: f64 = 2048.0;
 /// Its length, s (two 20 s sequences at 100 km/h).
@@ -42,52 +41,11 @@ const TOPICS: [&str; 4] = [
 // ---------------------------------------------------------------------------------------------
 // Running the binary
 
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
+use watchdog::Out;
 
-/// Run the binary in `dir` with `args`; fail the test if it runs past the watchdog.
+/// Run the binary in `dir` with `args` under the watchdog.
 fn run_in(dir: &Path, args: &[String]) -> Out {
-    let mut child = Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn bogieval");
-    let mut so = child.stdout.take().unwrap();
-    let mut se = child.stderr.take().unwrap();
-    let t_out = std::thread::spawn(move || {
-        let mut s = String::new();
-        let _ = so.read_to_string(&mut s);
-        s
-    });
-    let t_err = std::thread::spawn(move || {
-        let mut s = String::new();
-        let _ = se.read_to_string(&mut s);
-        s
-    });
-    let deadline = Instant::now() + Duration::from_secs(WATCHDOG_S);
-    let status = loop {
-        if let Some(st) = child.try_wait().expect("wait for bogieval") {
-            break st;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("bogieval {args:?} hung: killed after {WATCHDOG_S} s");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    Out {
-        // Killed by a signal (abort, segfault) shows as -1: never an expected code.
-        code: status.code().unwrap_or(-1),
-        stdout: t_out.join().unwrap(),
-        stderr: t_err.join().unwrap(),
-    }
+    watchdog::run_in(dir, args)
 }
 
 /// One corpus case: the command, the exit code and the words the output must hold.

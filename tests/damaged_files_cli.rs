@@ -13,67 +13,22 @@
 //! Each child runs under a watchdog, as in `bad_inputs.rs`: one still running after
 //! [`WATCHDOG_S`] is killed and the case fails as a hang (a hang check, not a speed test).
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_bogieval");
+#[path = "support/watchdog.rs"]
+mod watchdog;
 /// A child still running after this long is taken as hung.
-const WATCHDOG_S: u64 = 60;
 
 fn dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats")
 }
 
-struct Out {
-    /// Exit code; -1 when killed by a signal (abort, segfault).
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
+use watchdog::Out;
 
-/// Run the binary in `cwd` with `args`; fail the test if it runs past the watchdog.
+/// Run the binary in `cwd` with `args` under the watchdog.
 fn run(cwd: &Path, args: &[&str]) -> Out {
-    let mut child = Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .env("RUST_BACKTRACE", "0")
-        .spawn()
-        .expect("spawn bogieval");
-    let mut so = child.stdout.take().unwrap();
-    let mut se = child.stderr.take().unwrap();
-    let t_out = std::thread::spawn(move || {
-        let mut s = String::new();
-        let _ = so.read_to_string(&mut s);
-        s
-    });
-    let t_err = std::thread::spawn(move || {
-        let mut s = Vec::new();
-        let _ = se.read_to_end(&mut s);
-        String::from_utf8_lossy(&s).into_owned()
-    });
-    let deadline = Instant::now() + Duration::from_secs(WATCHDOG_S);
-    let status = loop {
-        if let Some(st) = child.try_wait().expect("wait for bogieval") {
-            break st;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("bogieval {args:?} hung: killed after {WATCHDOG_S} s");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    };
-    Out {
-        code: status.code().unwrap_or(-1),
-        stdout: t_out.join().unwrap(),
-        stderr: t_err.join().unwrap(),
-    }
+    watchdog::run_in(cwd, args)
 }
 
 /// The map that reads a committed file: its `.toml` beside it (the CSV files), else the map
