@@ -8,7 +8,7 @@
 //! then cut or patched byte by byte.
 //!
 //! Each child process runs under a watchdog: one that has not finished after
-//! [`WATCHDOG_S`] is killed and the case fails as a hang. This is a hang check, not a speed
+//! `watchdog::WATCHDOG_S` is killed and the case fails as a hang. This is a hang check, not a speed
 //! assertion.
 
 use bogieval::channel::PerChannel;
@@ -20,9 +20,10 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-/// A child still running after this long is taken as hung.
+/// The binary run under a watchdog: a child still running after `WATCHDOG_S` is taken as hung.
 #[path = "support/watchdog.rs"]
 mod watchdog;
+
 /// Sample rate of the synthetic recording, Hz.
 const RATE: f64 = 2048.0;
 /// Its length, s (two 20 s sequences at 100 km/h).

@@ -11,14 +11,14 @@
 //! file (minutes; run by hand after a reader change).
 //!
 //! Each child runs under a watchdog, as in `bad_inputs.rs`: one still running after
-//! [`WATCHDOG_S`] is killed and the case fails as a hang (a hang check, not a speed test).
+//! `watchdog::WATCHDOG_S` is killed and the case fails as a hang (a hang check, not a speed test).
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+/// The binary run under a watchdog: a child still running after `WATCHDOG_S` is taken as hung.
 #[path = "support/watchdog.rs"]
 mod watchdog;
-/// A child still running after this long is taken as hung.
 
 fn dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats")
