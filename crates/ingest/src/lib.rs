@@ -30,6 +30,7 @@ mod block_map;
 pub mod clock;
 pub mod csv;
 mod error;
+pub mod extra;
 pub mod geometry;
 pub mod gps;
 pub mod grid;

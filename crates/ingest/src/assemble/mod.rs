@@ -69,6 +69,19 @@ pub fn read(
     cfg: &Config,
     strict: bool,
 ) -> Result<Recording, IngestError> {
+    read_with_origin(file, source, cfg, strict).map(|(rec, _)| rec)
+}
+
+/// [`read`], and the origin of the recording's grid (its sample 0) on the file's clock, ns:
+/// for a file with only relative time the recording's `t0_abs_ns` is 0, but the grid still
+/// starts at the channels' earliest sample, which is where another signal of the same file
+/// must be placed against it ([`crate::extra`]).
+pub fn read_with_origin(
+    file: &dyn SignalFile,
+    source: &str,
+    cfg: &Config,
+    strict: bool,
+) -> Result<(Recording, i128), IngestError> {
     // A channel that is the mean of several signals: one more signal of the file.
     if let Some((f, cfg)) = mean::wrap(file, cfg, source)? {
         return read_plain(&f, source, &cfg, strict);
@@ -81,7 +94,7 @@ fn read_plain(
     source: &str,
     cfg: &Config,
     strict: bool,
-) -> Result<Recording, IngestError> {
+) -> Result<(Recording, i128), IngestError> {
     let plan = map::resolve(file.signals(), &cfg.channels, source)?;
     let mut out = Collector::with_expected(expected_len(file, &plan));
     let (end, t0) = match run(file, &plan, source, cfg, strict, None, &mut out) {
@@ -94,7 +107,7 @@ fn read_plain(
     } else {
         0
     };
-    Ok(out.into_recording(source, t0_abs, end))
+    Ok((out.into_recording(source, t0_abs, end), t0))
 }
 
 /// Stream `file` into `sink` without holding it (see the module docs). `Err` means: read it
