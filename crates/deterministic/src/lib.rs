@@ -34,6 +34,7 @@ pub mod align;
 pub mod compare;
 pub mod direction;
 pub mod estimate;
+pub mod external;
 pub mod profile;
 pub mod simulate;
 pub mod transmissibility;
