@@ -23,6 +23,9 @@ pub struct LayoutRecording {
     pub name: String,
     /// Its fixture options, with the committed recording's seed.
     pub options: FixtureOptions,
+    /// The rate its accelerations were written at, Hz (the truth's
+    /// `simulation.output_rate_hz`): the campaigns are made at the same rate.
+    pub output_rate_hz: f64,
 }
 
 /// The layout of the campaign whose truth files are `truth_paths`
@@ -60,6 +63,7 @@ pub fn layout_from_truths(truth_paths: &[&Path]) -> Result<Vec<LayoutRecording>,
             Ok(LayoutRecording {
                 name: t.recording,
                 options,
+                output_rate_hz: t.simulation.output_rate_hz,
             })
         })
         .collect()
@@ -97,7 +101,9 @@ pub fn run_layout(
             seed: r.options.seed + shift,
             ..r.options.clone()
         };
-        let g = fixture::generate::generate(cfg, &opts, &r.name)?;
+        let mut at_rate = cfg.clone();
+        at_rate.simulation.output_rate_hz = r.output_rate_hz;
+        let g = fixture::generate::generate(&at_rate, &opts, &r.name)?;
         drop(g.truth_recording);
         files.push(super::measured(cfg, g.recording, r.name.clone())?);
     }
