@@ -1,4 +1,4 @@
-//! Reading recordings into [`Recording`] (MCAP, TDMS, MDF4, CSV) and writing them (MCAP, CSV), plus separate GPS files
+//! Reading recordings into [`Recording`] (MCAP, TDMS, MDF4, MAT, CSV) and writing them (MCAP, CSV), plus separate GPS files
 //! (CSV `time_s, speed_kmh` or NMEA 0183).
 //!
 //! Owns: formats and the channel map. Must not import physics, signal processing or anything
@@ -6,8 +6,8 @@
 //! `examples/`).
 //!
 //! Formats are found by [`registry`] (content first, then extension). bogieval's own MCAP
-//! layout has a reader of its own; every format of named signals (TDMS, MDF4, ROS 2 and
-//! protobuf MCAP, CSV) implements [`source::SignalFile`] and goes through [`assemble`]: the
+//! layout has a reader of its own; every format of named signals (TDMS, MDF4, MATLAB MAT, ROS 2
+//! and protobuf MCAP, CSV) implements [`source::SignalFile`] and goes through [`assemble`]: the
 //! channel map, units, signs, resampling of mixed rates. [`inspect`] says what a file holds
 //! and suggests the map.
 //!
@@ -35,6 +35,7 @@ pub mod gps;
 pub mod grid;
 pub mod inspect;
 pub mod json;
+pub mod mat;
 pub mod mcap;
 pub mod mdf4;
 pub mod nmea;
@@ -208,7 +209,8 @@ pub fn stream_recording_with(
             assemble::stream(&f, &source, cfg, opts.strict, sink, &|| {})
         }
         Format::Signals(fmt) => {
-            let f = (fmt.open)(&map, &source, Some(&release))
+            let f = fmt
+                .open_in(&map, &source, &cfg.channels, false, Some(&release))
                 .map_err(|_| NotStreamed("cannot open"))?;
             assemble::stream(&*f, &source, cfg, opts.strict, sink, &release_all)
         }
@@ -268,7 +270,7 @@ pub fn read_recording(
             signals_read = true;
             let map = opened.map(&source)?;
             let release = |upto: usize| release_pages(&map, upto);
-            let f = (fmt.open)(&map, &source, Some(&release))?;
+            let f = fmt.open_in(&map, &source, &cfg.channels, false, Some(&release))?;
             assemble::read(&*f, &source, cfg, opts.strict)?
         }
     };

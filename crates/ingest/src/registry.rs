@@ -11,8 +11,10 @@
 //!   signals ([`super::csv::columns`]), with or without a `[channels.<q>]` table, so that
 //!   `source`, `unit` and `sign` apply as in every other format.
 //! - **Formats of named signals** ([`SIGNAL_FORMATS`]): each a [`SignalFormat`] line giving its
-//!   name, extensions, magic test and `open`; the file then goes through
-//!   [`super::assemble`].
+//!   name, extensions, magic test and `open` (TDMS, MDF4, MAT); the file then goes through
+//!   [`super::assemble`]. A format whose signals are timed by the channel map (MAT: the time
+//!   vector `channels.time_column`, or `--rate`) opens through `open_mapped`
+//!   ([`SignalFormat::open_in`]).
 
 use super::IngestError;
 use super::json::{parse_accel, parse_speed};
@@ -32,6 +34,17 @@ pub type Release<'a> = Option<&'a dyn Fn(usize)>;
 pub type OpenFn =
     for<'a> fn(&'a [u8], &str, Release<'a>) -> Result<Box<dyn SignalFile + 'a>, IngestError>;
 
+/// Opens a file's bytes as a [`SignalFile`] for a format whose signals' time the channel map
+/// gives (MAT: `channels.time_column`, `channels.rate_hz`); `describe` is set when the file is
+/// opened to be described (`inspect`) rather than read.
+pub type MappedOpenFn = for<'a> fn(
+    &'a [u8],
+    &str,
+    &ChannelsConfig,
+    bool,
+    Release<'a>,
+) -> Result<Box<dyn SignalFile + 'a>, IngestError>;
+
 /// A format of named signals: how to recognise it and how to open it.
 #[derive(Debug)]
 pub struct SignalFormat {
@@ -42,6 +55,26 @@ pub struct SignalFormat {
     /// Whether the first bytes of a file (up to [`HEAD_BYTES`]) are this format's.
     pub magic: fn(&[u8]) -> bool,
     pub open: OpenFn,
+    /// The open that takes the channel map, for a format that needs it; `None`: [`Self::open`].
+    pub open_mapped: Option<MappedOpenFn>,
+}
+
+impl SignalFormat {
+    /// Open `bytes` under the channel map `cfg` ([`Self::open_mapped`] where the format has
+    /// one, else [`Self::open`]); `describe` for `inspect`.
+    pub fn open_in<'a>(
+        &self,
+        bytes: &'a [u8],
+        source: &str,
+        cfg: &ChannelsConfig,
+        describe: bool,
+        release: Release<'a>,
+    ) -> Result<Box<dyn SignalFile + 'a>, IngestError> {
+        match self.open_mapped {
+            Some(open) => open(bytes, source, cfg, describe, release),
+            None => (self.open)(bytes, source, release),
+        }
+    }
 }
 
 /// Box a format's own file type as a [`SignalFile`] (for [`SignalFormat::open`] lines).
@@ -59,6 +92,7 @@ pub static SIGNAL_FORMATS: &[SignalFormat] = &[
         // An index file is routed to the reader, which refuses it with the reason.
         magic: |h| super::tdms::is_tdms(h) || super::tdms::is_tdms_index(h),
         open: |b, s, r| boxed(super::tdms::TdmsFile::open_with_release(b, s, r)),
+        open_mapped: None,
     },
     SignalFormat {
         name: "MDF4",
@@ -66,6 +100,22 @@ pub static SIGNAL_FORMATS: &[SignalFormat] = &[
         // Any MDF version: the reader refuses MDF 3 with a conversion hint.
         magic: super::mdf4::is_mdf,
         open: |b, s, r| boxed(super::mdf4::Mdf4File::open_with_release(b, s, r)),
+        open_mapped: None,
+    },
+    SignalFormat {
+        name: "MAT",
+        extensions: &["mat"],
+        // MAT v5 and v7.3 (HDF5): the reader refuses v7.3 with advice.
+        magic: super::mat::is_mat,
+        // Without a map: a time vector found by its name, no `--rate`.
+        open: |b, s, r| {
+            let opts = super::mat::MatOptions::default();
+            boxed(super::mat::MatFile::open_with_release(b, s, &opts, r))
+        },
+        open_mapped: Some(|b, s, cfg, describe, r| {
+            let opts = super::mat::MatOptions::from_channels(cfg, describe);
+            boxed(super::mat::MatFile::open_with_release(b, s, &opts, r))
+        }),
     },
 ];
 
@@ -282,6 +332,7 @@ mod tests {
         extensions: &["tst"],
         magic: |h| h.starts_with(b"TEST"),
         open: |b, s, _| boxed(open_probe(b, s)),
+        open_mapped: None,
     }];
 
     #[test]

@@ -356,7 +356,7 @@ pub fn inspect_path(path: &Path, cfg: &Config) -> Result<Inspection, IngestError
             table::inspect_table(&map, &source, cfg, &upto)
         }
         Format::Signals(fmt) => {
-            let f = (fmt.open)(&map, &source, Some(&release_upto))?;
+            let f = fmt.open_in(&map, &source, &cfg.channels, true, Some(&release_upto))?;
             inspect_signals_releasing(&*f, &source, cfg, &release)
         }
     }
