@@ -1,5 +1,5 @@
 //! Damaged copies of every format's test files (MCAP of JSON blocks, JSON of another layout,
-//! ROS 2 and protobuf; TDMS; MDF4; CSV), run through the real binary: `inspect`, `sequences`
+//! ROS 2 and protobuf; TDMS; MDF4; MAT; CSV), run through the real binary: `inspect`, `sequences`
 //! and `validate` must end with exit code 0, 1, 2 or 3, never a panic, an abort (a signal) or
 //! a hang, and a refusal (exit 2, bad input) names the file.
 //!
@@ -247,6 +247,12 @@ fn damaged_tdms() {
 #[test]
 fn damaged_mdf4() {
     check(&["mdf_dz_small.mf4", "mdf_plain.mf4", "mdf_extra.mf4"]);
+}
+
+#[test]
+fn damaged_mat() {
+    // Compressed (one zlib variable), uncompressed, and big-endian hand-written.
+    check(&["mat_mbs.mat", "mat_v6.mat", "mat_bigendian.mat"]);
 }
 
 #[test]

@@ -18,7 +18,12 @@ pub fn manifest() -> serde_json::Value {
 
 /// The source recording's samples, exactly as its JSON holds them: topic -> values.
 pub fn source() -> BTreeMap<String, Vec<f64>> {
-    let bytes = std::fs::read(dir().join("source.mcap")).unwrap();
+    source_at("source.mcap")
+}
+
+/// [`source`] of another recording in bogieval's layout in the folder (`mat_source.mcap`).
+pub fn source_at(name: &str) -> BTreeMap<String, Vec<f64>> {
+    let bytes = std::fs::read(dir().join(name)).unwrap();
     let mut blocks: BTreeMap<String, Vec<(u64, Vec<f64>)>> = BTreeMap::new();
     let mut out = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
