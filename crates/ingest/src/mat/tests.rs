@@ -367,3 +367,47 @@ fn damage_is_an_error_or_a_stop_never_a_panic() {
         }
     }
 }
+
+/// Random damage to the committed files (a scipy-written compressed one and the big-endian
+/// one written byte by byte): 1 to 4 bytes xor-ed or set to 0xFF, now and then a cut, 1500
+/// times each, fixed seed. Open and a read of every signal end with a value or an error.
+#[test]
+fn random_damage_to_the_committed_files_never_panics() {
+    use rand::{RngExt, SeedableRng};
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/formats/");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+    let mut opened = 0;
+    for name in ["mat_bigendian.mat", "mat_mbs.mat"] {
+        let good = std::fs::read(format!("{dir}{name}")).unwrap();
+        for _ in 0..1500 {
+            let mut d = good.clone();
+            for _ in 0..rng.random_range(1..=4) {
+                // Most edits in the headers and tags near the start, where the sizes are.
+                let at = if rng.random_range(0..4) == 0 {
+                    rng.random_range(0..d.len())
+                } else {
+                    rng.random_range(0..d.len().min(400))
+                };
+                d[at] = if rng.random_range(0..2) == 0 {
+                    0xFF
+                } else {
+                    d[at] ^ rng.random_range(1..=255u8)
+                };
+            }
+            if rng.random_range(0..5) == 0 {
+                d.truncate(rng.random_range(0..d.len()));
+            }
+            let opts = MatOptions {
+                rate_hz: Some(256.0),
+                ..MatOptions::default()
+            };
+            if let Ok(f) = MatFile::open(&d, name, &opts) {
+                opened += 1;
+                let all: Vec<usize> = (0..f.signals().len()).collect();
+                let _ = f.read(&all, &mut Keep::default());
+            }
+        }
+    }
+    // The edits are not all fatal: a share of the files still opens (and is read).
+    assert!(opened > 100, "{opened} of 3000 damaged files opened");
+}
