@@ -150,9 +150,7 @@ fn rms(file: &str, cfg: Option<&str>) -> Vec<[f64; 4]> {
         .as_array()
         .unwrap()
         .iter()
-        .map(|s| {
-            ["axle1", "axle2", "frame1", "frame2"].map(|c| s["rms"][c].as_f64().unwrap())
-        })
+        .map(|s| ["axle1", "axle2", "frame1", "frame2"].map(|c| s["rms"][c].as_f64().unwrap()))
         .collect()
 }
 
@@ -197,13 +195,20 @@ fn sequences_and_validate_read_a_mat_recording_like_any_other() {
     ]);
     // 0 pass, 1 fail, 3 inconclusive: a verdict on what was read (2 would be bad input).
     assert!([0, 1, 3].contains(&code), "exit {code}: {err}{stdout}");
-    assert!(stdout.contains("117 km/h       axle1"), "the group is judged: {stdout}");
+    assert!(
+        stdout.contains("117 km/h       axle1"),
+        "the group is judged: {stdout}"
+    );
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     let text = report.to_string();
     assert!(text.contains("mat_mbs.mat"), "the report names the file");
     let measured = find_number(&report, "axle1", want[0][0]);
-    assert!(measured, "report.json holds axle1's measured RMS {}", want[0][0]);
+    assert!(
+        measured,
+        "report.json holds axle1's measured RMS {}",
+        want[0][0]
+    );
 }
 
 /// Whether some field named `key` anywhere in `v` holds `x` (within 1e-4 relative), or an
@@ -212,10 +217,7 @@ fn find_number(v: &serde_json::Value, key: &str, x: f64) -> bool {
     let close = |y: &serde_json::Value| y.as_f64().is_some_and(|y| (y - x).abs() <= 1e-4 * x);
     match v {
         serde_json::Value::Object(m) => m.iter().any(|(k, y)| {
-            (k == key
-                && (close(y)
-                    || y.as_object()
-                        .is_some_and(|o| o.values().any(close))))
+            (k == key && (close(y) || y.as_object().is_some_and(|o| o.values().any(close))))
                 || find_number(y, key, x)
         }),
         serde_json::Value::Array(a) => a.iter().any(|y| find_number(y, key, x)),
@@ -288,7 +290,14 @@ fn without_a_time_vector_the_rate_comes_from_the_command_line() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("no time") && err.contains("--rate"), "{err}");
     let (code, out, err) = run(&[
-        "sequences", f, "--config", c, "--rate", "256", "--format", "json",
+        "sequences",
+        f,
+        "--config",
+        c,
+        "--rate",
+        "256",
+        "--format",
+        "json",
     ]);
     assert_eq!(code, 0, "{err}");
     let j: serde_json::Value = serde_json::from_str(&out).unwrap();

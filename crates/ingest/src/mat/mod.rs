@@ -97,7 +97,10 @@ impl MatOptions {
 /// A signal's time base.
 #[derive(Debug, Clone, PartialEq)]
 enum Timebase {
-    Uniform { t0_ns: i128, rate_hz: f64 },
+    Uniform {
+        t0_ns: i128,
+        rate_hz: f64,
+    },
     /// A time vector that is not uniform: its values, s.
     Stamped(Series),
     None,
@@ -181,8 +184,10 @@ impl<'a> MatFile<'a> {
             release,
         };
         let text = String::from_utf8_lossy(&bytes[..116]);
-        file.properties
-            .push(("header".into(), text.trim_end_matches(['\0', ' ']).to_string()));
+        file.properties.push((
+            "header".into(),
+            text.trim_end_matches(['\0', ' ']).to_string(),
+        ));
         file.properties.push((
             "byte order".into(),
             match order {
@@ -393,6 +398,17 @@ impl<'a> MatFile<'a> {
                 ),
             ));
         }
+        // The time-named vectors by (struct, length), for the nearest-struct search.
+        let mut by_scope: std::collections::HashMap<(&str, usize), Vec<usize>> =
+            std::collections::HashMap::new();
+        for (j, t) in cands.iter().enumerate() {
+            if named(t) {
+                by_scope
+                    .entry((parent(&t.name), t.series.len))
+                    .or_default()
+                    .push(j);
+            }
+        }
         let mut chosen: Vec<Option<usize>> = vec![None; cands.len()];
         for (k, c) in cands.iter().enumerate() {
             if Some(k) == mapped {
@@ -404,20 +420,18 @@ impl<'a> MatFile<'a> {
                 chosen[k] = Some(m);
                 continue;
             }
-            // The nearest time-named vector of the same length, from the signal's own struct up.
+            // The nearest time-named vector of the same length, from the signal's own struct up
+            // (not a column of the signal's own matrix).
             let mut scope = parent(&c.name);
             loop {
-                let found = cands.iter().enumerate().position(|(j, t)| {
-                    j != k
-                        && named(t)
-                        && parent(&t.name) == scope
-                        && t.series.len == c.series.len
-                        && t.entry != c.entry
-                });
-                if let Some(j) = found
-                    && timebase(j, self).is_ok()
-                {
-                    chosen[k] = Some(j);
+                let found = by_scope
+                    .get(&(scope, c.series.len))
+                    .into_iter()
+                    .flatten()
+                    .copied()
+                    .find(|&j| j != k && cands[j].entry != c.entry && timebase(j, self).is_ok());
+                if found.is_some() {
+                    chosen[k] = found;
                     break;
                 }
                 if scope.is_empty() {
@@ -426,14 +440,17 @@ impl<'a> MatFile<'a> {
                 scope = parent(scope);
             }
         }
+        let mut users = vec![0usize; cands.len()];
+        for j in chosen.iter().flatten() {
+            users[*j] += 1;
+        }
         let is_time: Vec<bool> = (0..cands.len())
-            .map(|j| Some(j) == mapped || chosen.contains(&Some(j)))
+            .map(|j| Some(j) == mapped || users[j] > 0)
             .collect();
         for (j, c) in cands.iter().enumerate() {
             if !is_time[j] {
                 continue;
             }
-            let users = chosen.iter().filter(|&&u| u == Some(j)).count();
             let what = match timebase(j, self) {
                 Ok(Timebase::Uniform { rate_hz, .. }) => {
                     format!("uniform at {} Hz", crate::assemble::map::trim_rate(rate_hz))
@@ -448,8 +465,8 @@ impl<'a> MatFile<'a> {
             self.properties.push((
                 "time variable".into(),
                 format!(
-                    "{}: {} samples, {a} to {z} s, {what}, the time of {users} signal(s)",
-                    c.name, c.series.len
+                    "{}: {} samples, {a} to {z} s, {what}, the time of {} signal(s)",
+                    c.name, c.series.len, users[j]
                 ),
             ));
         }
@@ -459,7 +476,12 @@ impl<'a> MatFile<'a> {
                 continue;
             }
             let e = &entries[c.entry];
-            let Kind::Numeric { class, logical, data } = &e.kind else {
+            let Kind::Numeric {
+                class,
+                logical,
+                data,
+            } = &e.kind
+            else {
                 continue;
             };
             let class_name = if *logical {
@@ -552,10 +574,7 @@ impl<'a> MatFile<'a> {
             let t = self.value(s, i);
             // Beyond 1e10 s the ns would not fit the clock's range of use.
             if !t.is_finite() || t.abs() > 1e10 {
-                return Err(format!(
-                    "is not a time in s: value {} is {t}",
-                    i + 1
-                ));
+                return Err(format!("is not a time in s: value {} is {t}", i + 1));
             }
             if t <= prev {
                 return Err(format!(
@@ -572,9 +591,7 @@ impl<'a> MatFile<'a> {
         }
         let uniform = rate.is_finite()
             && rate <= bogieval_core::recording::MAX_RATE_HZ
-            && (0..s.len).all(|i| {
-                (self.value(s, i) - t0 - i as f64 / rate).abs() <= 0.01 / rate
-            });
+            && (0..s.len).all(|i| (self.value(s, i) - t0 - i as f64 / rate).abs() <= 0.01 / rate);
         Ok(if uniform {
             Timebase::Uniform {
                 t0_ns: secs_to_ns(t0),
@@ -602,9 +619,7 @@ fn header(b: &[u8], source: &str) -> Result<Order, IngestError> {
     if b.starts_with(b"MATLAB 7.3") || b.get(512..520) == Some(HDF5_MAGIC) {
         return Err(IngestError::format(
             source,
-            format!(
-                "a MAT v7.3 file (HDF5 inside), which bogieval does not read: {v73_advice}"
-            ),
+            format!("a MAT v7.3 file (HDF5 inside), which bogieval does not read: {v73_advice}"),
         ));
     }
     if !b.starts_with(b"MATLAB") {
@@ -648,7 +663,9 @@ fn header(b: &[u8], source: &str) -> Result<Order, IngestError> {
         )),
         v => Err(IngestError::format(
             source,
-            format!("damaged MAT header: version {v:#06x} at byte 124, expected 0x0100 (MAT v5, v6, v7)"),
+            format!(
+                "damaged MAT header: version {v:#06x} at byte 124, expected 0x0100 (MAT v5, v6, v7)"
+            ),
         )),
     }
 }
@@ -680,8 +697,7 @@ impl SignalFile for MatFile<'_> {
                     &self.source,
                     format!(
                         "variable `{}` ({} samples) has no time: the file has no time vector of its length named by `channels.time_column` or called t, time or time_s beside it; name its time vector with `channels.time_column`, or give the sample rate with `--rate HZ` (`channels.rate_hz`)",
-                        info.name,
-                        self.series[s].len
+                        info.name, self.series[s].len
                     ),
                 ));
             }

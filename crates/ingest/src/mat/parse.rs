@@ -430,7 +430,10 @@ impl Walk<'_> {
                 if lt.len != 4 || lt.ty != 5 {
                     return Err(bad(
                         at,
-                        format!("`{path}`: field name length: expected one int32, found {} bytes of type {}", lt.len, lt.ty),
+                        format!(
+                            "`{path}`: field name length: expected one int32, found {} bytes of type {}",
+                            lt.len, lt.ty
+                        ),
                     ));
                 }
                 let width = o.u32(b, lt.data) as usize;

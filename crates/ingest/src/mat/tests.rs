@@ -172,7 +172,10 @@ fn structs_cells_and_matrices_become_named_signals() {
         .var(struct_array(
             "runs",
             &[1, 2],
-            &[("x", column("", &[1.0, 2.0, 3.0])), ("x", column("", &[4.0, 5.0, 6.0]))],
+            &[
+                ("x", column("", &[1.0, 2.0, 3.0])),
+                ("x", column("", &[4.0, 5.0, 6.0])),
+            ],
         ))
         .compressed(cells)
         .file;
@@ -204,7 +207,10 @@ fn structs_cells_and_matrices_become_named_signals() {
     };
     assert_eq!(k.0[0].1, [0.5; 8]);
     // Row 2 of the column-major 2 x 8 matrix: 1, 3, 5, ...
-    assert_eq!(k.0[2].1, (0..8).map(|i| (2 * i + 1) as f64).collect::<Vec<_>>());
+    assert_eq!(
+        k.0[2].1,
+        (0..8).map(|i| (2 * i + 1) as f64).collect::<Vec<_>>()
+    );
     assert_eq!(k.0[1].0, t);
     // An untimed signal is refused with what to set.
     let e = f.read(&[3], &mut Keep::default()).unwrap_err().to_string();
@@ -271,7 +277,15 @@ fn big_endian_and_narrow_storage() {
     let mut inner = be(6, &[6u32.to_be_bytes(), [0; 4]].concat());
     inner.extend(be(5, &[3i32.to_be_bytes(), 1i32.to_be_bytes()].concat()));
     inner.extend(be(1, b"v"));
-    inner.extend(be(3, &[(-2i16).to_be_bytes(), 7i16.to_be_bytes(), 300i16.to_be_bytes()].concat()));
+    inner.extend(be(
+        3,
+        &[
+            (-2i16).to_be_bytes(),
+            7i16.to_be_bytes(),
+            300i16.to_be_bytes(),
+        ]
+        .concat(),
+    ));
     file.extend(be(14, &inner));
     let opts = MatOptions {
         rate_hz: Some(2.0),
@@ -279,9 +293,11 @@ fn big_endian_and_narrow_storage() {
     };
     let f = MatFile::open(&file, "be.mat", &opts).unwrap();
     assert_eq!(prop(&f, "byte order"), ["big-endian"]);
-    assert!(f.signals()[0]
-        .properties
-        .contains(&("stored as".into(), "int16".into())));
+    assert!(
+        f.signals()[0]
+            .properties
+            .contains(&("stored as".into(), "int16".into()))
+    );
     assert_eq!(read_all(&f).0[0].1, [-2.0, 7.0, 300.0]);
 }
 
@@ -296,7 +312,10 @@ fn v73_v4_and_damaged_headers_are_refused_with_the_reason() {
     v73.resize(512, b' ');
     v73.extend(HDF5_MAGIC);
     let e = err(&v73);
-    assert!(e.contains("x.mat") && e.contains("v7.3") && e.contains("-v7"), "{e}");
+    assert!(
+        e.contains("x.mat") && e.contains("v7.3") && e.contains("-v7"),
+        "{e}"
+    );
     let e = err(&[0u8; 200]);
     assert!(e.contains("not a MAT v5 file") && e.contains("v4"), "{e}");
     let mut m = Mat::new().var(column("x", &[1.0, 2.0])).file;
@@ -335,9 +354,13 @@ fn damage_is_an_error_or_a_stop_never_a_panic() {
     assert!(e.contains("zlib") || e.contains("inflate"), "{e}");
     let mut inner = column("x", &[1.0; 4]);
     inner[4..8].copy_from_slice(&u32::MAX.to_le_bytes());
-    let e = MatFile::open(&Mat::new().compressed(inner).file, "z.mat", &MatOptions::default())
-        .unwrap_err()
-        .to_string();
+    let e = MatFile::open(
+        &Mat::new().compressed(inner).file,
+        "z.mat",
+        &MatOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("more than its"), "{e}");
     // Structs nested deeper than the bound.
     let mut deep = column("", &[1.0, 2.0]);
@@ -352,7 +375,10 @@ fn damage_is_an_error_or_a_stop_never_a_panic() {
     let file = Mat::new()
         .var(structure(
             "s",
-            &[("t", column("", &[0.0, 0.5, 1.0])), ("v", column("", &[3.0, 4.0, 5.0]))],
+            &[
+                ("t", column("", &[0.0, 0.5, 1.0])),
+                ("v", column("", &[3.0, 4.0, 5.0])),
+            ],
         ))
         .compressed(column("w", &[1.0, 2.0, 3.0]))
         .file;
