@@ -438,7 +438,7 @@ impl Walk<'_> {
                 }
                 let width = o.u32(b, lt.data) as usize;
                 let ft = tag(o, b, lt.next, end)?;
-                let n_fields = if width == 0 { 0 } else { ft.len / width };
+                let n_fields = ft.len.checked_div(width).unwrap_or(0);
                 if width == 0 && ft.len != 0 || width != 0 && ft.len % width != 0 {
                     return Err(bad(
                         lt.next,
