@@ -7,6 +7,7 @@
 
 mod deterministic;
 mod geometry;
+mod simulated;
 mod validate;
 
 use crate::channel::Channel;
@@ -15,6 +16,7 @@ use std::path::Path;
 
 pub use deterministic::{DeterministicConfig, DeterministicThresholds};
 pub use geometry::{GeometryMap, LevelColumnNames, LevelUnit, TextEncoding};
+pub use simulated::{SIMULATED_SPEED_RANGE_KMH, SimulatedConfig};
 pub use validate::ConfigError;
 pub use validate::edit_distance;
 
@@ -36,6 +38,10 @@ pub struct Config {
     /// How a track geometry file names its columns; `None`: `chainage_m`, `level_mm`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub geometry: Option<GeometryMap>,
+    /// How another model's simulation files name their signals (`[simulated]`); `None`: they
+    /// are read with `[channels]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulated: Option<SimulatedConfig>,
 }
 
 /// The bogie-track model's parameters (the paper's Table 1, Minden-Deutz bogie).

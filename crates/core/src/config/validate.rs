@@ -469,6 +469,9 @@ impl Config {
         if let Some(g) = &self.geometry {
             g.validate()?;
         }
+        if let Some(s) = &self.simulated {
+            s.validate()?;
+        }
         self.deterministic.validate()
     }
 }
