@@ -56,13 +56,14 @@ pub(super) fn attach_intervals(
     cases: &[GroupCase],
     p: &Predictive,
     cfg: &ComparisonConfig,
+    z_given: Option<&[Vec<PerChannel<f64>>]>,
 ) -> Vec<Vec<rule::Evidence>> {
     use interval::{PivotSample, bootstrap_indices, simulation_ratios, sorted};
     let b = p.replicates;
     // One set of resampling indices per realisation count, shared by all groups and levels.
     let mut index_sets: std::collections::BTreeMap<usize, Vec<Vec<usize>>> = Default::default();
     let mut evidence = Vec::with_capacity(groups.len());
-    for ((g, case), pg) in groups.iter_mut().zip(cases).zip(&p.groups) {
+    for (gi, ((g, case), pg)) in groups.iter_mut().zip(cases).zip(&p.groups).enumerate() {
         g.coverage = Some(Coverage {
             distance_m: pg.distance_m,
             sections: pg.sections,
@@ -89,11 +90,18 @@ pub(super) fn attach_intervals(
         let mut group_ev: Vec<rule::Evidence> = Vec::new();
         let levels = select_levels(case, cfg, &mut Vec::new()).expect("checked by compare_group");
         for (li, lvl) in levels.iter().enumerate() {
-            let r = lvl.per_realization.len();
-            let idx = index_sets
-                .entry(r)
-                .or_insert_with(|| (0..b).map(|i| bootstrap_indices(p.seed, i, r)).collect());
-            let z = simulation_ratios(&lvl.per_realization, idx);
+            // The simulated mean's sampling factor Z: given by the caller (another model's
+            // runs, [`super::external`]), else the realisations resampled.
+            let z = match z_given {
+                Some(zs) => zs[gi].clone(),
+                None => {
+                    let r = lvl.per_realization.len();
+                    let idx = index_sets.entry(r).or_insert_with(|| {
+                        (0..b).map(|i| bootstrap_indices(p.seed, i, r)).collect()
+                    });
+                    simulation_ratios(&lvl.per_realization, idx)
+                }
+            };
             // pivots[c][set]
             let mut pivots: Vec<Vec<PivotSample>> = Vec::with_capacity(4);
             let mut ln_zs = Vec::with_capacity(4);

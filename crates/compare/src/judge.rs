@@ -3,7 +3,7 @@
 //! its recording's route), and the comparison with its verdict.
 
 use crate::predictive::{self, GroupLayout, Odometer, PredictiveOptions, SequencePlace, TrackPool};
-use crate::{Comparison, GroupCase, MeasuredGroup, MeasuredSequence};
+use crate::{Comparison, GroupCase, MeasuredGroup, MeasuredSequence, Predictive};
 use bogieval_core::config::Config;
 use bogieval_core::progress::Progress;
 use bogieval_measure::{CampaignError, FileMeasurement, Pool};
@@ -21,6 +21,22 @@ pub fn judge(
     track_pool: &TrackPool,
     progress: &dyn Progress,
 ) -> Result<Comparison, CampaignError> {
+    let (cases, prediction) = prepare(cfg, measured, pool, sims, track_pool, progress)?;
+    crate::compare_with(&cases, Some(&prediction), &cfg.comparison, &cfg.track)
+        .map_err(|e| CampaignError::Compare(e.to_string()))
+}
+
+/// What [`judge()`] compares: each group's measured sequences beside its simulations, and the
+/// predictive replicates of the campaign's layout (one entry per group). Another model's runs
+/// are judged on the same ([`crate::external::compare_runs`]).
+pub fn prepare(
+    cfg: &Config,
+    measured: &[FileMeasurement],
+    pool: &Pool,
+    sims: &[SimulatedGroup],
+    track_pool: &TrackPool,
+    progress: &dyn Progress,
+) -> Result<(Vec<GroupCase>, Predictive), CampaignError> {
     let pooled = &pool.sequences;
     // Where every sequence lies along its recording's route, for the predictive check.
     let file_index: std::collections::HashMap<&str, usize> = measured
@@ -100,8 +116,7 @@ pub fn judge(
     .map_err(|e| CampaignError::Predictive(e.to_string()))?;
     progress.step();
     progress.finish();
-    crate::compare_with(&cases, Some(&prediction), &cfg.comparison, &cfg.track)
-        .map_err(|e| CampaignError::Compare(e.to_string()))
+    Ok((cases, prediction))
 }
 
 /// The predictive check's track pool for a config ([`TrackPool`]: the reference level,

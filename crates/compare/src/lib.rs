@@ -34,6 +34,7 @@
 //!   both are given, and [`EquivalentTrack::scaling`] says which one drove the simulation.
 
 mod evidence;
+pub mod external;
 pub mod heterogeneity;
 mod input;
 pub mod interval;
@@ -129,6 +130,17 @@ pub enum CompareError {
     /// The interval rule without a predictive check, or one that does not fit the cases.
     #[error("predictive check: {message}")]
     Predictive { message: String },
+    /// A run of another model ([`external`]) whose mean RMS is not a positive number.
+    #[error(
+        "simulation run `{source_file}` at group `{group}`: {channel} mean RMS is {value} m/s^2, \
+         expected a finite number > 0 (a channel without signal in the run?)"
+    )]
+    BadRun {
+        source_file: String,
+        group: String,
+        channel: Channel,
+        value: f64,
+    },
     /// A simulated mean of zero: no equivalent amplitude can be formed.
     #[error(
         "group `{group}`, level {quality}: simulated mean RMS of {channel} is 0 m/s^2 (no \
@@ -379,6 +391,10 @@ pub struct Comparison {
     pub settings: ComparisonConfig,
     /// Things worth knowing that did not stop the comparison.
     pub warnings: Vec<String>,
+    /// Set when the simulated side is another model's runs ([`external`]): the checks are
+    /// then taken against that model, not a built-in level.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub external: Option<external::ExternalModel>,
 }
 
 /// Compare every group with its simulations and judge the campaign without a predictive
@@ -406,6 +422,20 @@ pub fn compare_with(
     cfg: &ComparisonConfig,
     track: &TrackConfig,
 ) -> Result<Comparison, CompareError> {
+    compare_against(cases, predictive, cfg, track, None, &verdict::Against::Level)
+}
+
+/// [`compare_with`], with the simulated means' sampling factors `z_given` (per case, one per
+/// replicate) in place of the realisations' resampling, and the checks' words naming
+/// `against`: what [`external`] judges another model's runs with.
+fn compare_against(
+    cases: &[GroupCase],
+    predictive: Option<&Predictive>,
+    cfg: &ComparisonConfig,
+    track: &TrackConfig,
+    z_given: Option<&[Vec<PerChannel<f64>>]>,
+    against: &verdict::Against,
+) -> Result<Comparison, CompareError> {
     if let Some(p) = predictive {
         evidence::check_predictive(p, cases.len())?;
     } else if cfg.rule == VerdictRule::Interval {
@@ -420,7 +450,8 @@ pub fn compare_with(
     for case in cases {
         groups.push(compare_group(case, cfg, track, &mut warnings)?);
     }
-    let evidence = predictive.map(|p| evidence::attach_intervals(&mut groups, cases, p, cfg));
+    let evidence =
+        predictive.map(|p| evidence::attach_intervals(&mut groups, cases, p, cfg, z_given));
     for g in &groups {
         if let Some(h) = &g.heterogeneity
             && h.significant
@@ -448,7 +479,7 @@ pub fn compare_with(
             ));
         }
     }
-    let verdict = verdict::judge(&groups, cfg, evidence.as_deref());
+    let verdict = verdict::judge_against(&groups, cfg, evidence.as_deref(), against);
     Ok(Comparison {
         groups,
         verdict,
@@ -463,6 +494,7 @@ pub fn compare_with(
         best_fit_rule: BEST_FIT_RULE.to_string(),
         settings: cfg.clone(),
         warnings,
+        external: None,
     })
 }
 

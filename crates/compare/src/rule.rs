@@ -21,7 +21,7 @@
 
 use super::interval::{PivotSample, deviation_interval, simultaneous_tail};
 use super::verdict::{
-    Check, Direction, FailCriterion, Failure, MoreData, Outcome, THRESHOLD_SLACK_PCT, fmt_limit,
+    Against, Check, Direction, FailCriterion, Failure, MoreData, Outcome, THRESHOLD_SLACK_PCT, fmt_limit,
     threshold_pct,
 };
 use super::{ChannelComparison, GroupComparison, LevelComparison};
@@ -84,6 +84,11 @@ pub fn decide(
 
 /// The rule in words with the configured numbers (printed in reports).
 pub fn rule_text(cfg: &ComparisonConfig) -> String {
+    rule_text_against(cfg, &cfg.reference_quality.to_string())
+}
+
+/// [`rule_text`], naming the simulated side `q` ("QN2", "external: runs/").
+pub fn rule_text_against(cfg: &ComparisonConfig, q: &str) -> String {
     let (a, f) = (cfg.axle_threshold_pct, cfg.frame_threshold_pct);
     let k = cfg.rule_out_factor;
     match cfg.rule {
@@ -98,7 +103,6 @@ pub fn rule_text(cfg: &ComparisonConfig) -> String {
              out a deviation that large. Otherwise it is inconclusive. The campaign fails when \
              any check fails, passes when every check passes, and is inconclusive otherwise; \
              a group needs at least {n} sequences to be judged",
-            q = cfg.reference_quality,
             a = fmt_limit(a),
             f = fmt_limit(f),
             k = fmt_limit(k),
@@ -112,7 +116,6 @@ pub fn rule_text(cfg: &ComparisonConfig) -> String {
              the campaign passes when every check of the judged groups passes, and fails \
              otherwise (also when no group could be judged); a group needs at least {n} \
              sequences to be judged",
-            q = cfg.reference_quality,
             a = fmt_limit(a),
             f = fmt_limit(f),
             inside = if cfg.require_inside {
@@ -143,6 +146,7 @@ pub(super) fn judge_interval(
     judged: &[Judged],
     evidence: &[Vec<Evidence>],
     cfg: &ComparisonConfig,
+    against: &Against,
 ) -> (Vec<Check>, f64) {
     let evs: Vec<&Evidence> = judged
         .iter()
@@ -161,7 +165,7 @@ pub(super) fn judge_interval(
     let checks = judged
         .iter()
         .zip(&evs)
-        .map(|(&(_, g, ch, lvl), ev)| interval_check(g, ch, lvl, ev, &tails, cfg))
+        .map(|(&(_, g, ch, lvl), ev)| interval_check(g, ch, lvl, ev, &tails, cfg, against))
         .collect();
     (checks, tails[0])
 }
@@ -173,6 +177,7 @@ fn interval_check(
     ev: &Evidence,
     tails: &[f64],
     cfg: &ComparisonConfig,
+    against: &Against,
 ) -> Check {
     let thr = threshold_pct(cfg, ch.channel);
     let k = cfg.rule_out_factor;
@@ -191,7 +196,7 @@ fn interval_check(
          m/s² (95 % interval of the deviation {} to {} %)",
         ch.channel,
         g.speed_kmh,
-        lvl.quality,
+        against.name(cfg),
         d.abs(),
         dir.word(),
         m.mean_mps2,
@@ -235,13 +240,23 @@ fn interval_check(
                     },
                     signed1(d)
                 ),
-                _ if need.simulation_limits => format!(
-                    "more sequences alone would likely not decide it at a deviation near {} \
-                     %: the simulated mean's own spread (its {} realisations) limits the \
-                     interval, so raise simulation.realizations (--realizations) too",
-                    signed1(d),
-                    lvl.simulated.n
-                ),
+                _ if need.simulation_limits => match against {
+                    Against::Level => format!(
+                        "more sequences alone would likely not decide it at a deviation near \
+                         {} %: the simulated mean's own spread (its {} realisations) limits \
+                         the interval, so raise simulation.realizations (--realizations) too",
+                        signed1(d),
+                        lvl.simulated.n
+                    ),
+                    Against::Runs { .. } => format!(
+                        "more sequences alone would likely not decide it at a deviation near \
+                         {} %: the simulated mean's own spread (its {} runs) limits the \
+                         interval, so simulate more runs at {:.0} km/h too",
+                        signed1(d),
+                        lvl.simulated.n,
+                        g.speed_kmh
+                    ),
+                },
                 _ => format!(
                     "even {GROWTH_MAX_EXTRA} more sequences at {:.0} km/h would likely not \
                      decide it at a deviation near {} %",

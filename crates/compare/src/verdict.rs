@@ -230,6 +230,35 @@ pub(super) fn judge(
     cfg: &ComparisonConfig,
     evidence: Option<&[Vec<Evidence>]>,
 ) -> Verdict {
+    judge_against(groups, cfg, evidence, &Against::Level)
+}
+
+/// What the checks are taken against, for their words: the built-in model's reference level,
+/// or another model's runs ([`super::external`]).
+pub(super) enum Against {
+    /// `comparison.reference_quality` of the built-in model.
+    Level,
+    /// Another model, by its name in reports ("external: runs/").
+    Runs { name: String },
+}
+
+impl Against {
+    /// The simulated side in a sentence ("QN2", "external: runs/").
+    pub(super) fn name(&self, cfg: &ComparisonConfig) -> String {
+        match self {
+            Against::Level => cfg.reference_quality.to_string(),
+            Against::Runs { name } => name.clone(),
+        }
+    }
+}
+
+/// [`judge`], the checks' words naming `against`.
+pub(super) fn judge_against(
+    groups: &[GroupComparison],
+    cfg: &ComparisonConfig,
+    evidence: Option<&[Vec<Evidence>]>,
+    against: &Against,
+) -> Verdict {
     let q = cfg.reference_quality;
     let mut unjudged = Vec::new();
     let mut judged = Vec::new();
@@ -250,13 +279,13 @@ pub(super) fn judge(
     }
     let (checks, campaign_tail) = match (cfg.rule, evidence) {
         (VerdictRule::Interval, Some(ev)) => {
-            let (checks, tail) = rule::judge_interval(&judged, ev, cfg);
+            let (checks, tail) = rule::judge_interval(&judged, ev, cfg, against);
             (checks, Some(tail))
         }
         _ => (
             judged
                 .iter()
-                .map(|(_, g, ch, lvl)| paper_check(g, ch, lvl, cfg))
+                .map(|(_, g, ch, lvl)| paper_check(g, ch, lvl, cfg, against))
                 .collect(),
             None,
         ),
@@ -297,7 +326,7 @@ pub(super) fn judge(
     };
     Verdict {
         rule: cfg.rule,
-        rule_text: rule::rule_text(cfg),
+        rule_text: rule::rule_text_against(cfg, &against.name(cfg)),
         outcome,
         passed: outcome == Outcome::Pass,
         reference_quality: q,
@@ -317,6 +346,7 @@ fn paper_check(
     ch: &ChannelComparison,
     lvl: &LevelComparison,
     cfg: &ComparisonConfig,
+    against: &Against,
 ) -> Check {
     let threshold = threshold_pct(cfg, ch.channel);
     let dev_ok = lvl.deviation_pct.abs() <= threshold + THRESHOLD_SLACK_PCT;
@@ -331,7 +361,7 @@ fn paper_check(
              {:.2} m/s² (limit {}%)",
             ch.channel,
             g.speed_kmh,
-            lvl.quality,
+            against.name(cfg),
             lvl.deviation_pct.abs(),
             direction.word(),
             m.mean_mps2,
