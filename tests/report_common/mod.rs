@@ -400,6 +400,7 @@ pub fn build_report(n117: usize, n137: usize, plot_points: usize) -> ValidationR
         },
         explanation: None,
         deterministic: None,
+        builtin_reference: None,
     }
 }
 

@@ -183,6 +183,10 @@ pub struct Verdict {
     pub passed: bool,
     /// The level the checks are taken against.
     pub reference_quality: Quality,
+    /// Set when the checks are taken against another model's runs instead of that level: the
+    /// model's name ("external: runs/").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub external_model: Option<String>,
     /// Per-check two-sided tail probability of the campaign-wide intervals (0.05 for one
     /// check, less for more); `None` under the paper's rule.
     pub campaign_tail: Option<f64>,
@@ -199,6 +203,14 @@ pub struct Verdict {
 }
 
 impl Verdict {
+    /// What the checks are taken against, in reports: the reference level ("QN2"), or the
+    /// other model's name ("external: runs/").
+    pub fn against(&self) -> String {
+        self.external_model
+            .clone()
+            .unwrap_or_else(|| self.reference_quality.to_string())
+    }
+
     /// The check of one channel of a group (by label), if the group was judged.
     pub fn check_for(&self, group: &str, channel: Channel) -> Option<&Check> {
         self.checks
@@ -330,6 +342,10 @@ pub(super) fn judge_against(
         outcome,
         passed: outcome == Outcome::Pass,
         reference_quality: q,
+        external_model: match against {
+            Against::Level => None,
+            Against::Runs { name } => Some(name.clone()),
+        },
         campaign_tail,
         checks,
         unjudged,

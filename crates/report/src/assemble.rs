@@ -141,5 +141,6 @@ pub fn validation_report(cfg: &Config, parts: Parts) -> ValidationReport {
         },
         explanation: None,
         deterministic: None,
+        builtin_reference: None,
     }
 }

@@ -166,6 +166,11 @@ pub struct ValidationReport {
     /// The deterministic route's comparison, when a track geometry was given.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub deterministic: Option<bogieval_deterministic::DeterministicResult>,
+    /// With `--compare-builtin` beside another model's runs: the built-in model's comparison
+    /// of the same groups, shown as reference (`comparison` then holds the external model's,
+    /// which decides).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub builtin_reference: Option<bogieval_compare::Comparison>,
 }
 
 /// Which comparison decides a validation.

@@ -132,7 +132,7 @@ pub fn verdict_sentence(r: &ValidationReport) -> String {
         "{} of {} checks against {} failed{}; {judged} group{} judged, {} not judged.",
         count(Outcome::Fail),
         v.checks.len(),
-        v.reference_quality,
+        v.against(),
         if inconclusive > 0 {
             format!(", {inconclusive} inconclusive")
         } else {
@@ -377,7 +377,7 @@ pub fn checks_table(v: &Verdict) -> Option<Table> {
     if v.checks.is_empty() {
         return None;
     }
-    let q = v.reference_quality;
+    let q = v.against();
     let interval_rule = v.rule == bogieval_core::config::VerdictRule::Interval;
     let mut cols = vec![
         Col::nowrap("group"),
@@ -473,6 +473,15 @@ pub fn group_levels(g: &GroupComparison) -> Vec<bogieval_core::config::Quality> 
         .first()
         .map(|c| c.levels.iter().map(|l| l.quality).collect())
         .unwrap_or_default()
+}
+
+/// The names of a group table's simulated columns: its levels ("QN1", "QN2"), or the other
+/// model's name when the checks are taken against another model's runs (its one column).
+pub fn group_level_names(g: &GroupComparison, verdict: &Verdict) -> Vec<String> {
+    match &verdict.external_model {
+        Some(name) => group_levels(g).iter().map(|_| name.clone()).collect(),
+        None => group_levels(g).iter().map(|q| q.to_string()).collect(),
+    }
 }
 
 /// The channel rows of a group table.

@@ -155,6 +155,7 @@ fn write_all(s: &mut String, r: &ValidationReport, figures: &[Figure]) -> std::f
     groups_section(s, r, figures)?;
     overview_section(s, figures)?;
     verdict_section(s, r)?;
+    super::external::html_section(s, r)?;
     explain_section(s, r, figures)?;
     run_section(s, r)?;
     inputs_section(s, r, figures)?;
@@ -353,7 +354,7 @@ fn group_block(
     verdict: &Verdict,
     section_m: Option<f64>,
 ) -> std::fmt::Result {
-    let reference = verdict.reference_quality;
+    let reference = esc(&verdict.against());
     let tag = match &g.judgement {
         Judgement::NotJudged { .. } => "<span class=\"tag skip\">not judged</span>".to_string(),
         Judgement::Judged => {
@@ -388,11 +389,10 @@ fn group_block(
         esc(&doc::coverage_words(g, section_m)),
         esc(&judgement_words(&g.judgement))
     )?;
-    let levels: Vec<_> = g
-        .channels
-        .first()
-        .map(|c| c.levels.iter().map(|l| l.quality).collect())
-        .unwrap_or_default();
+    let levels: Vec<String> = doc::group_level_names(g, verdict)
+        .iter()
+        .map(|q| esc(q))
+        .collect();
     writeln!(
         s,
         "<div class=\"wide bleed\"><table class=\"group\">\n<thead><tr><th rowspan=\"2\">channel</th><th rowspan=\"2\" class=\"num\">n</th><th colspan=\"4\">measured RMS (m/s²)</th>"
@@ -440,6 +440,10 @@ fn group_block(
         writeln!(s, "<p>{}</p>", esc(&h))?;
     }
 
+    if verdict.external_model.is_some() {
+        // One model, whose track is not a built-in level: no best fit, no equivalent track.
+        return Ok(());
+    }
     writeln!(
         s,
         "<p>Best-fitting level: <strong>{}</strong> (mean |deviation| over the channels: {}).</p>",
@@ -480,7 +484,7 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         "<p><span class=\"tag {}\">{}</span> against {}.</p>",
         v.outcome.name(),
         doc::verdict_word(v),
-        v.reference_quality
+        esc(&v.against())
     )?;
     writeln!(s, "<p>Rule: {}.</p>", esc(&v.rule_text))?;
     if let Some(t) = doc::checks_table(v) {

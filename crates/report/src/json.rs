@@ -107,7 +107,12 @@ struct Document<'a> {
     inputs: &'a [super::InputFile],
     sequences: &'a [super::SequenceRow],
     rejected: &'a [super::RejectedWindow],
-    comparison: &'a bogieval_compare::Comparison,
+    /// The deciding comparison; against another model's runs, its checks and levels name
+    /// the model `"external"` in place of a quality level ([`external_comparison`]).
+    comparison: serde_json::Value,
+    /// With `--compare-builtin`: the built-in model's comparison of the same groups.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    builtin_reference: Option<&'a bogieval_compare::Comparison>,
     warnings: &'a [String],
     plots: &'a super::PlotData,
     /// Only when the validation failed.
@@ -141,7 +146,8 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         inputs: &r.inputs,
         sequences: &r.sequences,
         rejected: &r.rejected,
-        comparison: &r.comparison,
+        comparison: external_comparison(&r.comparison)?,
+        builtin_reference: r.builtin_reference.as_ref(),
         warnings: &r.warnings,
         plots: &r.plots,
         explanation: r.explanation.as_ref(),
@@ -151,6 +157,47 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         serde_json::to_string_pretty(&doc).map_err(|e| ReportError::render("JSON report", e))?;
     s.push('\n');
     Ok(s)
+}
+
+/// The comparison as JSON. Against another model's runs (`comparison.external` set) the checks,
+/// the verdict's reference and the levels name the model `"external"` instead of a quality
+/// level, and the best fit and the equivalent track, which assume the built-in model's track
+/// levels, are `null`.
+fn external_comparison(c: &bogieval_compare::Comparison) -> Result<serde_json::Value, ReportError> {
+    use serde_json::Value;
+    let mut v = serde_json::to_value(c).map_err(|e| ReportError::render("JSON report", e))?;
+    if c.external.is_none() {
+        return Ok(v);
+    }
+    let external = || Value::String("external".into());
+    if let Some(verdict) = v.get_mut("verdict") {
+        verdict["reference_quality"] = external();
+        if let Some(checks) = verdict.get_mut("checks").and_then(Value::as_array_mut) {
+            for chk in checks {
+                chk["quality"] = external();
+            }
+        }
+    }
+    if let Some(groups) = v.get_mut("groups").and_then(Value::as_array_mut) {
+        for g in groups {
+            g["best_fit"] = Value::Null;
+            g["equivalent"] = Value::Null;
+            if let Some(chs) = g.get_mut("channels").and_then(Value::as_array_mut) {
+                for ch in chs {
+                    if let Some(ls) = ch.get_mut("levels").and_then(Value::as_array_mut) {
+                        for l in ls {
+                            l["quality"] = external();
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if let Some(s) = v.get_mut("settings") {
+        s["qualities"] = Value::Array(vec![external()]);
+        s["reference_quality"] = external();
+    }
+    Ok(v)
 }
 
 impl ReportFormat for JsonReport {

@@ -24,7 +24,7 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
     let v = &r.comparison.verdict;
     let mut suite = TestSuite::new(format!(
         "bogieval validation against {}",
-        v.reference_quality
+        v.against()
     ));
     for g in &r.comparison.groups {
         for ch in &g.channels {
@@ -61,7 +61,7 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
                             signed(c.deviation_pct, 2),
                             super::doc::pct_interval(c.deviation_ci95_pct),
                             trim_num(c.threshold_pct),
-                            c.quality,
+                            v.against(),
                             fix(c.simulated_mean_mps2, 3),
                             fix(c.measured_mean_mps2, 3),
                             fix(c.measured_min_mps2, 3),

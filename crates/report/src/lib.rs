@@ -27,6 +27,7 @@ mod deterministic;
 pub mod deterministic_plots;
 mod doc;
 pub mod explain;
+mod external;
 pub mod html;
 pub mod json;
 mod junit;

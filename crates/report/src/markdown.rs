@@ -44,6 +44,7 @@ fn write_all(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     inputs_section(s, r)?;
     groups_section(s, r)?;
     verdict_section(s, r)?;
+    super::external::markdown_section(s, r)?;
     explain_section(s, r)?;
     rejected_section(s, r)?;
     warnings_section(s, r)?;
@@ -204,7 +205,7 @@ fn group_table(
     verdict: &Verdict,
     section_m: Option<f64>,
 ) -> std::fmt::Result {
-    let reference = verdict.reference_quality;
+    let reference = md(&verdict.against());
     writeln!(s, "### {}\n", md(&g.label))?;
     writeln!(
         s,
@@ -213,7 +214,10 @@ fn group_table(
         md(&doc::coverage_words(g, section_m)),
         md(&judgement_words(&g.judgement))
     )?;
-    let levels = doc::group_levels(g);
+    let levels: Vec<String> = doc::group_level_names(g, verdict)
+        .iter()
+        .map(|q| md(q))
+        .collect();
     let mut head = String::from(
         "| channel | n | measured min-max (m/s²) | measured mean (m/s²) | sd (m/s²) | 95 % interval of mean (m/s²) |",
     );
@@ -255,6 +259,10 @@ fn group_table(
         writeln!(s, "{}\n", md(&h))?;
     }
 
+    if verdict.external_model.is_some() {
+        // One model, whose track is not a built-in level: no best fit, no equivalent track.
+        return Ok(());
+    }
     writeln!(
         s,
         "Best-fitting level: **{}** (mean |deviation| over the channels: {}).\n",
@@ -279,7 +287,7 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         s,
         "**{}** against {}.\n",
         doc::verdict_word(v),
-        v.reference_quality
+        md(&v.against())
     )?;
     writeln!(s, "Rule: {}.\n", md(&v.rule_text))?;
     let failed = doc::failed_items(v);
