@@ -17,6 +17,7 @@
 //! and track irregularity in mm where the name says `_mm`.
 
 pub mod campaign;
+pub mod external_runs;
 pub mod oc;
 
 pub use bogieval_calibrate as calibrate;
@@ -24,6 +25,7 @@ pub use bogieval_compare as compare;
 pub use bogieval_compare::{plan, predictive};
 pub use bogieval_core::{channel, config, progress, recording, units};
 pub use bogieval_deterministic as deterministic;
+pub use bogieval_external as external;
 pub use bogieval_fixture as fixture;
 pub use bogieval_ingest as ingest;
 pub use bogieval_measure::{pipeline, segment};

@@ -5,6 +5,7 @@ mod calibrate;
 mod config_cmd;
 mod deterministic;
 mod estimate_track;
+mod external_runs;
 mod fixture;
 mod inspect;
 mod plan;

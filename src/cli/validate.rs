@@ -27,6 +27,9 @@ use std::process::ExitCode;
 /// speed would decide. `--rule paper` applies the paper's rule instead (|deviation| within the
 /// limit and the simulation inside the measured min..max; pass or fail).
 ///
+/// With --simulated-runs DIR another model's runs take the built-in model's place as the
+/// simulated side (see that option); --compare-builtin shows both models side by side.
+///
 /// With --track-geometry (one recording) the model also runs over that measured or estimated
 /// track along the recording's chainage and is compared signal against signal (correlation and
 /// RMS deviation per sequence and channel, thresholds in [comparison.deterministic]); the exit
@@ -75,6 +78,8 @@ pub struct Args {
     fail_above: Option<f64>,
     #[command(flatten)]
     geometry: super::deterministic::GeometryArgs,
+    #[command(flatten)]
+    runs: super::external_runs::RunsArgs,
     /// Verdict rule: interval (pass / fail / inconclusive from 95 % intervals) or paper (the
     /// paper's range + threshold rule) [default: comparison.rule, interval].
     #[arg(long, value_enum)]
@@ -185,7 +190,10 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         timestamp_utc: campaign::timestamp_utc(),
     };
     let track = args.geometry.prepare(&args.recordings, &cfg)?;
-    let mut outcome = campaign::run(&cfg, &opts, &Bar::new())?;
+    let mut outcome = match args.runs.options() {
+        Some(runs) => bogieval::external_runs::run(&cfg, &opts, &runs, &Bar::new())?,
+        None => campaign::run(&cfg, &opts, &Bar::new())?,
+    };
     if let Some(t) = &track {
         outcome.report.deterministic = Some(t.run(&cfg, &opts.read)?);
     }
@@ -238,12 +246,20 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     };
     println!(
         "verdict against {} ({} rule): {verdict}; report: {}",
-        v.reference_quality,
+        v.against(),
         v.rule.name(),
         written.dir.display()
     );
     for r in v.failed_reasons.iter().chain(&v.inconclusive_reasons) {
         println!("  - {r}");
+    }
+    if let Some(b) = &outcome.report.builtin_reference {
+        println!(
+            "built-in model against {} (reference; the external model's verdict sets the exit \
+             code): {}",
+            b.verdict.against(),
+            b.verdict.outcome.word()
+        );
     }
     // With a track geometry the deterministic verdict sets the exit code.
     let status = match &outcome.report.deterministic {

@@ -65,7 +65,7 @@ pub fn runs_table(e: &ExternalModel) -> Table {
 /// out with its reason.
 pub fn runs_notes(e: &ExternalModel) -> Vec<String> {
     let mut out = vec![format!(
-        "Simulated side: {} ({} runs at least per group). Uncertainty: {}.",
+        "Simulated side: {}, at least {} runs per group. Uncertainty: {}.",
         e.name, e.min_runs, e.uncertainty
     )];
     for g in &e.groups {
