@@ -505,6 +505,9 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         write!(s, "<p>Not judged:</p>")?;
         list(s, &unjudged)?;
     }
+    if v.external_model.is_some() {
+        return Ok(());
+    }
     writeln!(
         s,
         "<p class=\"note\">Best-fitting level rule: {}.</p>",

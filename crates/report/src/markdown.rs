@@ -311,6 +311,9 @@ fn verdict_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         list(s, &unjudged)?;
         writeln!(s)?;
     }
+    if v.external_model.is_some() {
+        return Ok(());
+    }
     writeln!(
         s,
         "Best-fitting level rule: {}.\n",

@@ -3,23 +3,25 @@
 # (`bogieval fixture`: the 6-DOF bogie on ORE B176 track at the UIC 518 level), renamed and
 # converted as such an export would be: a `Time [s]` column, `$Y_...` signal names with their
 # unit in brackets, accelerations in g with 5 significant digits, a speed column on every row
-# (or none), 256 Hz (the band at 117 km/h ends at 10.8 Hz). runs.toml beside it is the
-# [simulated] map that reads them.
+# (or none), at RATE_HZ (default 256 Hz; the band at 117 km/h ends at 10.8 Hz). runs.toml
+# beside them is the [simulated] map that reads them.
 #
 # usage: generate.sh OUT_DIR RUNS DURATION_S SPEED_KMH [SCALE [SEED0 [speed|nospeed]]]
 #   SCALE multiplies every acceleration (0.7: a model 30 % low); run i has route seed SEED0 + i.
 #   BOGIEVAL names the binary (default: bogieval on the PATH).
 #
 # The two committed runs (tests/data/external/committed/) were written with
-#   tests/data/external/generate.sh tests/data/external/committed 2 45 117 1 500 nospeed
+#   RATE_HZ=128 tests/data/external/generate.sh tests/data/external/committed 2 40 117 1 500 nospeed
 # the tests write the ten 200 s runs at run time (tests/external_runs.rs).
 set -euo pipefail
 out=$1 runs=$2 dur=$3 speed=$4 scale=${5:-1} seed0=${6:-100} with_speed=${7:-speed}
 bin=${BOGIEVAL:-bogieval}
+rate=${RATE_HZ:-256}
 mkdir -p "$out"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-printf '[simulation]\noutput_rate_hz = 256.0\ninternal_rate_hz = 2048.0\n' > "$tmp/gen.toml"
+printf '[simulation]\noutput_rate_hz = %s\ninternal_rate_hz = %s\n' "$rate.0" "$((rate * 8)).0" \
+    > "$tmp/gen.toml"
 for i in $(seq 1 "$runs"); do
     "$bin" fixture --config "$tmp/gen.toml" --out "$tmp/run.csv" --profile "0-$dur:$speed" \
         --quality QN2 --seed $((seed0 + i)) --force > /dev/null
@@ -52,6 +54,7 @@ source = "\$Y_AB2_ACC_Z [g]"
 source = "\$Y_FR1_ACC_Z [g]"
 [simulated.channels.frame2]
 source = "\$Y_FR2_ACC_Z [g]"
-[simulated.channels.speed]
-source = "\$Y_VEHICLE_SPEED [km/h]"
 TOML
+if [ "$with_speed" = speed ]; then
+    printf '[simulated.channels.speed]\nsource = "$Y_VEHICLE_SPEED [km/h]"\n' >> "$out/runs.toml"
+fi
