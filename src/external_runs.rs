@@ -100,13 +100,9 @@ pub fn run(
     .map_err(compare_err)?;
     // The built-in model's PSDs and RMS curves are shown only beside its own comparison.
     let (builtin, psds, rms_curves) = if runs.compare_builtin {
-        let b = bogieval_compare::compare_with(
-            &cases,
-            Some(&prediction),
-            &cfg.comparison,
-            &cfg.track,
-        )
-        .map_err(compare_err)?;
+        let b =
+            bogieval_compare::compare_with(&cases, Some(&prediction), &cfg.comparison, &cfg.track)
+                .map_err(compare_err)?;
         let mut psds = Vec::new();
         for (g, sim) in pool.groups.iter().zip(&sims) {
             psds.extend(bogieval_simulate::group_psds(
@@ -140,7 +136,9 @@ pub fn run(
     report.builtin_reference = builtin;
     for r in &measured_runs {
         for w in &r.measurement.warnings {
-            report.warnings.push(format!("simulation run `{}`: {w}", r.path));
+            report
+                .warnings
+                .push(format!("simulation run `{}`: {w}", r.path));
         }
     }
     Ok(CampaignOutcome { report, failures })

@@ -151,7 +151,10 @@ fn ten_runs_of_the_same_model_pass_within_ten_percent() {
     assert!(html.contains(&format!("against {name}")));
     let junit = std::fs::read_to_string(out.join("junit.xml")).unwrap();
     assert!(junit.contains(&format!("bogieval validation against {name}")));
-    assert!(stdout.contains(&format!("verdict against {name}")), "{stdout}");
+    assert!(
+        stdout.contains(&format!("verdict against {name}")),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -167,7 +170,10 @@ fn runs_scaled_by_0_7_fail() {
         .collect();
     d.sort_by(f64::total_cmp);
     let median = 0.5 * (d[1] + d[2]);
-    assert!((-40.0..=-20.0).contains(&median), "median deviation {median} %");
+    assert!(
+        (-40.0..=-20.0).contains(&median),
+        "median deviation {median} %"
+    );
     assert!(cs.iter().any(|c| c["outcome"] == "fail"));
     assert!(stdout.contains("FAIL"));
 }
@@ -184,10 +190,17 @@ fn runs_at_the_wrong_speed_leave_the_group_unjudged_with_the_speed_to_simulate()
     let unjudged = j["comparison"]["verdict"]["unjudged"].as_array().unwrap();
     assert_eq!(unjudged.len(), 1);
     let reason = unjudged[0]["reason"].as_str().unwrap();
-    for want in ["no run of external:", "the runs are at 90.0 km/h", "at 117 km/h"] {
+    for want in [
+        "no run of external:",
+        "the runs are at 90.0 km/h",
+        "at 117 km/h",
+    ] {
         assert!(reason.contains(want), "{want}: {reason}");
     }
-    assert!(stdout.contains("not judged: no run of external"), "{stdout}");
+    assert!(
+        stdout.contains("not judged: no run of external"),
+        "{stdout}"
+    );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("the runs are at 90.0 km/h"));
 }
@@ -226,10 +239,16 @@ fn compare_builtin_shows_both_models_and_the_external_decides() {
     assert_eq!(builtin["verdict"]["checks"][0]["quality"], "QN2");
     assert!(builtin.get("external").is_none());
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("## External and built-in model side by side"), "{md}");
+    assert!(
+        md.contains("## External and built-in model side by side"),
+        "{md}"
+    );
     assert!(md.contains("(this decides the exit code)"));
     assert!(md.contains("QN2 simulated (m/s²)"));
-    assert!(stdout.contains("built-in model against QN2 (reference"), "{stdout}");
+    assert!(
+        stdout.contains("built-in model against QN2 (reference"),
+        "{stdout}"
+    );
 }
 
 /// The committed runs (no speed column, so `[simulated] speed_kmh`) read and measure through

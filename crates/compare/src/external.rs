@@ -141,7 +141,10 @@ pub fn compare_runs(
     for (i, (case, rg)) in cases.iter().zip(&runs.groups).enumerate() {
         let g = &case.measured;
         for r in &rg.runs {
-            if let Some((c, v)) = r.rms_mps2.iter().find(|(_, v)| !(v.is_finite() && **v > 0.0))
+            if let Some((c, v)) = r
+                .rms_mps2
+                .iter()
+                .find(|(_, v)| !(v.is_finite() && **v > 0.0))
             {
                 return Err(CompareError::BadRun {
                     source_file: r.source.clone(),
@@ -187,7 +190,12 @@ pub fn compare_runs(
             simulated: vec![level],
         });
         sub_pred.groups.push(predictive.groups[i].clone());
-        z.push(run_factors(&rg.runs, predictive.replicates, predictive.seed, i));
+        z.push(run_factors(
+            &rg.runs,
+            predictive.replicates,
+            predictive.seed,
+            i,
+        ));
     }
     let against = Against::Runs {
         name: runs.name.clone(),
@@ -213,14 +221,18 @@ pub fn compare_runs(
                 .join("; ")
         );
         for reasons in [&mut v.failed_reasons, &mut v.inconclusive_reasons] {
-            if reasons.iter().any(|r| r.starts_with("no group could be judged")) {
+            if reasons
+                .iter()
+                .any(|r| r.starts_with("no group could be judged"))
+            {
                 reasons.retain(|r| !r.starts_with("no group could be judged"));
                 reasons.push(why.clone());
             }
         }
     }
     v.unjudged.extend(left_out);
-    v.unjudged.sort_by(|a, b| a.speed_kmh.total_cmp(&b.speed_kmh));
+    v.unjudged
+        .sort_by(|a, b| a.speed_kmh.total_cmp(&b.speed_kmh));
     c.external = Some(ExternalModel {
         name: runs.name.clone(),
         uncertainty: RUNS_UNCERTAINTY.to_string(),

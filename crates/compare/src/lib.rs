@@ -422,7 +422,14 @@ pub fn compare_with(
     cfg: &ComparisonConfig,
     track: &TrackConfig,
 ) -> Result<Comparison, CompareError> {
-    compare_against(cases, predictive, cfg, track, None, &verdict::Against::Level)
+    compare_against(
+        cases,
+        predictive,
+        cfg,
+        track,
+        None,
+        &verdict::Against::Level,
+    )
 }
 
 /// [`compare_with`], with the simulated means' sampling factors `z_given` (per case, one per

@@ -21,8 +21,8 @@
 
 use super::interval::{PivotSample, deviation_interval, simultaneous_tail};
 use super::verdict::{
-    Against, Check, Direction, FailCriterion, Failure, MoreData, Outcome, THRESHOLD_SLACK_PCT, fmt_limit,
-    threshold_pct,
+    Against, Check, Direction, FailCriterion, Failure, MoreData, Outcome, THRESHOLD_SLACK_PCT,
+    fmt_limit, threshold_pct,
 };
 use super::{ChannelComparison, GroupComparison, LevelComparison};
 use crate::predictive::GROWTH_MAX_EXTRA;

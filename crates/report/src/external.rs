@@ -6,8 +6,8 @@
 use super::ValidationReport;
 use super::doc::{Cell, Col, Table, check_status, pct_interval};
 use super::text::{fix, signed};
-use bogieval_compare::external::ExternalModel;
 use bogieval_compare::Comparison;
+use bogieval_compare::external::ExternalModel;
 use bogieval_core::channel::CHANNELS;
 
 /// Section title.
@@ -50,7 +50,11 @@ pub fn runs_table(e: &ExternalModel) -> Table {
                 Cell::lit(fix(r.speed_kmh, 1)),
                 Cell::lit(r.sequences.to_string()),
             ];
-            row.extend(CHANNELS.iter().map(|c| Cell::lit(fix(*r.rms_mps2.get(*c), 3))));
+            row.extend(
+                CHANNELS
+                    .iter()
+                    .map(|c| Cell::lit(fix(*r.rms_mps2.get(*c), 3))),
+            );
             rows.push(row);
         }
     }
@@ -188,7 +192,11 @@ pub fn html_section(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
     if let Some(b) = &r.builtin_reference {
         writeln!(s, "<h2 id=\"side-by-side\">{SIDE_BY_SIDE_TITLE}</h2>")?;
         table(s, &side_by_side_table(&r.comparison, b))?;
-        writeln!(s, "<p>{}</p>", esc(&side_by_side_sentence(&r.comparison, b)))?;
+        writeln!(
+            s,
+            "<p>{}</p>",
+            esc(&side_by_side_sentence(&r.comparison, b))
+        )?;
     }
     Ok(())
 }

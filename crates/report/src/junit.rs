@@ -22,10 +22,7 @@ pub struct JunitReport;
 /// The JUnit XML text.
 pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
     let v = &r.comparison.verdict;
-    let mut suite = TestSuite::new(format!(
-        "bogieval validation against {}",
-        v.against()
-    ));
+    let mut suite = TestSuite::new(format!("bogieval validation against {}", v.against()));
     for g in &r.comparison.groups {
         for ch in &g.channels {
             let name = format!("{} / {}", g.label, ch.channel);
