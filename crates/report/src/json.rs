@@ -91,6 +91,15 @@ struct RunJson<'a> {
     config: toml::Table,
 }
 
+/// The comparison as written: as it is, or with the external model's names
+/// ([`external_comparison`]; its keys then come out sorted, which JSON readers ignore).
+#[derive(Serialize)]
+#[serde(untagged)]
+enum ComparisonJson<'a> {
+    AsIs(&'a bogieval_compare::Comparison),
+    External(serde_json::Value),
+}
+
 #[derive(Serialize)]
 struct Document<'a> {
     schema_version: u32,
@@ -109,7 +118,7 @@ struct Document<'a> {
     rejected: &'a [super::RejectedWindow],
     /// The deciding comparison; against another model's runs, its checks and levels name
     /// the model `"external"` in place of a quality level ([`external_comparison`]).
-    comparison: serde_json::Value,
+    comparison: ComparisonJson<'a>,
     /// With `--compare-builtin`: the built-in model's comparison of the same groups.
     #[serde(skip_serializing_if = "Option::is_none")]
     builtin_reference: Option<&'a bogieval_compare::Comparison>,
@@ -146,7 +155,10 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         inputs: &r.inputs,
         sequences: &r.sequences,
         rejected: &r.rejected,
-        comparison: external_comparison(&r.comparison)?,
+        comparison: match r.comparison.external {
+            None => ComparisonJson::AsIs(&r.comparison),
+            Some(_) => ComparisonJson::External(external_comparison(&r.comparison)?),
+        },
         builtin_reference: r.builtin_reference.as_ref(),
         warnings: &r.warnings,
         plots: &r.plots,
@@ -166,9 +178,6 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
 fn external_comparison(c: &bogieval_compare::Comparison) -> Result<serde_json::Value, ReportError> {
     use serde_json::Value;
     let mut v = serde_json::to_value(c).map_err(|e| ReportError::render("JSON report", e))?;
-    if c.external.is_none() {
-        return Ok(v);
-    }
     let external = || Value::String("external".into());
     if let Some(verdict) = v.get_mut("verdict") {
         verdict["reference_quality"] = external();
