@@ -110,16 +110,27 @@ pub struct Prepared {
 }
 
 impl Prepared {
-    /// Read the recording and run the route on it.
+    /// Run the route on the recording: streamed (memory flat in its length,
+    /// `deterministic::streamed`), or read whole when it cannot be streamed.
     pub fn run(&self, cfg: &Config, read: &ReadOptions) -> anyhow::Result<DeterministicResult> {
-        let rec = read_recording(&self.recording, cfg, read)?;
-        deterministic::run(cfg, &rec, &self.geometry, &self.opts).with_context(|| {
+        let context = || {
             format!(
                 "deterministic comparison of `{}` on `{}`",
                 self.recording.display(),
                 self.geometry.source
             )
-        })
+        };
+        if let Some(r) = deterministic::streamed::run_file(
+            cfg,
+            &self.recording,
+            read,
+            &self.geometry,
+            &self.opts,
+        ) {
+            return Ok(r.with_context(context)?.result);
+        }
+        let rec = read_recording(&self.recording, cfg, read)?;
+        deterministic::run(cfg, &rec, &self.geometry, &self.opts).with_context(context)
     }
 }
 

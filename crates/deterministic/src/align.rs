@@ -221,6 +221,56 @@ pub struct Credibility {
     pub exclusion_m: f64,
 }
 
+/// The sums of every sequence used, added one sequence at a time (in time order): what the
+/// common offset needs, whatever the recording's length (`2 (2 l_max + 1) + 1` numbers). The
+/// streamed route adds each sequence's sums as its data are complete and drops them; the
+/// refinement recomputes a sequence's own sums when it is compared.
+#[derive(Debug, Clone)]
+pub struct SumsTotal {
+    cross: Vec<f64>,
+    simulated_energy: Vec<f64>,
+    measured_energy: f64,
+    count: usize,
+}
+
+impl SumsTotal {
+    /// Nothing added yet, over the lags `-l_max..=l_max`.
+    pub fn new(l_max: usize) -> SumsTotal {
+        SumsTotal {
+            cross: vec![0.0; 2 * l_max + 1],
+            simulated_energy: vec![0.0; 2 * l_max + 1],
+            measured_energy: 0.0,
+            count: 0,
+        }
+    }
+
+    /// Add one sequence's sums.
+    pub fn add(&mut self, s: &SequenceSums) {
+        self.measured_energy += s.measured_energy;
+        for i in 0..self.cross.len() {
+            self.cross[i] += s.cross[i];
+            self.simulated_energy[i] += s.simulated_energy[i];
+        }
+        self.count += 1;
+    }
+
+    /// Sequences added.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// The alignment from the sums added (see [`combine`]).
+    pub fn alignment(
+        &self,
+        l_max: usize,
+        chainage_start_m: f64,
+        window_m: f64,
+        crit: &Credibility,
+    ) -> Alignment {
+        alignment_of(self, l_max, chainage_start_m, window_m, crit)
+    }
+}
+
 /// Combine the sequences' sums into one alignment.
 pub fn combine(
     sums: &[SequenceSums],
@@ -229,17 +279,26 @@ pub fn combine(
     window_m: f64,
     crit: &Credibility,
 ) -> Alignment {
-    let lags = 2 * l_max + 1;
-    let mut cross = vec![0.0; lags];
-    let mut es = vec![0.0; lags];
-    let mut em = 0.0;
+    let mut total = SumsTotal::new(l_max);
     for s in sums {
-        em += s.measured_energy;
-        for i in 0..lags {
-            cross[i] += s.cross[i];
-            es[i] += s.simulated_energy[i];
-        }
+        total.add(s);
     }
+    total.alignment(l_max, chainage_start_m, window_m, crit)
+}
+
+fn alignment_of(
+    total: &SumsTotal,
+    l_max: usize,
+    chainage_start_m: f64,
+    window_m: f64,
+    crit: &Credibility,
+) -> Alignment {
+    let lags = 2 * l_max + 1;
+    let (cross, es, em) = (
+        &total.cross,
+        &total.simulated_energy,
+        total.measured_energy,
+    );
     let rho: Vec<f64> = (0..lags).map(|i| normalised(cross[i], em, es[i])).collect();
     let curve_offset_m: Vec<f64> = (0..lags)
         .map(|i| (i as f64 - l_max as f64) * STEP_M)
@@ -252,13 +311,13 @@ pub fn combine(
         peak_correlation: 0.0,
         min_peak_correlation: crit.min_correlation,
         sidelobe_correlation: 0.0,
-        sequences_used: sums.len(),
+        sequences_used: total.count,
         credible: false,
         reason: None,
         curve_offset_m,
         curve_correlation: rho.clone(),
     };
-    if sums.is_empty() || em <= 0.0 {
+    if total.count == 0 || em <= 0.0 {
         a.reason = Some(
             "no sequence's axle-box signals lie on the geometry (check --chainage-start and \
              the geometry's chainage range)"

@@ -62,12 +62,24 @@ pub(super) fn run_decreasing(
     geometry: &TrackGeometry,
     opts: &DeterministicOptions,
 ) -> Result<DeterministicResult, DeterministicError> {
-    let inner = DeterministicOptions {
+    let r = super::run(cfg, rec, &mirrored(geometry), &mirrored_options(opts))?;
+    Ok(mirror_back(r, opts))
+}
+
+/// The options on the mirrored line: the start negated, the chainage increasing.
+pub(super) fn mirrored_options(opts: &DeterministicOptions) -> DeterministicOptions {
+    DeterministicOptions {
         chainage_start_m: -opts.chainage_start_m,
         direction: ChainageDirection::Increasing,
         ..opts.clone()
-    };
-    let mut r = super::run(cfg, rec, &mirrored(geometry), &inner)?;
+    }
+}
+
+/// A result on the mirrored line in the file's chainage again (`opts`: the user's options).
+pub(super) fn mirror_back(
+    mut r: DeterministicResult,
+    opts: &DeterministicOptions,
+) -> DeterministicResult {
     let g = &mut r.geometry;
     (g.chainage_from_m, g.chainage_to_m) = (-g.chainage_to_m, -g.chainage_from_m);
     for gap in &mut g.gaps {
@@ -93,7 +105,7 @@ pub(super) fn run_decreasing(
          negated), and the chainages and offsets reported here are the file's.",
         opts.chainage_start_m
     ));
-    Ok(r)
+    r
 }
 
 /// [`super::estimate::estimate_track`] with the chainage growing or falling along the run:

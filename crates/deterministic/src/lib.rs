@@ -35,28 +35,28 @@ pub mod compare;
 pub mod direction;
 pub mod estimate;
 pub mod profile;
+mod route;
 pub mod simulate;
+pub mod streamed;
 pub mod transmissibility;
 
 pub use compare::{DeterministicOutcome, DeterministicVerdict, NotCompared, SequenceComparison};
 pub use direction::ChainageDirection;
 pub use profile::{Gap, GeometryBand, Profile};
 
-use align::{AlignInput, Alignment, Credibility, STEP_M, SequenceSums};
+use align::{Alignment, SequenceSums};
 use bogieval_core::channel::{CHANNELS, Channel, PerChannel};
 use bogieval_core::config::{Config, DeterministicThresholds};
 use bogieval_core::recording::Recording;
 use bogieval_ingest::geometry::TrackGeometry;
-use bogieval_measure::pipeline::{filter_lanes, psd_nfft};
 use bogieval_measure::segment::chainage::Chainage;
 use bogieval_measure::segment::{self, Sequence};
-use bogieval_model::BogieSystem;
-use bogieval_signal::{Band, BandPass, CrossSpectra, welch_cross};
-use profile::span_m;
+use bogieval_signal::{BandPass, CrossSpectra};
 use rayon::prelude::*;
+use route::{Groups, Pooled, Setup, View};
 use serde::Serialize;
 use thiserror::Error;
-use transmissibility::{PAIRS, Transmissibility};
+use transmissibility::Transmissibility;
 
 /// Why the deterministic route cannot run at all.
 #[derive(Debug, Error)]
@@ -213,14 +213,6 @@ pub const OVERLAY_S: f64 = 5.0;
 /// Rate of the overlay samples, Hz (the signals are band-limited below 15 Hz).
 pub const OVERLAY_RATE_HZ: f64 = 128.0;
 
-/// A sequence with what the route needs of it.
-struct Prepared<'a> {
-    seq: &'a Sequence,
-    group: String,
-    filter: BandPass,
-    align: Option<AlignInput>,
-}
-
 /// The channels a validation on this geometry judges: all, except on a track estimated from
 /// this very recording's axle-boxes (then the frame channels only).
 pub fn judged_channels(geometry: &TrackGeometry, recording: &str) -> Vec<Channel> {
@@ -240,7 +232,9 @@ pub fn judged_channels(geometry: &TrackGeometry, recording: &str) -> Vec<Channel
     }
 }
 
-/// Run the deterministic route on one recording (see the module docs).
+/// Run the deterministic route on one recording held whole (see the module docs): for a
+/// recording already in memory (tests, fixtures) and for a file that cannot be streamed;
+/// [`streamed::run_file`] gives the same result from a file without holding it.
 pub fn run(
     cfg: &Config,
     rec: &Recording,
@@ -250,318 +244,109 @@ pub fn run(
     if opts.direction == ChainageDirection::Decreasing {
         return direction::run_decreasing(cfg, rec, geometry, opts);
     }
-    let d = &cfg.deterministic;
     let fs = rec.sample_rate_hz;
-    let sys = BogieSystem::new(&cfg.vehicle)?;
-    let profile = Profile::from_geometry(geometry, d.max_bridged_gap_m)?;
-    let (lam_lo, lam_hi) = opts
-        .band
-        .comparison_band(cfg.filter.wavelength_min_m, cfg.filter.wavelength_max_m)
-        .ok_or_else(|| DeterministicError::NoCommonBand {
-            geometry: opts.band.describe(),
-            lo: cfg.filter.wavelength_min_m,
-            hi: cfg.filter.wavelength_max_m,
-        })?;
+    let su = Setup::new(cfg, geometry, opts, &rec.source)?;
     let seg = segment::segment(rec, cfg);
     let (track, _) = segment::speed::build_track(&rec.speed, &cfg.segmentation);
     let chainage = Chainage::from_speed(&track.samples, opts.chainage_start_m)
         .ok_or(DeterministicError::NoSpeed)?;
-    let mut warnings = profile.warnings.clone();
-    for w in track.pieces.windows(2) {
-        warnings.push(format!(
-            "GPS gap from {:.1} to {:.1} s: the chainage is interpolated across it; sequences \
-             after it rely on their own refined offset",
-            w[0].t_end_s, w[1].t_start_s
-        ));
-    }
-    let judged = judged_channels(geometry, &rec.source);
-    let mut notes = Vec::new();
-    if let Some(src) = geometry.estimated_from() {
-        notes.push(if judged.len() == 2 {
-            format!(
-                "The track was estimated from the axle-box accelerations of this recording \
-                 (`{src}`, bogieval estimate-track): the axle-box channels made the track and \
-                 are shown but not judged. The frame channels, driven by it, validate the \
-                 suspension on the campaign's own track, with no track recording car and no \
-                 assumed track quality level."
-            )
-        } else {
-            format!(
-                "The track was estimated from the axle-boxes of another recording (`{src}`): \
-                 every channel of this one is an independent check."
-            )
-        });
-    }
-    if let GeometryBand::Band { .. } = opts.band {
-        notes.push(format!(
-            "The geometry was filtered to {}: measured and simulated signals are compared only \
-             in the band of wavelengths {lam_lo}-{lam_hi} m (its own filter is not known to \
-             bogieval; differences of filter shape near the band edges lower the correlation \
-             a little).",
-            opts.band.describe()
-        ));
-    }
-
-    // Groups, labelled as the statistical route labels them.
-    let speeds: Vec<f64> = seg.sequences.iter().map(|s| s.speed_kmh).collect();
-    let mut group_of = vec![String::new(); speeds.len()];
-    let mut labels: Vec<String> = Vec::new();
-    let groups = segment::group(&speeds, cfg.segmentation.group_width_kmh);
-    for members in &groups {
-        let mean = members.iter().map(|&i| speeds[i]).sum::<f64>() / members.len() as f64;
-        let label = segment::group_label(mean, &labels);
-        labels.push(label.clone());
-        for &i in members {
-            group_of[i] = label.clone();
-        }
-    }
-
-    let accel = PerChannel::from_fn(|c| rec.accel.get(c).as_slice());
-    let window_m = d.alignment_window_m;
-    let l_max = (window_m / STEP_M).round() as usize;
-    let pad = (2.0 * lam_hi / STEP_M).ceil() as usize;
-    let prepared: Vec<Prepared> = seg
-        .sequences
+    let mut warnings = su.profile.warnings.clone();
+    warnings.extend(route::gps_gap_warnings(&track));
+    let groups = Groups::of(&seg.sequences, cfg);
+    let view = View {
+        base: 0,
+        accel: PerChannel::from_fn(|c| rec.accel.get(c).as_slice()),
+    };
+    let seqs = &seg.sequences;
+    let filters: Vec<BandPass> = seqs
         .par_iter()
-        .zip(group_of.par_iter())
-        .map(|(s, g)| -> Result<Prepared, DeterministicError> {
-            let band = Band::for_speed(s.speed_kmh, lam_lo, lam_hi);
-            let filter = BandPass::with_design_rate(band, &cfg.filter, fs)?;
-            let (t0, t1) = (s.t_start_s, s.t_end_s);
-            let speed_mps = chainage.mean_speed_mps(t0, t1);
-            let (xa, xb) = (chainage.at(t0), chainage.at(t1));
-            let on_profile = xa - 2.0 * sys.a_b >= profile.x0_m && xb <= profile.end_m();
-            let align = if on_profile && speed_mps > 0.0 {
-                let lanes = filter_lanes(&accel, s.context.clone(), &filter, fs)?;
-                let off = s.window.start - s.context.start;
-                let n = ((xb - xa) / STEP_M).floor() as usize + 1;
-                let mut m = [Vec::with_capacity(n), Vec::with_capacity(n)];
-                for j in 0..n {
-                    let t = chainage.time_at(xa + j as f64 * STEP_M).unwrap_or(t0);
-                    let pos =
-                        (t * fs - s.window.start as f64).clamp(0.0, (s.window.len() - 1) as f64);
-                    let i = pos.floor() as usize;
-                    let u = pos - i as f64;
-                    let i1 = (i + 1).min(s.window.len() - 1);
-                    for (c, mc) in m.iter_mut().enumerate() {
-                        let a = lanes[off + i][c];
-                        let b = lanes[off + i1][c];
-                        mc.push(a + u * (b - a));
-                    }
-                }
-                Some(AlignInput {
-                    speed_mps,
-                    x_start_m: xa,
-                    measured: m,
-                })
-            } else {
-                None
-            };
-            Ok(Prepared {
-                seq: s,
-                group: g.clone(),
-                filter,
-                align,
-            })
-        })
+        .map(|s| route::sequence_filter(&su, cfg, s, fs))
         .collect::<Result<_, _>>()?;
-
-    let sums: Vec<Option<SequenceSums>> = prepared
+    let sums: Vec<Option<SequenceSums>> = seqs
         .par_iter()
-        .map(|p| {
-            p.align
-                .as_ref()
-                .map(|a| align::sequence_sums(a, &profile, &sys, &p.filter, l_max, pad))
-        })
-        .collect();
-    let used: Vec<SequenceSums> = sums.iter().flatten().cloned().collect();
-    let crit = Credibility {
-        min_correlation: d.min_alignment_correlation,
-        max_sidelobe: d.max_alignment_sidelobe,
-        exclusion_m: d.alignment_exclusion_m,
-    };
-    let mut alignment = align::combine(&used, l_max, opts.chainage_start_m, window_m, &crit);
-    if seg.sequences.is_empty() {
-        alignment.reason =
-            Some("the recording has no constant-speed sequence (see `bogieval sequences`)".into());
-        alignment.credible = false;
-    } else if used.is_empty() {
-        alignment.reason = Some(format!(
-            "no sequence lies on the geometry: the recording's GPS chainage runs {} (start \
-             {:.1} m, --chainage-start), the geometry {}",
-            span_m(
-                chainage.at(seg.sequences[0].t_start_s),
-                chainage.at(seg.sequences[seg.sequences.len() - 1].t_end_s),
-                1
-            ),
-            opts.chainage_start_m,
-            span_m(profile.x0_m, profile.end_m(), 1)
-        ));
-    }
-
-    let mut result = DeterministicResult {
-        recording: rec.source.clone(),
-        geometry: GeometryInfo {
-            file: geometry.source.clone(),
-            spacing_m: profile.dx_m,
-            chainage_from_m: profile.x0_m,
-            chainage_to_m: profile.end_m(),
-            sides_averaged: geometry.sides_averaged,
-            columns: geometry.columns.clone(),
-            chainage_direction: ChainageDirection::Increasing,
-            resampled: profile.resampled,
-            band: opts.band.clone(),
-            estimated_from: geometry.estimated_from().map(str::to_string),
-            gaps: profile.gaps.clone(),
-        },
-        wavelength_min_m: lam_lo,
-        wavelength_max_m: lam_hi,
-        alignment_offset_m: alignment.offset_m,
-        alignment: alignment.clone(),
-        simulation: SimulationInfo {
-            solver: "exact discretisation (model::exact::simulate_cubic): the track eta(x(t)) \
-                     along the GPS chainage at the output rate, cubic between samples, held \
-                     linearly at the internal rate"
-                .into(),
-            internal_rate_hz: simulate::internal_rate(cfg, fs).0,
-            output_rate_hz: fs,
-            lead_in_s: d.lead_in_s,
-        },
-        thresholds: cfg.comparison.deterministic.clone(),
-        sequences: Vec::new(),
-        not_compared: Vec::new(),
-        transmissibility: Vec::new(),
-        overlays: Vec::new(),
-        verdict: compare::verdict(&[], &judged, &cfg.comparison.deterministic),
-        notes,
-        warnings,
-    };
-    result.transmissibility = transmissibility_of(
-        &sys,
-        &prepared,
-        &accel,
+        .zip(filters.par_iter())
+        .map(|(s, f)| route::sequence_sums(&su, &view, s, f, &chainage, fs))
+        .collect::<Result<_, _>>()?;
+    let mut total = align::SumsTotal::new(su.l_max);
+    sums.iter().flatten().for_each(|s| total.add(s));
+    let span = (!seqs.is_empty()).then(|| {
+        (
+            chainage.at(seqs[0].t_start_s),
+            chainage.at(seqs[seqs.len() - 1].t_end_s),
+        )
+    });
+    let alignment = route::alignment(&total, cfg, &su, opts, seqs.len(), span);
+    let mut result = route::base_result(
+        cfg,
+        &su,
+        &rec.source,
+        geometry,
+        opts,
         fs,
-        (&groups, &labels),
-        (lam_lo, lam_hi),
-    )?;
+        alignment.clone(),
+        warnings,
+    );
+    let spectra: Vec<[Option<CrossSpectra>; 2]> = seqs
+        .par_iter()
+        .map(|s| route::window_spectra(&view, s, fs))
+        .collect();
+    let mut pooled = Pooled::new(&groups, seqs.len());
+    for (i, s) in spectra.into_iter().enumerate() {
+        pooled.add(i, s)?;
+    }
+    result.transmissibility = pooled.finish(&su, &groups, seqs);
     if !alignment.credible {
-        result.verdict.refused_reason = Some(format!(
-            "no credible alignment of `{}` on `{}`: {}",
-            rec.source,
-            geometry.source,
-            alignment.reason.as_deref().unwrap_or("")
-        ));
+        result.verdict.refused_reason = Some(refused_reason(&rec.source, geometry, &alignment));
         return Ok(result);
     }
 
     // Compare every sequence at its refined offset.
-    let l_star = ((alignment.offset_m / STEP_M).round() as isize + l_max as isize) as usize;
-    let refine = (d.refine_window_m / STEP_M).round() as usize;
-    let thresholds = &cfg.comparison.deterministic;
-    type Outcome = (Result<SequenceComparison, NotCompared>, Option<Overlay>);
-    let outcomes: Vec<Outcome> = prepared
-        .par_iter()
-        .zip(sums.par_iter())
-        .map(|(p, s)| -> Result<Outcome, DeterministicError> {
-            let q = p.seq;
-            let (offset_m, local) = match s {
-                Some(s) if refine > 0 => {
-                    let rho = s.correlation();
-                    let lo = l_star.saturating_sub(refine);
-                    let hi = (l_star + refine).min(rho.len() - 1);
-                    let (i, frac, v) = align::peak(&rho, lo, hi);
-                    if v >= d.min_alignment_correlation {
-                        ((i as f64 + frac - l_max as f64) * STEP_M, v)
-                    } else {
-                        (alignment.offset_m, rho[l_star])
-                    }
-                }
-                Some(s) => (alignment.offset_m, s.correlation()[l_star]),
-                None => (alignment.offset_m, f64::NAN),
-            };
-            let not = |reason: String| NotCompared {
-                index: q.index,
-                t_start_s: q.t_start_s,
-                t_end_s: q.t_end_s,
-                reason,
-            };
-            let c0 = chainage.at(q.context.start as f64 / fs) + offset_m;
-            let c1 = chainage.at(q.context.end as f64 / fs) + offset_m;
-            if let Err(why) = profile.check_covers(c0 - 2.0 * sys.a_b, c1) {
-                return Ok((Err(not(format!("its filter context {why}"))), None));
-            }
-            let positions = |t0: f64, r: f64, m: usize| {
-                let mut x = chainage.positions(t0, r, m);
-                x.iter_mut().for_each(|x| *x += offset_m);
-                x
-            };
-            let sim = simulate::simulate_span(
+    let sim = simulate::ModelOverGeometry {
+        cfg,
+        sys: &su.sys,
+        profile: &su.profile,
+    };
+    let outcomes: Vec<route::Outcome> = (0..seqs.len())
+        .into_par_iter()
+        .map(|i| {
+            route::compare_sequence(
                 cfg,
-                &sys,
-                &profile,
-                &positions,
+                &su,
+                &view,
+                &seqs[i],
+                &groups.group_of[i],
+                &filters[i],
+                sums[i].as_ref(),
+                &alignment,
+                &chainage,
+                &sim,
                 fs,
-                q.context.start,
-                q.context.len(),
-            )?;
-            let mut sim_lanes: Vec<[f64; 4]> = (0..q.context.len())
-                .map(|i| [sim.axle1[i], sim.axle2[i], sim.frame1[i], sim.frame2[i]])
-                .collect();
-            p.filter.try_apply_lanes(&mut sim_lanes, fs)?;
-            let meas = filter_lanes(&accel, q.context.clone(), &p.filter, fs)?;
-            let w = q.window.start - q.context.start..q.window.end - q.context.start;
-            let lane = |v: &[[f64; 4]], c: Channel| -> Vec<f64> {
-                v[w.clone()].iter().map(|x| x[c.index()]).collect()
-            };
-            let channels = PerChannel::from_fn(|c| {
-                compare::channel_metrics(
-                    &lane(&meas, c),
-                    &lane(&sim_lanes, c),
-                    c,
-                    thresholds,
-                    judged.contains(&c),
-                )
-            });
-            let overlay = overlay(p, &meas, &sim_lanes, w.clone(), fs);
-            Ok((
-                Ok(SequenceComparison {
-                    index: q.index,
-                    group: p.group.clone(),
-                    t_start_s: q.t_start_s,
-                    t_end_s: q.t_end_s,
-                    speed_kmh: q.speed_kmh,
-                    chainage_start_m: chainage.at(q.t_start_s) + offset_m,
-                    chainage_end_m: chainage.at(q.t_end_s) + offset_m,
-                    offset_m,
-                    alignment_correlation: local,
-                    channels,
-                }),
-                Some(overlay),
-            ))
+            )
         })
         .collect::<Result<_, _>>()?;
-    let mut seen_groups: Vec<String> = Vec::new();
-    for (o, ov) in outcomes {
-        match o {
-            Ok(c) => {
-                if !seen_groups.contains(&c.group)
-                    && let Some(ov) = ov
-                {
-                    seen_groups.push(c.group.clone());
-                    result.overlays.push(ov);
-                }
-                result.sequences.push(c);
-            }
-            Err(n) => result.not_compared.push(n),
-        }
-    }
-    result.verdict = compare::verdict(&result.sequences, &judged, thresholds);
+    route::take_outcomes(&mut result, outcomes);
+    result.verdict = compare::verdict(
+        &result.sequences,
+        &su.judged,
+        &cfg.comparison.deterministic,
+    );
     Ok(result)
+}
+
+/// Why the comparison was refused: no credible alignment.
+fn refused_reason(source: &str, geometry: &TrackGeometry, alignment: &Alignment) -> String {
+    format!(
+        "no credible alignment of `{}` on `{}`: {}",
+        source,
+        geometry.source,
+        alignment.reason.as_deref().unwrap_or("")
+    )
 }
 
 /// The middle [`OVERLAY_S`] of a sequence's window, at about [`OVERLAY_RATE_HZ`].
 fn overlay(
-    p: &Prepared,
+    group: &str,
+    seq: &Sequence,
     meas: &[[f64; 4]],
     sim: &[[f64; 4]],
     w: std::ops::Range<usize>,
@@ -574,62 +359,15 @@ fn overlay(
     let pick =
         |v: &[[f64; 4]]| PerChannel::from_fn(|c| idx.iter().map(|&i| v[i][c.index()]).collect());
     Overlay {
-        group: p.group.clone(),
-        index: p.seq.index,
+        group: group.to_string(),
+        index: seq.index,
         t_s: idx
             .iter()
-            .map(|&i| (p.seq.context.start + i) as f64 / fs)
+            .map(|&i| (seq.context.start + i) as f64 / fs)
             .collect(),
         measured_mps2: pick(meas),
         simulated_mps2: pick(sim),
     }
-}
-
-/// The measured transmissibility of every group against the model's (no track needed).
-fn transmissibility_of(
-    sys: &BogieSystem,
-    prepared: &[Prepared],
-    accel: &PerChannel<&[f32]>,
-    fs: f64,
-    (groups, labels): (&[Vec<usize>], &[String]),
-    (lam_lo, lam_hi): (f64, f64),
-) -> Result<Vec<Transmissibility>, DeterministicError> {
-    let mut out = Vec::new();
-    for (members, label) in groups.iter().zip(labels) {
-        let speed = members
-            .iter()
-            .map(|&i| prepared[i].seq.speed_kmh)
-            .sum::<f64>()
-            / members.len() as f64;
-        let band = Band::for_speed(speed, lam_lo, lam_hi);
-        for pair in PAIRS {
-            let spectra: Vec<CrossSpectra> = members
-                .par_iter()
-                .filter_map(|&i| {
-                    let w = &prepared[i].seq.window;
-                    let nfft = psd_nfft(fs, w.len())?;
-                    let lane = |c: Channel| -> Vec<f64> {
-                        accel.get(c)[w.clone()]
-                            .iter()
-                            .map(|&v| f64::from(v))
-                            .collect()
-                    };
-                    welch_cross(&lane(pair.0), &lane(pair.1), fs, nfft, 0.5).ok()
-                })
-                .collect();
-            let mut it = spectra.into_iter();
-            let Some(mut pooled) = it.next() else {
-                continue;
-            };
-            for s in it {
-                pooled.add(&s)?;
-            }
-            out.push(transmissibility::transmissibility(
-                sys, label, speed, band, pair, &pooled,
-            ));
-        }
-    }
-    Ok(out)
 }
 
 /// The status a validation with a track geometry ends with: bad input of the campaign first,

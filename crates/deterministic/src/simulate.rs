@@ -128,3 +128,57 @@ pub fn constant_speed_run(
         window: (i0, i1),
     })
 }
+
+/// The simulated side of a sequence: where it is known, and its four outputs along an aligned
+/// trajectory. Both routes compare every sequence against one of these; today it is
+/// [`ModelOverGeometry`] (the model run over the geometry), and simulated signals read from a
+/// file could stand in for it without touching the route.
+pub trait Simulated: Sync {
+    /// `Ok` when the simulated side is known for axle 1 from `from_m` to `to_m` (chainage, m,
+    /// aligned), else why not (a sentence that follows "its filter context").
+    fn covers(&self, from_m: f64, to_m: f64) -> Result<(), String>;
+
+    /// The four outputs (m/s^2) at output samples `i0..i0 + n` at rate `fs`, axle 1 along
+    /// `positions` (aligned chainage).
+    fn span(
+        &self,
+        positions: &Trajectory,
+        fs: f64,
+        i0: usize,
+        n: usize,
+    ) -> Result<PerChannel<Vec<f64>>, super::DeterministicError>;
+}
+
+/// The model run over a geometry ([`simulate_span`]).
+pub struct ModelOverGeometry<'a> {
+    /// The simulation and deterministic settings.
+    pub cfg: &'a Config,
+    /// The bogie.
+    pub sys: &'a BogieSystem,
+    /// The geometry.
+    pub profile: &'a Profile,
+}
+
+impl Simulated for ModelOverGeometry<'_> {
+    fn covers(&self, from_m: f64, to_m: f64) -> Result<(), String> {
+        self.profile.check_covers(from_m, to_m)
+    }
+
+    fn span(
+        &self,
+        positions: &Trajectory,
+        fs: f64,
+        i0: usize,
+        n: usize,
+    ) -> Result<PerChannel<Vec<f64>>, super::DeterministicError> {
+        Ok(simulate_span(
+            self.cfg,
+            self.sys,
+            self.profile,
+            positions,
+            fs,
+            i0,
+            n,
+        )?)
+    }
+}
