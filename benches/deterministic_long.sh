@@ -12,7 +12,7 @@
 # out of band, exact GPS speed, seed 11) with `--track-out` (its exact track, 0.25 m), and
 # kept in ${BOGIEVAL_BENCH_CACHE:-$HOME/.cache/bogieval-bench}/deterministic-long/. The GPS speed
 # is exact: with the 0.1 km/h of deterministic.sh the integrated chainage wanders enough over
-# 2 h, one common offset no longer fits (peak correlation 0.485 at 2 h) and the comparison is
+# 2 h that one common offset no longer fits (peak correlation 0.485 at 2 h) and the comparison is
 # refused before any sequence is simulated, which would time the wrong thing.
 # Timed, each under /usr/bin/time -v:
 #   validate REC --track-geometry TRACK --chainage-start 37.3   (both routes)
