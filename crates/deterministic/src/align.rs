@@ -294,11 +294,7 @@ fn alignment_of(
     crit: &Credibility,
 ) -> Alignment {
     let lags = 2 * l_max + 1;
-    let (cross, es, em) = (
-        &total.cross,
-        &total.simulated_energy,
-        total.measured_energy,
-    );
+    let (cross, es, em) = (&total.cross, &total.simulated_energy, total.measured_energy);
     let rho: Vec<f64> = (0..lags).map(|i| normalised(cross[i], em, es[i])).collect();
     let curve_offset_m: Vec<f64> = (0..lags)
         .map(|i| (i as f64 - l_max as f64) * STEP_M)

@@ -325,11 +325,7 @@ pub fn run(
         })
         .collect::<Result<_, _>>()?;
     route::take_outcomes(&mut result, outcomes);
-    result.verdict = compare::verdict(
-        &result.sequences,
-        &su.judged,
-        &cfg.comparison.deterministic,
-    );
+    result.verdict = compare::verdict(&result.sequences, &su.judged, &cfg.comparison.deterministic);
     Ok(result)
 }
 

@@ -10,8 +10,8 @@ use super::profile::{Profile, span_m};
 use super::simulate::Simulated;
 use super::transmissibility::{self, PAIRS, Transmissibility};
 use super::{
-    ChainageDirection, DeterministicError, DeterministicOptions, DeterministicResult,
-    GeometryBand, GeometryInfo, Overlay, SimulationInfo, judged_channels, overlay, simulate,
+    ChainageDirection, DeterministicError, DeterministicOptions, DeterministicResult, GeometryBand,
+    GeometryInfo, Overlay, SimulationInfo, judged_channels, overlay, simulate,
 };
 use bogieval_core::channel::{Channel, PerChannel};
 use bogieval_core::config::Config;
@@ -262,12 +262,7 @@ pub(crate) fn alignment(
         max_sidelobe: d.max_alignment_sidelobe,
         exclusion_m: d.alignment_exclusion_m,
     };
-    let mut a = total.alignment(
-        su.l_max,
-        opts.chainage_start_m,
-        d.alignment_window_m,
-        &crit,
-    );
+    let mut a = total.alignment(su.l_max, opts.chainage_start_m, d.alignment_window_m, &crit);
     if sequences == 0 {
         a.reason =
             Some("the recording has no constant-speed sequence (see `bogieval sequences`)".into());
@@ -503,12 +498,7 @@ impl Pooled {
     }
 
     /// The transmissibility of every group and pair against the model's.
-    pub fn finish(
-        self,
-        su: &Setup,
-        groups: &Groups,
-        seqs: &[Sequence],
-    ) -> Vec<Transmissibility> {
+    pub fn finish(self, su: &Setup, groups: &Groups, seqs: &[Sequence]) -> Vec<Transmissibility> {
         let mut out = Vec::new();
         for ((members, label), sums) in groups.groups.iter().zip(&groups.labels).zip(self.sums) {
             let speed =

@@ -74,7 +74,13 @@ pub fn run_file(
     opts: &DeterministicOptions,
 ) -> Option<Result<Streamed, DeterministicError>> {
     if opts.direction == ChainageDirection::Decreasing {
-        let r = run_increasing(cfg, path, read, &mirrored(geometry), &mirrored_options(opts))?;
+        let r = run_increasing(
+            cfg,
+            path,
+            read,
+            &mirrored(geometry),
+            &mirrored_options(opts),
+        )?;
         return Some(r.map(|s| Streamed {
             result: mirror_back(s.result, opts),
             ..s
@@ -168,11 +174,8 @@ fn run_increasing(
     if !alignment.credible {
         result.verdict.refused_reason = Some(refused_reason(&source, geometry, &alignment));
     } else {
-        result.verdict = compare::verdict(
-            &result.sequences,
-            &su.judged,
-            &cfg.comparison.deterministic,
-        );
+        result.verdict =
+            compare::verdict(&result.sequences, &su.judged, &cfg.comparison.deterministic);
     }
     Some(Ok(Streamed {
         result,
@@ -307,8 +310,7 @@ impl<'a> AlignPass<'a> {
         let rest = seg.finish(len).ok()?.to_vec();
         self.pending.extend(rest);
         let segmentation = seg.into_segmentation();
-        let Some(chainage) =
-            Chainage::from_speed(&segmentation.speed_track.samples, self.start_m)
+        let Some(chainage) = Chainage::from_speed(&segmentation.speed_track.samples, self.start_m)
         else {
             return Some(Err(DeterministicError::NoSpeed));
         };
