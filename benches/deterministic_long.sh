@@ -17,8 +17,11 @@
 # Timed, each under /usr/bin/time -v:
 #   validate REC --track-geometry TRACK --chainage-start 37.3   (both routes)
 #   estimate-track REC --out EST
+#   validate REC1 --track-geometry TRACK   (the first length's recording on each longer track:
+#                                           what the geometry's own size costs)
 # Prints a Markdown table (hours, median wall s, CPU s, peak RSS MB, and the RSS as a multiple
-# of the first length's) and the deterministic verdict lines.
+# of the first length's; for first_rec_on_track, hours is the track's) and the deterministic
+# verdict lines.
 # BOGIEVAL_BIN=PATH runs that binary instead (implies --no-build).
 # Exit: 0 all runs finished (exit 0 or 1 of validate both count as finished); 1 a run failed;
 # 2 usage or setup error.
@@ -30,7 +33,7 @@ while [ $# -gt 0 ]; do
     --hours) hours="${2:?--hours needs a list}"; shift ;;
     --runs) runs="${2:?--runs needs a number}"; shift ;;
     --no-build) build=0 ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "deterministic_long.sh: unknown argument '$1' (try --help)" >&2; exit 2 ;;
   esac
   shift
@@ -100,17 +103,30 @@ for h in $hours; do
     time_run estimate_track "$h" "$i" "$bin" estimate-track "$rec" --out "$out/est-${h}h.csv" --force
   done
 done
+first_h="${hours%% *}"
+for h in $hours; do
+  [ "$h" = "$first_h" ] && continue
+  for i in $(seq 1 "$runs"); do
+    say "== the ${first_h} h recording on the ${h} h track, run $i of $runs"
+    time_run first_rec_on_track "$h" "$i" "$bin" validate "$cache/campaign-${first_h}h.mcap" \
+      --track-geometry "$cache/campaign-${h}h.track.csv" --chainage-start 37.3 --out "$out/rep-x-${h}h"
+  done
+done
 
 say ""
 printf '| run | hours | wall s | CPU s | peak RSS MB | RSS / first |\n|---|---:|---:|---:|---:|---:|\n'
-for n in validate_track estimate_track; do
+for n in validate_track estimate_track first_rec_on_track; do
   first=""
+  # The first recording on a longer track is put against the first validate_track figure.
+  [ "$n" = first_rec_on_track ] && first="$vt_first"
   for h in $hours; do
+    [ "$n" = first_rec_on_track ] && [ "$h" = "$first_h" ] && continue
     line="$(awk -F'\t' -v n="$n" -v h="$h" '$1 == n && $2 == h { w[++k] = $4; c[k] = $5; r[k] = $6 }
       function med(a, m,   i, j, t) { for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }; return a[int((m + 1) / 2)] }
       END { printf "%.2f\t%.2f\t%.0f", med(w, k), med(c, k), med(r, k) }' "$tsv")"
     IFS=$'\t' read -r w c r <<< "$line"
     [ -z "$first" ] && first="$r"
+    [ "$n" = validate_track ] && [ -z "${vt_first:-}" ] && vt_first="$r"
     printf '| %s | %s | %s | %s | %s | %s |\n' "$n" "$h" "$w" "$c" "$r" \
       "$(awk -v a="$r" -v b="$first" 'BEGIN { printf "%.2f", a / b }')"
   done

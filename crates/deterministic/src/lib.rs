@@ -276,16 +276,9 @@ pub fn run(
         )
     });
     let alignment = route::alignment(&total, cfg, &su, opts, seqs.len(), span);
-    let mut result = route::base_result(
-        cfg,
-        &su,
-        &rec.source,
-        geometry,
-        opts,
-        fs,
-        alignment.clone(),
-        warnings,
-    );
+    let mut result =
+        route::base_result(cfg, &su, &rec.source, geometry, opts, fs, alignment.clone());
+    result.warnings = warnings;
     let spectra: Vec<[Option<CrossSpectra>; 2]> = seqs
         .par_iter()
         .map(|s| route::window_spectra(&view, s, fs))

@@ -280,7 +280,8 @@ pub(crate) fn alignment(
     a
 }
 
-/// The result before any sequence is compared: geometry, alignment, simulation, notes.
+/// The result before any sequence is compared: geometry, alignment, simulation, notes (the
+/// warnings are the caller's to fill).
 pub(crate) fn base_result(
     cfg: &Config,
     su: &Setup,
@@ -289,7 +290,6 @@ pub(crate) fn base_result(
     opts: &DeterministicOptions,
     fs: f64,
     alignment: Alignment,
-    warnings: Vec<String>,
 ) -> DeterministicResult {
     DeterministicResult {
         recording: source.to_string(),
@@ -326,7 +326,7 @@ pub(crate) fn base_result(
         overlays: Vec::new(),
         verdict: compare::verdict(&[], &su.judged, &cfg.comparison.deterministic),
         notes: su.notes.clone(),
-        warnings,
+        warnings: Vec::new(),
     }
 }
 

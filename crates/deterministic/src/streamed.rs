@@ -121,16 +121,8 @@ fn run_increasing(
         )
     });
     let alignment = route::alignment(&done.total, cfg, &su, opts, seqs.len(), span);
-    let mut result = route::base_result(
-        cfg,
-        &su,
-        &source,
-        geometry,
-        opts,
-        fs,
-        alignment.clone(),
-        warnings,
-    );
+    let mut result = route::base_result(cfg, &su, &source, geometry, opts, fs, alignment.clone());
+    result.warnings = warnings;
     let groups = Groups::of(seqs, cfg);
     let mut peak = done.peak_held;
 
