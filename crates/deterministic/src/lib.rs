@@ -22,6 +22,13 @@
 //! 6. [`compare`]: correlation and RMS deviation per sequence and channel, the verdict;
 //!    [`transmissibility`]: frame / axle-box H1 with coherence against the model's.
 //!
+//! [`run`] takes a recording held whole (tests, fixtures, a file the streaming readers do not
+//! take); [`streamed::run_file`] gives the same result from a file read twice as a stream,
+//! memory flat in its length: the alignment needs of each sequence only its correlation sums
+//! ([`align::SumsTotal`]), and the comparison of each sequence only its own samples. Both run
+//! the same per-sequence steps (the private `route` module), and both take the simulated side
+//! of a sequence from a [`simulate::Simulated`].
+//!
 //! [`estimate`] is the way back: the track from the two axle-box accelerations
 //! (`bogieval estimate-track`), so that the frame channels can be validated on the campaign's
 //! own track.
