@@ -82,10 +82,29 @@ pub fn sequence_sums(
     l_max: usize,
     pad: usize,
 ) -> SequenceSums {
+    let sims = model_signals(inp, profile, sys, filter, l_max, pad);
+    sums(inp, &sims, l_max, pad)
+}
+
+/// The extended grid of a sequence's alignment: its first chainage, m, and its number of
+/// points (the window, the search range and `pad` points each side).
+pub fn extended_grid(inp: &AlignInput, l_max: usize, pad: usize) -> (f64, usize) {
     let n = inp.measured[0].len();
     let ext = l_max + pad;
-    let total = n + 2 * ext;
-    let x_first = inp.x_start_m - ext as f64 * STEP_M;
+    (inp.x_start_m - ext as f64 * STEP_M, n + 2 * ext)
+}
+
+/// The model's band-passed axle-box response to the geometry on a sequence's extended grid
+/// ([`extended_grid`]), in the frequency domain at the sequence's mean speed.
+pub fn model_signals(
+    inp: &AlignInput,
+    profile: &Profile,
+    sys: &BogieSystem,
+    filter: &BandPass,
+    l_max: usize,
+    pad: usize,
+) -> [Vec<f64>; 2] {
+    let (x_first, total) = extended_grid(inp, l_max, pad);
     let m = total.next_power_of_two().max(2);
     let mut planner = RealFftPlanner::<f64>::new();
     let fwd = planner.plan_fft_forward(m);
@@ -123,25 +142,73 @@ pub fn sequence_sums(
             };
         }
     }
-    let sims: Vec<Vec<f64>> = out
-        .iter_mut()
-        .map(|o| {
-            o[0].im = 0.0;
-            if let Some(last) = o.last_mut() {
-                last.im = 0.0;
-            }
-            let mut s = inv.make_output_vec();
-            inv.process(o, &mut s)
-                .expect("buffers sized by the planner");
-            s.truncate(total);
-            s
-        })
-        .collect();
+    out.map(|mut o| {
+        o[0].im = 0.0;
+        if let Some(last) = o.last_mut() {
+            last.im = 0.0;
+        }
+        let mut s = inv.make_output_vec();
+        inv.process(&mut o, &mut s)
+            .expect("buffers sized by the planner");
+        s.truncate(total);
+        s
+    })
+}
+
+/// Signals already on a sequence's extended grid (`total` points from its first chainage),
+/// band-passed there in the frequency domain by `filter`'s amplitude at the sequence's mean
+/// speed (zero phase, as the measured side's forward-backward filter): another model's
+/// axle-box outputs read along the line.
+pub fn band_passed_on_grid(
+    inp: &AlignInput,
+    filter: &BandPass,
+    signals: [Vec<f64>; 2],
+) -> [Vec<f64>; 2] {
+    let total = signals[0].len();
+    let m = total.next_power_of_two().max(2);
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fwd = planner.plan_fft_forward(m);
+    let inv = planner.plan_fft_inverse(m);
+    let v = inp.speed_mps;
+    signals.map(|sig| {
+        let mut buf = fwd.make_input_vec();
+        let mean = sig.iter().sum::<f64>() / total as f64;
+        for (b, x) in buf.iter_mut().zip(&sig) {
+            *b = x - mean;
+        }
+        let mut spec = fwd.make_output_vec();
+        fwd.process(&mut buf, &mut spec)
+            .expect("buffers sized by the planner");
+        for (k, z) in spec.iter_mut().enumerate() {
+            let f = v * k as f64 / (m as f64 * STEP_M);
+            let g = if k == 0 {
+                0.0
+            } else {
+                filter.power_gain(f).max(0.0).sqrt()
+            };
+            *z *= g / m as f64;
+        }
+        spec[0].im = 0.0;
+        if let Some(last) = spec.last_mut() {
+            last.im = 0.0;
+        }
+        let mut s = inv.make_output_vec();
+        inv.process(&mut spec, &mut s)
+            .expect("buffers sized by the planner");
+        s.truncate(total);
+        s
+    })
+}
+
+/// The correlation sums of a sequence's measured axle-box signals against simulated ones on
+/// its extended grid ([`extended_grid`]), over the lags `-l_max..=l_max`.
+pub fn sums(inp: &AlignInput, sims: &[Vec<f64>; 2], l_max: usize, pad: usize) -> SequenceSums {
+    let n = inp.measured[0].len();
     let lags = 2 * l_max + 1;
     let mut cross = vec![0.0; lags];
     let mut es = vec![0.0; lags];
     let mut em = 0.0;
-    for (mc, s) in inp.measured.iter().zip(&sims) {
+    for (mc, s) in inp.measured.iter().zip(sims) {
         em += mc.iter().map(|v| v * v).sum::<f64>();
         // Prefix sums of s^2 for the sliding energy.
         let mut cum = vec![0.0; s.len() + 1];
