@@ -179,3 +179,147 @@ fn plan_summary_of_one_sequence_reads_well() {
         "{text}"
     );
 }
+
+/// `bogieval plan ARGS --format json`, parsed.
+fn plan_args_json(args: &[&str]) -> Value {
+    let out = Command::new(BIN)
+        .args(["plan", "--speed", "117", "--tolerance", "10"])
+        .args(args)
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// With track varying between recordings the plan counts recordings: more sequences in each
+/// of the same recordings do not make up for too few of them (the group mean's variance is
+/// about sigma^2 / n + tau^2 / J).
+#[test]
+fn plan_with_a_spread_between_recordings_counts_recordings() {
+    let homogeneous = plan_json("10");
+    assert!(homogeneous.get("spread").is_none());
+    assert!(homogeneous["rows"][0].get("recordings").is_none());
+    assert!(homogeneous["rows"][0].get("blocks").is_none());
+
+    let recordings_to_pass = |p: &Value| -> u64 {
+        let n = p["to_pass"].as_u64().expect("a pass is reachable");
+        let row = p["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["sequences"].as_u64() == Some(n))
+            .unwrap();
+        row["recordings"].as_u64().unwrap()
+    };
+    let one = plan_args_json(&["--spread", "0.2", "--per-recording", "1"]);
+    assert_eq!(one["spread"]["tau"], 0.2);
+    assert_eq!(one["spread"]["between"], "recordings");
+    let j1 = recordings_to_pass(&one);
+    // tau / sqrt(J) must be well below the 15 % the interval has to rule out: tens of
+    // recordings, where the model's own spread alone needs 16 sequences.
+    assert!((20..=100).contains(&j1), "{j1}");
+    let ten = plan_args_json(&["--spread", "0.2", "--per-recording", "10"]);
+    let j10 = recordings_to_pass(&ten);
+    assert!(j10 * 2 >= j1, "{j10} recordings of 10 vs {j1} of 1");
+    assert!(
+        ten["to_pass"].as_u64().unwrap() >= 5 * one["to_pass"].as_u64().unwrap(),
+        "ten times the sequences per recording barely lowers the recordings needed"
+    );
+    for r in one["rows"].as_array().unwrap() {
+        assert_eq!(r["recordings"], r["blocks"], "{r}");
+        assert!(r["perfect_fail"].as_f64().unwrap() <= 0.05, "{r}");
+        assert!(r["low_pass"].as_f64().unwrap() <= 0.04, "{r}");
+    }
+    // A larger spread needs more recordings.
+    let wide = plan_args_json(&["--spread", "0.35", "--per-recording", "1"]);
+    assert!(
+        wide["to_pass"].as_u64().is_none_or(|n| n > j1),
+        "{}",
+        wide["to_pass"]
+    );
+    // Between 2000 m blocks: the km count, blocks from the sequences' midpoints.
+    let blocks = plan_args_json(&["--spread", "0.2", "--between", "blocks"]);
+    let rows = blocks["rows"].as_array().unwrap();
+    for r in rows {
+        let km = r["km"].as_f64().unwrap();
+        let j = r["blocks"].as_u64().unwrap() as f64;
+        assert!(
+            j <= (km / 2.0).ceil() + 1.0 && j >= (km / 2.0).floor(),
+            "{r}"
+        );
+    }
+    let n = blocks["to_pass"].as_u64().expect("a pass is reachable");
+    assert!(
+        n > homogeneous["to_pass"].as_u64().unwrap(),
+        "{n} sequences"
+    );
+}
+
+/// `--from report.json`: the tau a previous campaign measured, of the group nearest the
+/// speed and the level asked for (the keys `validate` writes under
+/// `comparison.groups[].heterogeneity`).
+#[test]
+fn plan_takes_the_spread_a_report_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("report.json");
+    let group = |label: &str, speed: f64, rec: f64, sec: f64| {
+        serde_json::json!({
+            "label": label,
+            "speed_kmh": speed,
+            "heterogeneity": {"tests": [
+                {"level": "recordings", "blocks": 6, "tau": rec},
+                {"level": "sections", "blocks": 12, "tau": sec}
+            ]}
+        })
+    };
+    let v = serde_json::json!({"comparison": {"groups": [
+        group("117 km/h", 117.0, 0.25, 0.1),
+        group("160 km/h", 160.0, 0.5, 0.5),
+    ]}});
+    std::fs::write(&report, v.to_string()).unwrap();
+    let path = report.to_str().unwrap();
+    let p = plan_args_json(&["--from", path, "--per-recording", "2"]);
+    assert_eq!(p["spread"]["tau"], 0.25);
+    assert_eq!(p["spread"]["between"], "recordings");
+    assert!(p["spread"]["source"].as_str().unwrap().contains("117 km/h"));
+    let b = plan_args_json(&["--from", path, "--between", "blocks"]);
+    assert_eq!(b["spread"]["tau"], 0.1);
+    assert_eq!(b["spread"]["between"], "blocks");
+
+    // Refused, with the reason: a report without the tests, a spread beyond 2, --between
+    // alone.
+    let bare = dir.path().join("bare.json");
+    std::fs::write(&bare, r#"{"comparison": {"groups": [{"speed_kmh": 117}]}}"#).unwrap();
+    for (args, words) in [
+        (
+            vec!["--from", bare.to_str().unwrap()],
+            vec!["bare.json", "heterogeneity"],
+        ),
+        (
+            vec!["--spread", "3"],
+            vec!["--spread", "3", "between 0 and 2"],
+        ),
+        (vec!["--between", "blocks"], vec!["--between", "--spread"]),
+        (
+            vec!["--spread", "0.2", "--per-recording", "0"],
+            vec!["--per-recording"],
+        ),
+    ] {
+        let out = Command::new(BIN)
+            .args(["plan", "--speed", "117"])
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!e.contains("panicked"), "{e}");
+        for w in words {
+            assert!(e.contains(w), "{args:?}: {e}");
+        }
+    }
+}

@@ -4,8 +4,9 @@ use super::simulate::Format;
 use bogieval::PerChannel;
 use bogieval::compare::rule::running_time;
 use bogieval::model::TrackMemo;
+use bogieval::plan::spread::{Spread, SpreadBetween};
 use bogieval::plan::{self, PlanRequest};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Plan a test run: how many 20 s sequences (and minutes, km) at one speed a campaign needs
@@ -19,6 +20,13 @@ use std::process::ExitCode;
 /// varies along the line as the model's does. One speed group's four channels are judged
 /// together; a campaign at several speeds needs a little more to fail a model (more checks,
 /// wider campaign-wide intervals).
+///
+/// Real track varies more than the model's: with `--spread S` (or `--from report.json`, the
+/// spread a previous campaign measured) every replicate's measured mean is also multiplied
+/// by a track factor exp(S z - S^2/2) per recording (or per 2000 m block, `--between
+/// blocks`) and judged on the interval `validate` widens for it, so the plan answers how many
+/// recordings (or km of distinct track) are needed: more sequences on the same few blocks do
+/// not help.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The test speed, km/h.
@@ -34,6 +42,99 @@ pub struct Args {
     /// plan; probabilities as fractions, `_pct` in %).
     #[arg(long, value_enum, default_value_t = Format::Table)]
     format: Format,
+    /// Standard deviation of ln(track level) between blocks beyond the model's own
+    /// variation (what `fixture --quality-spread` and the OC bench's `--between` set; 0.2
+    /// is track whose blocks differ by about 20 %).
+    #[arg(long, value_name = "S", conflicts_with = "from")]
+    spread: Option<f64>,
+    /// The spread a previous campaign measured: `comparison.groups[].heterogeneity` of its
+    /// report.json (the tau of the group nearest `--speed`, at the `--between` level, or the
+    /// larger of its levels when `--between` is not given).
+    #[arg(long, value_name = "REPORT.json")]
+    from: Option<PathBuf>,
+    /// Between what the spread lies: recordings (each on its own stretch of line) or
+    /// 2000 m blocks of distance along one run [default: recordings].
+    #[arg(long, value_enum)]
+    between: Option<BetweenArg>,
+    /// Sequences at the speed in each recording, with a spread between recordings (5: a
+    /// recording of about 100 s at the speed).
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    per_recording: usize,
+}
+
+/// `--between`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BetweenArg {
+    Recordings,
+    Blocks,
+}
+
+/// The tau of `report` for the group nearest `speed_kmh`: at `level` ("recordings" or
+/// "sections"), or the larger of the levels. Returns tau, the level's name and the group.
+fn tau_from_report(
+    path: &Path,
+    speed_kmh: f64,
+    level: Option<&str>,
+) -> anyhow::Result<(f64, String, String)> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("`{}`: cannot read it: {e}", path.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("`{}`: not JSON: {e}", path.display()))?;
+    let groups = v
+        .pointer("/comparison/groups")
+        .and_then(|g| g.as_array())
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "`{}`: no comparison.groups: expected the report.json of `bogieval validate`",
+                path.display()
+            )
+        })?;
+    let mut best: Option<(f64, &serde_json::Value)> = None;
+    for g in groups {
+        if g.pointer("/heterogeneity/tests").is_none() {
+            continue;
+        }
+        if let Some(s) = g.get("speed_kmh").and_then(|s| s.as_f64())
+            && best.is_none_or(|(d, _)| (s - speed_kmh).abs() < d)
+        {
+            best = Some(((s - speed_kmh).abs(), g));
+        }
+    }
+    let Some((_, g)) = best else {
+        anyhow::bail!(
+            "`{}`: no group has comparison.groups[].heterogeneity (written by validate from \
+             the track-spread component on; a group in one recording and one 2000 m section \
+             has nothing to measure it from)",
+            path.display()
+        );
+    };
+    let label = g
+        .get("label")
+        .and_then(|l| l.as_str())
+        .unwrap_or("?")
+        .to_string();
+    let tests = g
+        .pointer("/heterogeneity/tests")
+        .and_then(|t| t.as_array())
+        .cloned()
+        .unwrap_or_default();
+    let found = tests
+        .iter()
+        .filter_map(|t| {
+            let lv = t.get("level")?.as_str()?;
+            let tau = t.get("tau")?.as_f64()?;
+            (level.is_none_or(|l| l == lv)).then(|| (tau, lv.to_string()))
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    match found {
+        Some((tau, lv)) => Ok((tau, lv, label)),
+        None => anyhow::bail!(
+            "`{}`: group `{label}` has no heterogeneity test between {} (its sequences lie in \
+             one block at that level); try the other --between",
+            path.display(),
+            level.unwrap_or("blocks")
+        ),
+    }
 }
 
 pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
@@ -42,6 +143,47 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     if let Some(t) = args.tolerance {
         req.tolerance_pct = PerChannel::from_array([t; 4]);
         req.tolerance_key = Some("--tolerance");
+    }
+    let between = args.between.map(|b| match b {
+        BetweenArg::Recordings => SpreadBetween::Recordings,
+        BetweenArg::Blocks => SpreadBetween::Blocks,
+    });
+    req.spread = match (args.spread, &args.from) {
+        (Some(tau), _) => Some(Spread {
+            tau,
+            between: between.unwrap_or(SpreadBetween::Recordings),
+            sequences_per_recording: args.per_recording,
+            source: format!("--spread {tau}"),
+        }),
+        (None, Some(path)) => {
+            let level = between.map(|b| match b {
+                SpreadBetween::Recordings => "recordings",
+                SpreadBetween::Blocks => "sections",
+            });
+            let (tau, lv, label) = tau_from_report(path, args.speed, level)?;
+            Some(Spread {
+                tau,
+                between: if lv == "sections" {
+                    SpreadBetween::Blocks
+                } else {
+                    SpreadBetween::Recordings
+                },
+                sequences_per_recording: args.per_recording,
+                source: format!(
+                    "measured by `{}`, group {label}, between {}",
+                    path.display(),
+                    if lv == "sections" {
+                        "track sections"
+                    } else {
+                        "recordings"
+                    }
+                ),
+            })
+        }
+        (None, None) => None,
+    };
+    if req.spread.is_none() && args.between.is_some() {
+        anyhow::bail!("--between needs --spread S or --from report.json");
     }
     let pool = bogieval::campaign::predictive_pool(&cfg)?;
     let p = plan::plan(&cfg, &req, &pool, &TrackMemo::new())?;
@@ -55,22 +197,57 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
     } else {
         format!("axle-box {} %, frame {} %", tol.axle1, tol.frame1)
     };
-    println!(
-        "Plan at {} km/h, tolerance {tol_words}; sequences of {} s end to end on track like the \
-         model's.",
-        p.speed_kmh, p.sequence_s
-    );
-    let say = |what: &str, n: Option<usize>| match n {
-        Some(n) => println!(
-            "  {what}: {n} sequence{} ({}, {:.1} km)",
-            if n == 1 { "" } else { "s" },
-            running_time(n as f64 * p.sequence_s / 60.0),
-            n as f64 * p.speed_kmh / 3.6 * p.sequence_s / 1000.0
-        ),
+    match &p.spread {
         None => println!(
-            "  {what}: more than {} sequences",
-            plan::COUNTS[plan::COUNTS.len() - 1]
+            "Plan at {} km/h, tolerance {tol_words}; sequences of {} s end to end on track like \
+             the model's.",
+            p.speed_kmh, p.sequence_s
         ),
+        Some(sp) => println!(
+            "Plan at {} km/h, tolerance {tol_words}; sequences of {} s; track varying by tau = \
+             {} in ln between {}{} beyond the model's ({}).",
+            p.speed_kmh,
+            p.sequence_s,
+            sp.tau,
+            sp.between.words(),
+            match sp.between {
+                SpreadBetween::Recordings => format!(
+                    ", {} sequence{} per recording",
+                    sp.sequences_per_recording,
+                    if sp.sequences_per_recording == 1 {
+                        ""
+                    } else {
+                        "s"
+                    }
+                ),
+                SpreadBetween::Blocks => String::new(),
+            },
+            sp.source
+        ),
+    }
+    let last = p.rows.last().map_or(0, |r| r.sequences);
+    let say = |what: &str, n: Option<usize>| match n {
+        Some(n) => {
+            let row = p.rows.iter().find(|r| r.sequences == n);
+            let recs = match row.and_then(|r| r.recordings) {
+                Some(j) => format!("{j} recording{} of ", if j == 1 { "" } else { "s" }),
+                None => String::new(),
+            };
+            let blocks = match (row.and_then(|r| r.recordings), row.and_then(|r| r.blocks)) {
+                (None, Some(j)) => format!(", {j} blocks of 2000 m"),
+                _ => String::new(),
+            };
+            println!(
+                "  {what}: {recs}{n} sequence{} ({}, {:.1} km{blocks})",
+                if n == 1 { "" } else { "s" },
+                running_time(n as f64 * p.sequence_s / 60.0),
+                n as f64 * p.speed_kmh / 3.6 * p.sequence_s / 1000.0
+            )
+        }
+        None => match p.rows.last().and_then(|r| r.recordings) {
+            Some(j) => println!("  {what}: more than {j} recordings ({last} sequences)"),
+            None => println!("  {what}: more than {last} sequences"),
+        },
     };
     say(
         &format!(
@@ -88,6 +265,43 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         p.to_fail,
     );
     println!();
+    if p.spread.is_some() {
+        println!(
+            "{:>5} {:>5} {:>6} {:>6} {:>7} {:>11} {:>11} | {:>20} | {:>17} | {:>17}",
+            "recs",
+            "blks",
+            "seqs",
+            "min",
+            "km",
+            "±95% axle",
+            "±95% frame",
+            "perfect pass/inc/fail",
+            "low: fail / pass",
+            "high: fail / pass"
+        );
+        for r in &p.rows {
+            println!(
+                "{:>5} {:>5} {:>6} {:>6.1} {:>7.1} {:>10.1}% {:>10.1}% | {:>6.0}%{:>6.0}%{:>6.0}% | {:>8.0}%{:>7.0}% | {:>8.0}%{:>7.0}%",
+                r.recordings.map_or("-".to_string(), |j| j.to_string()),
+                r.blocks.map_or("-".to_string(), |j| j.to_string()),
+                r.sequences,
+                r.minutes,
+                r.km,
+                r.half_width_pct.axle1,
+                r.half_width_pct.frame1,
+                100.0 * r.perfect_pass,
+                100.0 * r.perfect_inconclusive,
+                100.0 * r.perfect_fail,
+                100.0 * r.low_fail,
+                100.0 * r.low_pass,
+                100.0 * r.high_fail,
+                100.0 * r.high_pass,
+            );
+        }
+        println!();
+        println!("How: {}.", p.method);
+        return Ok(ExitCode::SUCCESS);
+    }
     println!(
         "{:>5} {:>6} {:>7} {:>11} {:>11} | {:>20} | {:>17} | {:>17}",
         "seqs",

@@ -13,6 +13,13 @@
 //! are a little wider and it needs a little more data to fail a model. A campaign of fewer
 //! than `comparison.min_sequences` sequences is not judged by `validate` (inconclusive), and so
 //! not here either.
+//!
+//! With [`PlanRequest::spread`] the track varies more than the model's, between recordings or
+//! between 2000 m blocks ([`spread`]): the measured side of every replicate is then multiplied
+//! by the blocks' track factor and judged on the interval `validate` widens for it, so the
+//! plan says how many recordings (or km of distinct track) are needed, not only sequences.
+
+pub mod spread;
 
 use crate::interval::{
     PivotSample, bootstrap_indices, deviation_interval, simulation_ratios, simultaneous_tail,
@@ -65,6 +72,8 @@ pub struct PlanRequest {
     pub sequence_s: f64,
     /// Sample rate the band-pass is designed at, Hz.
     pub sample_rate_hz: f64,
+    /// Extra spread of the track between blocks (`None`: track varies as the model's).
+    pub spread: Option<spread::Spread>,
 }
 
 impl PlanRequest {
@@ -76,6 +85,7 @@ impl PlanRequest {
             tolerance_key: None,
             sequence_s: cfg.segmentation.sequence_s,
             sample_rate_hz: cfg.simulation.output_rate_hz,
+            spread: None,
         }
     }
 }
@@ -89,6 +99,12 @@ pub struct PlanRow {
     pub minutes: f64,
     /// Their length of track, km.
     pub km: f64,
+    /// Recordings they are spread over (only with a spread between recordings).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recordings: Option<usize>,
+    /// Blocks (recordings or 2000 m blocks) the spread is drawn over (only with a spread).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blocks: Option<usize>,
     /// Median half-width of the 95 % interval of the deviation over the replicates, per
     /// channel, percentage points.
     pub half_width_pct: PerChannel<f64>,
@@ -124,6 +140,9 @@ pub struct Plan {
     pub to_fail: Option<usize>,
     /// How it was computed, in words.
     pub method: String,
+    /// The extra track spread planned for (absent: track like the model's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spread: Option<spread::Spread>,
 }
 
 /// The first count from which `p` stays at or above the target.
@@ -196,6 +215,28 @@ pub fn plan(
             "a positive duration in s",
         ));
     }
+    if let Some(sp) = &req.spread {
+        if !(sp.tau.is_finite() && (0.0..=2.0).contains(&sp.tau)) {
+            return Err(bad(
+                "--spread",
+                sp.tau,
+                "a standard deviation of ln(track level) between 0 and 2 (0.35 is a campaign whose \
+                 recordings differ by about 35 %)",
+            ));
+        }
+        if sp.between == spread::SpreadBetween::Recordings
+            && !(1..=COUNTS[COUNTS.len() - 1]).contains(&sp.sequences_per_recording)
+        {
+            return Err(bad(
+                "--per-recording",
+                sp.sequences_per_recording as f64,
+                &format!(
+                    "a number of sequences per recording from 1 to {}",
+                    COUNTS[COUNTS.len() - 1]
+                ),
+            ));
+        }
+    }
     let model_err = |e: String| PlanError::Model(e);
     let band = Band::for_speed(
         req.speed_kmh,
@@ -221,14 +262,47 @@ pub fn plan(
         filter: Some(&filter),
         window_m: req.speed_kmh / 3.6 * req.sequence_s,
     };
-    let ys = predictive::contiguous_replicates(cfg, pool, &run, &COUNTS, &opts)
+    // Campaign sizes: sequences end to end, or (spread between recordings) whole recordings.
+    let per_rec = req
+        .spread
+        .as_ref()
+        .filter(|s| s.between == spread::SpreadBetween::Recordings)
+        .map(|s| s.sequences_per_recording);
+    let counts: Vec<usize> = match per_rec {
+        Some(kr) => spread::RECORDINGS
+            .iter()
+            .map(|&j| j * kr)
+            .filter(|&n| n <= 2 * COUNTS[COUNTS.len() - 1])
+            .collect(),
+        None => COUNTS.to_vec(),
+    };
+    let ys = predictive::contiguous_replicates(cfg, pool, &run, &counts, &opts)
         .map_err(|e| model_err(e.to_string()))?;
-    let rows = COUNTS
+    let rows = counts
         .iter()
         .zip(&ys)
         .map(|(&n, y)| {
             let judged = n >= cfg.comparison.min_sequences;
-            row(n, judged, y, &z, req, k, run.window_m)
+            let extra = req.spread.as_ref().map(|sp| {
+                let w = spread::block_weights(sp, n, run.window_m);
+                (w, sp.tau)
+            });
+            row(
+                n,
+                judged,
+                y,
+                &z,
+                req,
+                k,
+                run.window_m,
+                extra
+                    .as_ref()
+                    .map(|(w, tau)| (w.as_slice(), *tau, opts.seed)),
+            )
+        })
+        .map(|mut r| {
+            r.recordings = per_rec.map(|kr| r.sequences / kr);
+            r
         })
         .collect::<Vec<_>>();
     let to_pass = first_staying(&rows, |r| r.perfect_pass);
@@ -242,13 +316,27 @@ pub fn plan(
         rows,
         to_pass,
         to_fail,
+        spread: req.spread.clone(),
         method: format!(
-            "{}; one speed group of four channels judged by the interval rule (a check passes \
+            "{}{}; one speed group of four channels judged by the interval rule (a check passes \
              when |d| <= T and its 95 % interval lies within +-{} T, fails when its \
              campaign-wide interval lies beyond T); {} simulated realisations resampled for \
              the simulated mean; sequences of {} s end to end; a campaign of fewer than {} \
              sequence{} is not judged (comparison.min_sequences), so inconclusive",
             predictive::describe(pool, &opts, cfg.track.length_m),
+            match &req.spread {
+                Some(sp) => format!(
+                    "; every replicate's measured mean multiplied by its blocks' track factors \
+                     exp(tau z - tau^2 / 2), tau = {} between {} ({}), and judged on the \
+                     interval widened for it (the hull of the model-only one and one \
+                     studentised by the blocks' spread, Student's t with blocks - 1 degrees of \
+                     freedom)",
+                    sp.tau,
+                    sp.between.words(),
+                    sp.source
+                ),
+                None => String::new(),
+            },
             k,
             sim.per_realization.len(),
             req.sequence_s,
@@ -264,7 +352,9 @@ pub fn plan(
 
 /// Judge every replicate of one campaign size under the three truths; a size `validate` does
 /// not judge (`judged` false: fewer than `comparison.min_sequences`) is inconclusive in every
-/// replicate.
+/// replicate. `extra`: the blocks' shares, tau and the seed of an extra track spread
+/// ([`spread`]).
+#[allow(clippy::too_many_arguments)]
 fn row(
     n: usize,
     judged: bool,
@@ -273,6 +363,7 @@ fn row(
     req: &PlanRequest,
     k: f64,
     window_m: f64,
+    extra: Option<(&[f64], f64, u64)>,
 ) -> PlanRow {
     let pivots: Vec<PivotSample> = CHANNELS
         .iter()
@@ -290,6 +381,25 @@ fn row(
     let q: Vec<[f64; 2]> = pivots.iter().map(|p| p.two_sided(CHECK_TAIL)).collect();
     let qc: Vec<[f64; 2]> = pivots.iter().map(|p| p.two_sided(tail)).collect();
     let b = y.len();
+    let draws = extra.map(|(w, tau, seed)| {
+        let (ln_y, ln_z) = spread::logs(y, z);
+        spread::draws(tau, w, &ln_y, &ln_z, seed, n, CHECK_TAIL, tail)
+    });
+    // Replicate i's pivot (with the track factor of a spread) and its intervals of V, per-check
+    // and campaign-wide: the model's, or their hull with the studentised ones.
+    let pivot = |i: usize, ci: usize| -> f64 {
+        pivots[ci].values[i] * draws.as_ref().map_or(1.0, |d| d.factor[i])
+    };
+    let intervals = |i: usize, c: Channel| -> ([f64; 2], [f64; 2]) {
+        let ci = c.index();
+        match draws.as_ref().filter(|d| !d.check.is_empty()) {
+            Some(d) => (
+                crate::heterogeneity::hull([q[ci], *d.check[i].get(c)].into_iter()),
+                crate::heterogeneity::hull([qc[ci], *d.campaign[i].get(c)].into_iter()),
+            ),
+            None => (q[ci], qc[ci]),
+        }
+    };
     // Outcome of replicate i with every channel's simulation off by `shift(c)` %: the
     // observed simulated/measured ratio is (1 + shift / 100) / V_i.
     let judge = |i: usize, shift: &dyn Fn(Channel) -> f64| -> Outcome {
@@ -299,13 +409,14 @@ fn row(
         let mut any_open = false;
         for c in CHANNELS {
             let ci = c.index();
-            let t = (1.0 + shift(c) / 100.0) / pivots[ci].values[i];
+            let t = (1.0 + shift(c) / 100.0) / pivot(i, ci);
             let d = 100.0 * (t - 1.0);
             let thr = *req.tolerance_pct.get(c);
+            let (qi, qci) = intervals(i, c);
             match decide(
                 d,
-                deviation_interval(t, q[ci]),
-                deviation_interval(t, qc[ci]),
+                deviation_interval(t, qi),
+                deviation_interval(t, qci),
                 thr,
                 k,
             ) {
@@ -328,11 +439,9 @@ fn row(
     let high = |c: Channel| k * req.tolerance_pct.get(c);
     let half_width_pct = PerChannel::from_fn(|c| {
         let ci = c.index();
-        let mut w: Vec<f64> = pivots[ci]
-            .values
-            .iter()
-            .map(|v| {
-                let [lo, hi] = deviation_interval(1.0 / v, q[ci]);
+        let mut w: Vec<f64> = (0..b)
+            .map(|i| {
+                let [lo, hi] = deviation_interval(1.0 / pivot(i, ci), intervals(i, c).0);
                 0.5 * (hi - lo)
             })
             .collect();
@@ -343,6 +452,8 @@ fn row(
         sequences: n,
         minutes: n as f64 * req.sequence_s / 60.0,
         km: n as f64 * window_m / 1000.0,
+        recordings: None,
+        blocks: draws.as_ref().map(|d| d.blocks),
         half_width_pct,
         perfect_pass: share(&zero, Outcome::Pass),
         perfect_inconclusive: share(&zero, Outcome::Inconclusive),
