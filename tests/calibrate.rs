@@ -384,3 +384,73 @@ fn bad_requests_are_refused_with_exit_2_and_the_fix() {
         );
     }
 }
+
+/// Four recordings whose track amplitudes differ (x0.7, 1.3, 0.85, 1.2: far more than model
+/// track varies between recordings): `calibrate` weights the group means by the verdict's
+/// widened uncertainty, so its interval of the track amplitude is much wider than under
+/// `comparison.track_spread = "model"`, around the same estimate.
+#[test]
+fn a_campaign_whose_recordings_differ_gets_wider_calibrate_intervals() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut recs = Vec::new();
+    for (i, q) in ["0.7", "1.3", "0.85", "1.2"].iter().enumerate() {
+        let rec = dir.path().join(format!("r{i}.mcap"));
+        ok(&bogieval()
+            .args([
+                "fixture",
+                "--seed",
+                &(51 + i).to_string(),
+                "--quality-scale",
+                q,
+            ])
+            .args([
+                "--profile",
+                "0-150:100,150-160:100>140,160-300:140",
+                "--out",
+            ])
+            .arg(&rec)
+            .output()
+            .unwrap());
+        recs.push(rec);
+    }
+    let model = dir.path().join("model.toml");
+    std::fs::write(&model, "[comparison]\ntrack_spread = \"model\"\n").unwrap();
+    let fit = |config: Option<&Path>, out: &str| -> Value {
+        let mut cmd = bogieval();
+        if let Some(c) = config {
+            cmd.arg("--config").arg(c);
+        }
+        json(&ok(&cmd
+            .arg("calibrate")
+            .args(&recs)
+            .args(["--params", "k_b,a_track", "--format", "json", "--out"])
+            .arg(dir.path().join(out))
+            .output()
+            .unwrap()))
+    };
+    let campaign = fit(None, "campaign.toml");
+    let model_only = fit(Some(&model), "model.toml.fitted");
+    let get = |f: &Value, key: &str| {
+        let o = &param(f, key)["outcome"];
+        assert_eq!(o["status"], "fitted", "{o}");
+        let ci = o["ci95"].as_array().unwrap();
+        (
+            o["value"].as_f64().unwrap(),
+            ci[0].as_f64().unwrap(),
+            ci[1].as_f64().unwrap(),
+        )
+    };
+    let (a_c, lo_c, hi_c) = get(&campaign, "track.amplitude_scale");
+    let (a_m, lo_m, hi_m) = get(&model_only, "track.amplitude_scale");
+    // The recordings' amplitudes spread by about 25 %: the widened interval says so.
+    assert!(
+        (hi_c / lo_c).ln() > 3.0 * (hi_m / lo_m).ln(),
+        "campaign [{lo_c}, {hi_c}] vs model [{lo_m}, {hi_m}]"
+    );
+    assert!(lo_c <= 1.0 && 1.0 <= hi_c, "[{lo_c}, {hi_c}]");
+    // The same estimate: one speed group's weight against another's changes little.
+    assert!((a_c / a_m - 1.0).abs() < 0.02, "{a_c} vs {a_m}");
+    let (k_c, _, _) = get(&campaign, "vehicle.suspension_stiffness_n_per_m");
+    let (k_m, _, _) = get(&model_only, "vehicle.suspension_stiffness_n_per_m");
+    assert!((k_c / k_m - 1.0).abs() < 0.01, "{k_c} vs {k_m}");
+}

@@ -11,6 +11,15 @@
 //! the lag-1 autocorrelation (time order, clamped to 0..0.9) of the sequences' mean deviation
 //! over the channels.
 //!
+//! Those are the correlations between the channels. The standard error of each channel's log
+//! mean is the verdict's own: the predictive check on the campaign's layout gives the 95 %
+//! interval of the measured mean that `validate` reports (`mean_ci95_mps2`), widened by the
+//! campaign's between-block spread under `comparison.track_spread = "campaign"` and
+//! model-only under `"model"` ([`bogieval_compare::judge::measured_mean_intervals`]); its
+//! width in ln over 2 x 1.96 replaces the diagonal (the correlations are kept). So a campaign
+//! whose recordings differ more than model track would make them weights its group means
+//! less and gets wider intervals, as its verdict does.
+//!
 //! # PSD shape
 //! Bins of the sequences' Welch PSDs (see [`bogieval_measure::pipeline`]: 0.25 Hz at 2048 Hz) that lie
 //! inside the group's band by at least [`EDGE_BINS`] bins at each edge, where the Hann window's
@@ -74,6 +83,9 @@ pub struct GroupData {
     pub rms_block: Block,
     /// Lag-1 autocorrelation of the sequences' deviations used for `rms_block` (0..0.9).
     pub rms_rho: f64,
+    /// The 95 % interval of the measured mean RMS over the mean, per channel, that sets
+    /// `rms_block`'s standard errors (the verdict's, see the module docs).
+    pub rms_ci95_rel: PerChannel<[f64; 2]>,
     /// The PSD bins compared, Hz (empty when the group has no usable PSD).
     pub freqs_hz: Vec<f64>,
     /// The Welch segment length of the measured PSDs, samples (`None` without a PSD).
@@ -115,6 +127,7 @@ fn group_data(
     seqs: &[Pooled],
     cfg: &Config,
     fs: f64,
+    mean_ci95_rel: PerChannel<[f64; 2]>,
     notes: &mut Vec<String>,
 ) -> GroupData {
     let n = seqs.len();
@@ -136,6 +149,7 @@ fn group_data(
     let rms_rho = lag1(&[common]);
     let mut cov = covariance_of_mean(&dev, n);
     cov *= (1.0 + rms_rho) / (1.0 - rms_rho);
+    let cov = with_standard_errors(&cov, &mean_ci95_rel);
     let rms_block = Block {
         value: Vector4::from_fn(|i, _| means[i].ln()),
         cov: floored(cov, RMS_FLOOR),
@@ -148,6 +162,7 @@ fn group_data(
         rms,
         rms_block,
         rms_rho,
+        rms_ci95_rel: mean_ci95_rel,
         freqs_hz: Vec::new(),
         psd_nfft: None,
         psd_mean: PerChannel::default(),
@@ -278,6 +293,28 @@ fn covariance_of_mean(dev: &[[f64; 4]], n: usize) -> Matrix4<f64> {
     s * (1.0 - lambda) + diag * lambda
 }
 
+/// `cov`'s correlations with the standard errors of the log means that the 95 % intervals
+/// `ci_rel` (over the mean) give: `(ln hi - ln lo) / (2 x 1.96)` per channel. A channel whose
+/// sequences do not vary (zero variance) keeps no correlation with the others.
+fn with_standard_errors(cov: &Matrix4<f64>, ci_rel: &PerChannel<[f64; 2]>) -> Matrix4<f64> {
+    let z = bogieval_compare::student_t_quantile(0.975, 1e9);
+    let se: [f64; 4] = std::array::from_fn(|i| {
+        let [lo, hi] = *ci_rel.get(CHANNELS[i]);
+        (hi.ln() - lo.ln()).max(0.0) / (2.0 * z)
+    });
+    Matrix4::from_fn(|i, j| {
+        let d = (cov[(i, i)] * cov[(j, j)]).sqrt();
+        let r = if i == j {
+            1.0
+        } else if d > 0.0 {
+            cov[(i, j)] / d
+        } else {
+            0.0
+        };
+        r * se[i] * se[j]
+    })
+}
+
 /// `cov` with `floor^2` added to its diagonal.
 fn floored(cov: Matrix4<f64>, floor: f64) -> Matrix4<f64> {
     cov + Matrix4::identity() * (floor * floor)
@@ -311,11 +348,14 @@ impl CampaignData {
         failures: Vec<FileFailure>,
     ) -> Result<CampaignData, CalibrateError> {
         let pool: Pool = bogieval_measure::pool(cfg, measured);
+        let track_pool = bogieval_compare::predictive_pool(cfg)?;
+        let intervals =
+            bogieval_compare::judge::measured_mean_intervals(cfg, measured, &pool, &track_pool)?;
         let need = cfg.comparison.min_sequences.max(3);
         let mut groups = Vec::new();
         let mut skipped = Vec::new();
         let mut n_sequences = 0;
-        for g in &pool.groups {
+        for (g, ci) in pool.groups.iter().zip(intervals) {
             if g.members.len() < need {
                 skipped.push(format!(
                     "group `{}` ({:.1} km/h): {} sequence(s), fewer than the {need} a group needs \
@@ -334,6 +374,7 @@ impl CampaignData {
                 &seqs,
                 cfg,
                 pool.sample_rate_hz,
+                ci,
                 &mut skipped,
             ));
         }
@@ -371,6 +412,23 @@ mod tests {
         let smooth: Vec<f64> = (0..200).map(|k| (k as f64 / 15.0).sin()).collect();
         assert!(lag1(&[smooth]) > 0.85);
         assert_eq!(lag1(&[vec![1.0]]), 0.0);
+    }
+
+    #[test]
+    fn standard_errors_come_from_the_intervals_and_correlations_from_the_sequences() {
+        let cov = Matrix4::from_fn(|i, j| if i == j { 4.0 } else { 2.0 });
+        // ln-width 2 x 1.96 x 0.05 on every channel: se 0.05, correlation 0.5 kept.
+        let w = (1.96f64 * 0.05).exp();
+        let ci = PerChannel::from_array([[1.0 / w, w]; 4]);
+        let c = with_standard_errors(&cov, &ci);
+        assert!((c[(0, 0)].sqrt() / 0.05 - 1.0).abs() < 1e-3, "{c}");
+        assert!((c[(0, 1)] / c[(0, 0)] - 0.5).abs() < 1e-12);
+        // A wider interval on one channel: its se grows, the others' stay.
+        let mut wide = ci;
+        wide.frame1 = [1.0 / (w * w), w * w];
+        let c2 = with_standard_errors(&cov, &wide);
+        assert!((c2[(2, 2)] / c[(2, 2)] - 4.0).abs() < 1e-9);
+        assert_eq!(c2[(0, 0)], c[(0, 0)]);
     }
 
     #[test]

@@ -57,7 +57,7 @@ pub(super) fn attach_intervals(
     p: &Predictive,
     cfg: &ComparisonConfig,
 ) -> Vec<Vec<rule::Evidence>> {
-    use interval::{PivotSample, bootstrap_indices, simulation_ratios, sorted};
+    use interval::{PivotSample, bootstrap_indices, simulation_ratios};
     let b = p.replicates;
     // One set of resampling indices per realisation count, shared by all groups and levels.
     let mut index_sets: std::collections::BTreeMap<usize, Vec<Vec<usize>>> = Default::default();
@@ -74,17 +74,13 @@ pub(super) fn attach_intervals(
             ysets.push(heterogeneity::widen(&pg.relative_means, st));
         }
         // The measured means' intervals (centred by the model's mean of Y).
+        let mut means = PerChannel::from_array([0.0; 4]);
+        for ch in &g.channels {
+            *means.get_mut(ch.channel) = ch.measured.mean_mps2;
+        }
+        let ci = heterogeneity::mean_interval_of(&ysets, &means);
         for ch in &mut g.channels {
-            let c = ch.channel;
-            let mean_y = pg.relative_means.iter().map(|r| *r.get(c)).sum::<f64>() / b as f64;
-            let m = ch.measured.mean_mps2;
-            ch.mean_ci95_mps2 = Some(heterogeneity::hull(ysets.iter().map(|y| {
-                let s = sorted(&y.iter().map(|r| *r.get(c)).collect::<Vec<_>>());
-                [
-                    m * mean_y / interval::quantile_sorted(&s, 0.975),
-                    m * mean_y / interval::quantile_sorted(&s, 0.025),
-                ]
-            })));
+            ch.mean_ci95_mps2 = Some(*ci.get(ch.channel));
         }
         let mut group_ev: Vec<rule::Evidence> = Vec::new();
         let levels = select_levels(case, cfg, &mut Vec::new()).expect("checked by compare_group");

@@ -262,6 +262,46 @@ pub(super) fn widen(y: &[PerChannel<f64>], st: &Studentised) -> Vec<PerChannel<f
         .collect()
 }
 
+/// The 95 % interval of a group's measured mean relative to the mean, per channel (lo / m,
+/// hi / m): what `validate` reports as `mean_ci95_mps2`. From the model's replicates
+/// `relative_means` (centred by their mean of Y), hulled under `mode = campaign` with one
+/// set studentised by each block level of `blocks` ([`widen`]). `calibrate` weights the group
+/// means by it, so its fit and the verdict carry the same uncertainty.
+pub fn relative_mean_interval(
+    sequences: &[MeasuredSequence],
+    relative_means: &[PerChannel<f64>],
+    blocks: &[BlockReplicates],
+    mode: TrackSpread,
+) -> PerChannel<[f64; 2]> {
+    let (_, studs) = assess(sequences, blocks, mode);
+    let mut ysets: Vec<Vec<PerChannel<f64>>> = vec![relative_means.to_vec()];
+    for st in &studs {
+        ysets.push(widen(relative_means, st));
+    }
+    mean_interval_of(&ysets, &PerChannel::from_array([1.0; 4]))
+}
+
+/// The measured means' 95 % intervals, `m` per channel times [`relative_mean_interval`],
+/// from the sets of measured-side replicates (the model's first).
+pub(super) fn mean_interval_of(
+    ysets: &[Vec<PerChannel<f64>>],
+    m: &PerChannel<f64>,
+) -> PerChannel<[f64; 2]> {
+    let base = &ysets[0];
+    let b = base.len() as f64;
+    PerChannel::from_fn(|c| {
+        let mean_y = base.iter().map(|r| *r.get(c)).sum::<f64>() / b;
+        let m = *m.get(c);
+        hull(ysets.iter().map(|y| {
+            let s = sorted(&y.iter().map(|r| *r.get(c)).collect::<Vec<_>>());
+            [
+                m * mean_y / quantile_sorted(&s, 0.975),
+                m * mean_y / quantile_sorted(&s, 0.025),
+            ]
+        }))
+    })
+}
+
 /// The hull of intervals.
 pub(super) fn hull(intervals: impl Iterator<Item = [f64; 2]>) -> [f64; 2] {
     intervals.fold([f64::INFINITY, f64::NEG_INFINITY], |a, b| {

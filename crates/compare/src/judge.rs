@@ -4,10 +4,11 @@
 
 use crate::predictive::{self, GroupLayout, Odometer, PredictiveOptions, SequencePlace, TrackPool};
 use crate::{Comparison, GroupCase, MeasuredGroup, MeasuredSequence};
+use bogieval_core::channel::PerChannel;
 use bogieval_core::config::Config;
 use bogieval_core::progress::Progress;
 use bogieval_measure::{CampaignError, FileMeasurement, Pool};
-use bogieval_signal::BandFilter;
+use bogieval_signal::{BandFilter, BandPass};
 use bogieval_simulate::SimulatedGroup;
 
 /// Judge the pooled groups of `measured` against their simulations (`sims`, one per group in
@@ -21,57 +22,10 @@ pub fn judge(
     track_pool: &TrackPool,
     progress: &dyn Progress,
 ) -> Result<Comparison, CampaignError> {
-    let pooled = &pool.sequences;
-    // Where every sequence lies along its recording's route, for the predictive check.
-    let file_index: std::collections::HashMap<&str, usize> = measured
-        .iter()
-        .enumerate()
-        .map(|(i, m)| (m.path.as_str(), i))
-        .collect();
-    let odometers: Vec<Option<Odometer>> = measured
-        .iter()
-        .map(|m| Odometer::new(&m.measurement.speed_track.samples))
-        .collect();
-
+    let layouts = group_layouts(measured, pool);
     let mut cases = Vec::new();
-    let mut layouts = Vec::new();
     for (g, sim) in pool.groups.iter().zip(sims) {
-        layouts.push(GroupLayout {
-            speed_kmh: g.speed_kmh,
-            places: g
-                .members
-                .iter()
-                .map(|&i| {
-                    let p = &pooled[i];
-                    let route = file_index[p.file];
-                    let duration = p.seq.t_end_s - p.seq.t_start_s;
-                    SequencePlace {
-                        route,
-                        x_start_m: odometers[route]
-                            .as_ref()
-                            .map_or(p.seq.t_start_s * p.seq.speed_kmh / 3.6, |o| {
-                                o.at(p.seq.t_start_s)
-                            }),
-                        length_m: p.seq.speed_kmh / 3.6 * duration,
-                    }
-                })
-                .collect(),
-        });
-        let sequences = g
-            .members
-            .iter()
-            .map(|&i| {
-                let p = &pooled[i];
-                MeasuredSequence {
-                    source: p.file.to_string(),
-                    index: p.seq.index,
-                    t_start_s: p.seq.t_start_s,
-                    t_end_s: p.seq.t_end_s,
-                    speed_kmh: p.seq.speed_kmh,
-                    rms_mps2: p.seq.rms,
-                }
-            })
-            .collect();
+        let sequences = measured_sequences(pool, &g.members);
         let sp = &g.speeds_kmh;
         cases.push(GroupCase {
             measured: MeasuredGroup {
@@ -102,6 +56,116 @@ pub fn judge(
     progress.finish();
     crate::compare_with(&cases, Some(&prediction), &cfg.comparison, &cfg.track)
         .map_err(|e| CampaignError::Compare(e.to_string()))
+}
+
+/// Where every sequence of every group of `pool` lies along its recording's route (start from
+/// the GPS speed integrated from the recording's first fix, length speed x duration): the
+/// layout the predictive check replays.
+pub fn group_layouts(measured: &[FileMeasurement], pool: &Pool) -> Vec<GroupLayout> {
+    let pooled = &pool.sequences;
+    let file_index: std::collections::HashMap<&str, usize> = measured
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (m.path.as_str(), i))
+        .collect();
+    let odometers: Vec<Option<Odometer>> = measured
+        .iter()
+        .map(|m| Odometer::new(&m.measurement.speed_track.samples))
+        .collect();
+    pool.groups
+        .iter()
+        .map(|g| GroupLayout {
+            speed_kmh: g.speed_kmh,
+            places: g
+                .members
+                .iter()
+                .map(|&i| {
+                    let p = &pooled[i];
+                    let route = file_index[p.file];
+                    let duration = p.seq.t_end_s - p.seq.t_start_s;
+                    SequencePlace {
+                        route,
+                        x_start_m: odometers[route]
+                            .as_ref()
+                            .map_or(p.seq.t_start_s * p.seq.speed_kmh / 3.6, |o| {
+                                o.at(p.seq.t_start_s)
+                            }),
+                        length_m: p.seq.speed_kmh / 3.6 * duration,
+                    }
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// The pooled sequences `members` as the comparison holds them.
+fn measured_sequences(pool: &Pool, members: &[usize]) -> Vec<MeasuredSequence> {
+    members
+        .iter()
+        .map(|&i| {
+            let p = &pool.sequences[i];
+            MeasuredSequence {
+                source: p.file.to_string(),
+                index: p.seq.index,
+                t_start_s: p.seq.t_start_s,
+                t_end_s: p.seq.t_end_s,
+                speed_kmh: p.seq.speed_kmh,
+                rms_mps2: p.seq.rms,
+            }
+        })
+        .collect()
+}
+
+/// The 95 % interval of every group's measured mean relative to the mean, per channel, as
+/// [`judge`] reports it (`mean_ci95_mps2` over the mean): the predictive check on the
+/// campaign's layout through each group's band-pass (designed at the pool's sample rate),
+/// widened by the campaign's own between-block spread under `comparison.track_spread =
+/// "campaign"` ([`crate::heterogeneity::relative_mean_interval`]). One entry per group of
+/// `pool.groups`. What `calibrate` weights the group means by.
+pub fn measured_mean_intervals(
+    cfg: &Config,
+    measured: &[FileMeasurement],
+    pool: &Pool,
+    track_pool: &TrackPool,
+) -> Result<Vec<PerChannel<[f64; 2]>>, CampaignError> {
+    let filters = pool
+        .groups
+        .iter()
+        .map(|g| {
+            let band = bogieval_signal::Band::for_speed(
+                g.speed_kmh,
+                cfg.filter.wavelength_min_m,
+                cfg.filter.wavelength_max_m,
+            );
+            BandPass::with_design_rate(band, &cfg.filter, pool.sample_rate_hz)
+                .map_err(|e| CampaignError::Predictive(format!("group `{}`: {e}", g.label)))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let refs: Vec<Option<&dyn BandFilter>> =
+        filters.iter().map(|f| Some(f as &dyn BandFilter)).collect();
+    let mut opts = PredictiveOptions::from_config(cfg);
+    opts.growth = false;
+    let prediction = predictive::predict(
+        cfg,
+        &group_layouts(measured, pool),
+        &refs,
+        track_pool,
+        &opts,
+    )
+    .map_err(|e| CampaignError::Predictive(e.to_string()))?;
+    Ok(pool
+        .groups
+        .iter()
+        .zip(&prediction.groups)
+        .map(|(g, pg)| {
+            crate::heterogeneity::relative_mean_interval(
+                &measured_sequences(pool, &g.members),
+                &pg.relative_means,
+                &pg.blocks,
+                cfg.comparison.track_spread,
+            )
+        })
+        .collect())
 }
 
 /// The predictive check's track pool for a config ([`TrackPool`]: the reference level,
