@@ -285,7 +285,15 @@ pub fn plan(
             let judged = n >= cfg.comparison.min_sequences;
             let extra = req.spread.as_ref().map(|sp| {
                 let w = spread::block_weights(sp, n, run.window_m);
-                (w, sp.tau)
+                // One recording: `validate` studentises its 2000 m sections instead.
+                let within = (w.len() == 1).then(|| {
+                    let blocks = spread::Spread {
+                        between: spread::SpreadBetween::Blocks,
+                        ..sp.clone()
+                    };
+                    spread::block_weights(&blocks, n, run.window_m)
+                });
+                (w, within, sp.tau)
             });
             row(
                 n,
@@ -297,7 +305,7 @@ pub fn plan(
                 run.window_m,
                 extra
                     .as_ref()
-                    .map(|(w, tau)| (w.as_slice(), *tau, opts.seed)),
+                    .map(|(w, within, tau)| (w.as_slice(), within.as_deref(), *tau, opts.seed)),
             )
         })
         .map(|mut r| {
@@ -352,8 +360,8 @@ pub fn plan(
 
 /// Judge every replicate of one campaign size under the three truths; a size `validate` does
 /// not judge (`judged` false: fewer than `comparison.min_sequences`) is inconclusive in every
-/// replicate. `extra`: the blocks' shares, tau and the seed of an extra track spread
-/// ([`spread`]).
+/// replicate. `extra`: the blocks' shares, those studentised over instead (one recording),
+/// tau and the seed of an extra track spread ([`spread`]).
 #[allow(clippy::too_many_arguments)]
 fn row(
     n: usize,
@@ -363,7 +371,7 @@ fn row(
     req: &PlanRequest,
     k: f64,
     window_m: f64,
-    extra: Option<(&[f64], f64, u64)>,
+    extra: Option<(&[f64], Option<&[f64]>, f64, u64)>,
 ) -> PlanRow {
     let pivots: Vec<PivotSample> = CHANNELS
         .iter()
@@ -381,9 +389,9 @@ fn row(
     let q: Vec<[f64; 2]> = pivots.iter().map(|p| p.two_sided(CHECK_TAIL)).collect();
     let qc: Vec<[f64; 2]> = pivots.iter().map(|p| p.two_sided(tail)).collect();
     let b = y.len();
-    let draws = extra.map(|(w, tau, seed)| {
+    let draws = extra.map(|(w, within, tau, seed)| {
         let (ln_y, ln_z) = spread::logs(y, z);
-        spread::draws(tau, w, &ln_y, &ln_z, seed, n, CHECK_TAIL, tail)
+        spread::draws(tau, w, within, &ln_y, &ln_z, seed, n, CHECK_TAIL, tail)
     });
     // Replicate i's pivot (with the track factor of a spread) and its intervals of V, per-check
     // and campaign-wide: the model's, or their hull with the studentised ones.

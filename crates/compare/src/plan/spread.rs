@@ -119,11 +119,14 @@ pub(super) struct Draws {
 
 /// The draws for `b` replicates with block shares `w`, the model's log spreads `ln_y` and
 /// `ln_z` per channel (measured and simulated side), per-check tail `check_tail` and
-/// campaign-wide tail `campaign_tail` (two-sided).
+/// campaign-wide tail `campaign_tail` (two-sided). `within`: the shares of the blocks the
+/// interval is studentised over instead, with no extra spread between them (one recording:
+/// its factor is invisible in its data, and `validate` studentises its 2000 m sections).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn draws(
     tau: f64,
     w: &[f64],
+    within: Option<&[f64]>,
     ln_y: &[Vec<f64>],
     ln_z: &[Vec<f64>],
     seed: u64,
@@ -132,7 +135,11 @@ pub(super) fn draws(
     campaign_tail: f64,
 ) -> Draws {
     let b = ln_y[0].len();
-    let j = w.len();
+    let (wq, tau_q) = match within {
+        Some(v) => (v, 0.0),
+        None => (w, tau),
+    };
+    let j = wq.len();
     let sd = |v: &[f64]| {
         let m = v.iter().sum::<f64>() / v.len() as f64;
         (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1).max(1) as f64).sqrt()
@@ -141,7 +148,7 @@ pub(super) fn draws(
     let sigma_y: Vec<f64> = ln_y.iter().map(|v| sd(v)).collect();
     let sigma_z: Vec<f64> = ln_z.iter().map(|v| sd(v)).collect();
     let centre: Vec<f64> = (0..4).map(|c| mean(&ln_y[c]) - mean(&ln_z[c])).collect();
-    let sum_w2: f64 = w.iter().map(|x| x * x).sum();
+    let sum_w2: f64 = wq.iter().map(|x| x * x).sum();
     // The model's spread of one block's log mean, from the channels' mean sigma_y.
     let sigma_y_mean = sigma_y.iter().sum::<f64>() / 4.0;
     let sigma_b = sigma_y_mean / sum_w2.sqrt();
@@ -162,19 +169,21 @@ pub(super) fn draws(
         let mut rng =
             ChaCha8Rng::seed_from_u64(seeds::derive(seed, &format!("plan-spread-{n}"), i as u64));
         let mut f = 0.0;
-        let mut y = Vec::with_capacity(j);
+        let mut zs = Vec::with_capacity(w.len());
         for &wj in w {
             let z = normal(&mut rng);
-            let m = normal(&mut rng);
             f += wj * (tau * z - 0.5 * tau * tau).exp();
-            y.push(sigma_b * m + tau * z);
+            zs.push(z);
         }
         factor.push(f);
         if j < 2 || e_q <= 0.0 {
             continue;
         }
-        let ybar: f64 = w.iter().zip(&y).map(|(a, b)| a * b).sum();
-        let q = w
+        let y: Vec<f64> = (0..j)
+            .map(|k| sigma_b * normal(&mut rng) + tau_q * zs.get(k).copied().unwrap_or(0.0))
+            .collect();
+        let ybar: f64 = wq.iter().zip(&y).map(|(a, b)| a * b).sum();
+        let q = wq
             .iter()
             .zip(&y)
             .map(|(a, b)| a * (b - ybar).powi(2))
@@ -194,7 +203,7 @@ pub(super) fn draws(
         factor,
         check,
         campaign,
-        blocks: j,
+        blocks: w.len(),
     }
 }
 
@@ -240,7 +249,7 @@ mod tests {
         let ln_y = vec![vec![0.0; b]; 4];
         let ln_z = vec![vec![0.0; b]; 4];
         let j = 4;
-        let d = draws(0.3, &vec![0.25; j], &ln_y, &ln_z, 7, 12, 0.05, 0.02);
+        let d = draws(0.3, &vec![0.25; j], None, &ln_y, &ln_z, 7, 12, 0.05, 0.02);
         let m = d.factor.iter().sum::<f64>() / b as f64;
         assert!((m - 1.0).abs() < 0.01, "{m}");
         let l: Vec<f64> = d.factor.iter().map(|f| f.ln()).collect();
@@ -262,7 +271,7 @@ mod tests {
             .map(|_| (0..b).map(|_| 0.03 * normal(&mut rng)).collect())
             .collect();
         let ln_z = vec![vec![0.0; b]; 4];
-        let d = draws(0.3, &[1.0 / 6.0; 6], &ln_y, &ln_z, 11, 6, 0.05, 0.02);
+        let d = draws(0.3, &[1.0 / 6.0; 6], None, &ln_y, &ln_z, 11, 6, 0.05, 0.02);
         let covered = (0..b)
             .filter(|&i| {
                 let v = ln_y[0][i].exp() * d.factor[i];
