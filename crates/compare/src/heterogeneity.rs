@@ -265,8 +265,9 @@ pub(super) fn widen(y: &[PerChannel<f64>], st: &Studentised) -> Vec<PerChannel<f
 /// The 95 % interval of a group's measured mean relative to the mean, per channel (lo / m,
 /// hi / m): what `validate` reports as `mean_ci95_mps2`. From the model's replicates
 /// `relative_means` (centred by their mean of Y), hulled under `mode = campaign` with one
-/// set studentised by each block level of `blocks` ([`widen`]). `calibrate` weights the group
-/// means by it, so its fit and the verdict carry the same uncertainty.
+/// set studentised by each block level of `blocks` (see the module docs, "The widening").
+/// `calibrate` weights the group means by it, so its fit and the verdict carry the same
+/// uncertainty.
 pub fn relative_mean_interval(
     sequences: &[MeasuredSequence],
     relative_means: &[PerChannel<f64>],

@@ -303,9 +303,12 @@ pub fn plan(
                 req,
                 k,
                 run.window_m,
-                extra
-                    .as_ref()
-                    .map(|(w, within, tau)| (w.as_slice(), within.as_deref(), *tau, opts.seed)),
+                extra.as_ref().map(|(w, within, tau)| Extra {
+                    weights: w.as_slice(),
+                    within: within.as_deref(),
+                    tau: *tau,
+                    seed: opts.seed,
+                }),
             )
         })
         .map(|mut r| {
@@ -358,10 +361,18 @@ pub fn plan(
     })
 }
 
+/// An extra track spread for [`row`]: the blocks' shares, those studentised over instead (one
+/// recording), tau and the seed of the draws.
+struct Extra<'a> {
+    weights: &'a [f64],
+    within: Option<&'a [f64]>,
+    tau: f64,
+    seed: u64,
+}
+
 /// Judge every replicate of one campaign size under the three truths; a size `validate` does
 /// not judge (`judged` false: fewer than `comparison.min_sequences`) is inconclusive in every
-/// replicate. `extra`: the blocks' shares, those studentised over instead (one recording),
-/// tau and the seed of an extra track spread ([`spread`]).
+/// replicate. `extra`: an extra track spread ([`spread`]).
 #[allow(clippy::too_many_arguments)]
 fn row(
     n: usize,
@@ -371,7 +382,7 @@ fn row(
     req: &PlanRequest,
     k: f64,
     window_m: f64,
-    extra: Option<(&[f64], Option<&[f64]>, f64, u64)>,
+    extra: Option<Extra>,
 ) -> PlanRow {
     let pivots: Vec<PivotSample> = CHANNELS
         .iter()
@@ -389,9 +400,11 @@ fn row(
     let q: Vec<[f64; 2]> = pivots.iter().map(|p| p.two_sided(CHECK_TAIL)).collect();
     let qc: Vec<[f64; 2]> = pivots.iter().map(|p| p.two_sided(tail)).collect();
     let b = y.len();
-    let draws = extra.map(|(w, within, tau, seed)| {
+    let draws = extra.map(|e| {
         let (ln_y, ln_z) = spread::logs(y, z);
-        spread::draws(tau, w, within, &ln_y, &ln_z, seed, n, CHECK_TAIL, tail)
+        spread::draws(
+            e.tau, e.weights, e.within, &ln_y, &ln_z, e.seed, n, CHECK_TAIL, tail,
+        )
     });
     // Replicate i's pivot (with the track factor of a spread) and its intervals of V, per-check
     // and campaign-wide: the model's, or their hull with the studentised ones.
