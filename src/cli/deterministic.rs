@@ -4,16 +4,18 @@ use anyhow::{Context, bail};
 use bogieval::campaign;
 use bogieval::channel::CHANNELS;
 use bogieval::config::Config;
+use bogieval::deterministic::external::ExternalInput;
 use bogieval::deterministic::{
     self, ChainageDirection, DeterministicOptions, DeterministicOutcome, DeterministicResult,
     GeometryBand,
 };
 use bogieval::ingest::geometry::{TrackGeometry, read_geometry_file_with};
 use bogieval::ingest::{ReadOptions, read_recording};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-/// `--track-geometry` and its companions.
+/// `--track-geometry` (or `--simulated`) and their companions.
 #[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("signal_route").args(["track_geometry", "simulated"])))]
 pub struct GeometryArgs {
     /// Track geometry of the line: CSV `chainage_m,level_mm` (or `level_left_mm,level_right_mm`,
     /// averaged; other layouts and encodings through the config's [geometry] map), any
@@ -24,10 +26,21 @@ pub struct GeometryArgs {
     /// then follows that comparison. One recording at a time.
     #[arg(long, value_name = "FILE.csv")]
     pub track_geometry: Option<PathBuf>,
+    /// Another model's output over this run, signal against signal in place of the built-in
+    /// model over a geometry: a file in any format bogieval reads (CSV, MAT, MDF4, TDMS, MCAP)
+    /// holding the other model's four accelerations, mapped by the config's
+    /// [simulated.channels] (the keys of [channels]). `[simulated] chainage` names the signal
+    /// holding axle 1's chainage, m, in the recording's frame (--chainage-start,
+    /// --chainage-direction); without it the file's time is the recording's, from its first
+    /// sample. Then the deterministic route as with --track-geometry: alignment by
+    /// cross-correlation, the same band-pass and windows, correlation and RMS deviation per
+    /// sequence and channel; the exit code follows it. One recording at a time.
+    #[arg(long, value_name = "FILE", conflicts_with = "track_geometry")]
+    pub simulated: Option<PathBuf>,
     /// The band the geometry was filtered to: `raw` (not filtered), `D1` (3-25 m), `D2`
     /// (25-70 m), `D3` (70-150 m) or wavelengths `LO-HI` in m; the comparison is then made in
     /// that band only [default: raw].
-    #[arg(long, value_name = "BAND", requires = "track_geometry")]
+    #[arg(long, value_name = "BAND", requires = "signal_route")]
     pub geometry_band: Option<String>,
     /// Chainage of axle 1 at the recording's first sample, m; the chainage then grows with the
     /// integrated GPS speed, and the alignment searches +-deterministic.alignment_window_m
@@ -36,13 +49,13 @@ pub struct GeometryArgs {
         long,
         value_name = "M",
         allow_hyphen_values = true,
-        requires = "track_geometry"
+        requires = "signal_route"
     )]
     pub chainage_start: Option<f64>,
     /// Whether the recording's chainage grows (`increasing`) or falls (`decreasing`: a train
     /// running towards lower kilometres) with the distance run from --chainage-start
     /// [default: increasing].
-    #[arg(long, value_name = "DIR", requires = "track_geometry")]
+    #[arg(long, value_name = "DIR", requires = "signal_route")]
     pub chainage_direction: Option<String>,
 }
 
@@ -69,22 +82,26 @@ impl GeometryArgs {
         })
     }
 
-    /// Check the options and read the geometry before anything runs, when one is given: a bad
-    /// geometry file is refused before the campaign is read.
+    /// Check the options and read the geometry (or the other model's file) before anything
+    /// runs, when one is given: a bad file is refused before the campaign is read.
     pub fn prepare(
         &self,
         recordings: &[PathBuf],
         cfg: &Config,
     ) -> anyhow::Result<Option<Prepared>> {
-        let Some(geometry) = &self.track_geometry else {
-            return Ok(None);
+        let (flag, what) = match (&self.track_geometry, &self.simulated) {
+            (Some(_), _) => ("--track-geometry", "aligns one recording on the line"),
+            (None, Some(_)) => (
+                "--simulated",
+                "compares one recording with another model's run",
+            ),
+            (None, None) => return Ok(None),
         };
         let opts = self.options()?;
         let files = campaign::expand_inputs(recordings)?;
         if files.len() != 1 {
             bail!(
-                "--track-geometry aligns one recording on the line, got {} ({}): run validate \
-                 once per recording",
+                "{flag} {what}, got {} ({}): run validate once per recording",
                 files.len(),
                 files
                     .iter()
@@ -93,44 +110,102 @@ impl GeometryArgs {
                     .join(", ")
             );
         }
-        let geometry = read_geometry_file_with(geometry, cfg.geometry.as_ref())?;
+        let side = match (&self.track_geometry, &self.simulated) {
+            (Some(geometry), _) => {
+                Side::Geometry(read_geometry_file_with(geometry, cfg.geometry.as_ref())?)
+            }
+            (None, Some(sim)) => Side::External(read_simulated(sim, cfg)?),
+            (None, None) => unreachable!("returned above"),
+        };
         Ok(Some(Prepared {
             recording: files[0].clone(),
-            geometry,
+            side,
             opts,
         }))
     }
 }
 
+/// Read another model's output over the run: its four accelerations through
+/// `[simulated.channels]` (else `[channels]`), and its chainage signal when `[simulated]
+/// chainage` names one.
+fn read_simulated(path: &Path, cfg: &Config) -> anyhow::Result<ExternalInput> {
+    let mut sim_cfg = cfg.clone();
+    let chainage = cfg.simulated.as_ref().and_then(|s| {
+        sim_cfg.channels = s.channels.clone();
+        s.chainage.clone()
+    });
+    let read = ReadOptions::default();
+    let input = match chainage {
+        Some(name) => {
+            let (rec, x) = bogieval::ingest::extra::read_recording_and_signal(
+                path,
+                &sim_cfg,
+                &read,
+                &name,
+                "[simulated] chainage",
+            )?;
+            ExternalInput::Chainage(rec, x.name, x.values)
+        }
+        None => ExternalInput::Time(read_recording(path, &sim_cfg, &read)?),
+    };
+    let rec = match &input {
+        ExternalInput::Chainage(r, ..) | ExternalInput::Time(r) => r,
+    };
+    if let Some(d) = &rec.damage {
+        bail!(
+            "--simulated {}: the file is damaged ({}): a simulation must be whole",
+            path.display(),
+            d.message
+        );
+    }
+    Ok(input)
+}
+
+/// The simulated side: the built-in model over a geometry, or another model's file.
+enum Side {
+    Geometry(TrackGeometry),
+    External(ExternalInput),
+}
+
 /// What `validate` runs the route on.
 pub struct Prepared {
     recording: PathBuf,
-    geometry: TrackGeometry,
+    side: Side,
     opts: DeterministicOptions,
 }
 
 impl Prepared {
-    /// Run the route on the recording: streamed (memory flat in its length,
-    /// `deterministic::streamed`), or read whole when it cannot be streamed.
+    /// Run the route on the recording: against a geometry streamed (memory flat in its
+    /// length, `deterministic::streamed`), or read whole when it cannot be streamed; against
+    /// another model's file on the recording read whole.
     pub fn run(&self, cfg: &Config, read: &ReadOptions) -> anyhow::Result<DeterministicResult> {
+        let geometry = match &self.side {
+            Side::Geometry(g) => g,
+            Side::External(input) => {
+                let rec = read_recording(&self.recording, cfg, read)?;
+                return deterministic::external::run_external(cfg, &rec, input.clone(), &self.opts)
+                    .with_context(|| {
+                        format!(
+                            "deterministic comparison of `{}` with another model's run",
+                            self.recording.display()
+                        )
+                    });
+            }
+        };
         let context = || {
             format!(
                 "deterministic comparison of `{}` on `{}`",
                 self.recording.display(),
-                self.geometry.source
+                geometry.source
             )
         };
-        if let Some(r) = deterministic::streamed::run_file(
-            cfg,
-            &self.recording,
-            read,
-            &self.geometry,
-            &self.opts,
-        ) {
+        if let Some(r) =
+            deterministic::streamed::run_file(cfg, &self.recording, read, geometry, &self.opts)
+        {
             return Ok(r.with_context(context)?.result);
         }
         let rec = read_recording(&self.recording, cfg, read)?;
-        deterministic::run(cfg, &rec, &self.geometry, &self.opts).with_context(context)
+        deterministic::run(cfg, &rec, geometry, &self.opts).with_context(context)
     }
 }
 

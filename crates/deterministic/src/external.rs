@@ -14,9 +14,212 @@
 //! 24 samples per period at 256 Hz); the file's accelerations are not filtered here, the
 //! route band-passes them as it band-passes its own model's.
 
+use super::align::{self, AlignInput, Alignment, STEP_M};
+use super::direction::{mirror_back, mirrored_options};
+use super::route::{self, Setup};
+use super::simulate::{Simulated, Trajectory};
+use super::{
+    ChainageDirection, DeterministicError, DeterministicOptions, DeterministicResult, GeometryBand,
+    GeometryInfo, SimulationInfo,
+};
 use bogieval_core::Recording;
-use bogieval_core::channel::{Channel, PerChannel};
-use bogieval_measure::segment::chainage::Chainage;
+use bogieval_core::channel::{CHANNELS, Channel, PerChannel};
+use bogieval_core::config::Config;
+use bogieval_measure::segment::{self, chainage::Chainage};
+use bogieval_signal::BandPass;
+use serde::Serialize;
+
+/// What the report says of the external run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExternalInfo {
+    /// The file, as the user named it.
+    pub file: String,
+    /// Its sample rate, Hz.
+    pub rate_hz: f64,
+    /// How its samples were placed along the line, in words.
+    pub positions: String,
+    /// Axle 1's chainage span it covers, m (in the recording's frame).
+    pub chainage_from_m: f64,
+    /// See `chainage_from_m`.
+    pub chainage_to_m: f64,
+    /// RMS of each output over the whole file, m/s^2 (unfiltered).
+    pub rms_mps2: PerChannel<f64>,
+}
+
+/// What the external run is placed by.
+#[derive(Debug, Clone)]
+pub enum ExternalInput {
+    /// The file's recording and its chainage signal (name, values on the file's grid, m).
+    Chainage(Recording, String, Vec<f64>),
+    /// The file's recording alone: its time is the recording's.
+    Time(Recording),
+}
+
+/// The deterministic route with another model's output as the simulated side, on a recording
+/// held whole: the same alignment, band-pass, windows, metrics and verdict as against the
+/// built-in model over a geometry ([`super::run`]). The transmissibility is left out: it is
+/// set against the built-in model's frequency response, which says nothing of another
+/// model's.
+pub fn run_external(
+    cfg: &Config,
+    rec: &Recording,
+    input: ExternalInput,
+    opts: &DeterministicOptions,
+) -> Result<DeterministicResult, DeterministicError> {
+    let decreasing = opts.direction == ChainageDirection::Decreasing;
+    // A run towards lower kilometres runs on the mirrored line, as against a geometry.
+    let frame = if decreasing {
+        mirrored_options(opts)
+    } else {
+        opts.clone()
+    };
+    let bad = |m: String| DeterministicError::Geometry(format!("--simulated: {m}"));
+    let run = match input {
+        ExternalInput::Chainage(sim, name, mut x) => {
+            if decreasing {
+                x.iter_mut().for_each(|v| *v = -*v);
+            }
+            ExternalRun::with_chainage(sim, &name, x).map_err(bad)?
+        }
+        ExternalInput::Time(sim) => {
+            let (track, _) = segment::speed::build_track(&rec.speed, &cfg.segmentation);
+            let chainage = Chainage::from_speed(&track.samples, frame.chainage_start_m)
+                .ok_or(DeterministicError::NoSpeed)?;
+            ExternalRun::on_recording_time(sim, &chainage).map_err(bad)?
+        }
+    };
+    let fs = rec.sample_rate_hz;
+    let lam = route::comparison_band(cfg, &frame)?;
+    let mut notes = vec![format!(
+        "The simulated signals are another model's: `{}` ({} Hz), placed along the line by {}; \
+         its four accelerations are read at the chainages the recording's axle 1 passes \
+         (shifted by the alignment), Catmull-Rom between the file's samples, then band-passed \
+         and compared exactly as the built-in model's would be. The built-in model is not run.",
+        run.source,
+        trim(run.rate_hz),
+        run.positions.describe()
+    )];
+    if let GeometryBand::Band { .. } = frame.band {
+        notes.push(format!(
+            "Compared only in the band of wavelengths {}-{} m (--geometry-band).",
+            lam.0, lam.1
+        ));
+    }
+    let mut su = Setup::with(cfg, lam, CHANNELS.to_vec(), notes)?;
+    su.external = true;
+    let (lo, hi) = run.span_m();
+    let info = ExternalInfo {
+        file: run.source.clone(),
+        rate_hz: run.rate_hz,
+        positions: run.positions.describe(),
+        chainage_from_m: lo,
+        chainage_to_m: hi,
+        rms_mps2: run.rms(),
+    };
+    let base = |alignment: Alignment| DeterministicResult {
+        recording: rec.source.clone(),
+        geometry: GeometryInfo {
+            file: format!("external: {}", run.source),
+            spacing_m: (hi - lo) / (run.len() - 1).max(1) as f64,
+            chainage_from_m: lo,
+            chainage_to_m: hi,
+            sides_averaged: false,
+            columns: run.positions.describe(),
+            chainage_direction: ChainageDirection::Increasing,
+            resampled: false,
+            band: frame.band.clone(),
+            estimated_from: None,
+            gaps: Vec::new(),
+        },
+        wavelength_min_m: lam.0,
+        wavelength_max_m: lam.1,
+        alignment_offset_m: alignment.offset_m,
+        alignment,
+        simulation: SimulationInfo {
+            solver: format!(
+                "external: {} (another model's output, read from the file; not run here)",
+                run.source
+            ),
+            internal_rate_hz: run.rate_hz,
+            output_rate_hz: fs,
+            lead_in_s: 0.0,
+        },
+        external: Some(info.clone()),
+        thresholds: cfg.comparison.deterministic.clone(),
+        sequences: Vec::new(),
+        not_compared: Vec::new(),
+        transmissibility: Vec::new(),
+        overlays: Vec::new(),
+        verdict: super::compare::verdict(&[], &su.judged, &cfg.comparison.deterministic),
+        notes: su.notes.clone(),
+        warnings: Vec::new(),
+    };
+    let refused = |a: &Alignment| {
+        format!(
+            "no credible alignment of `{}` on the simulation `{}`: {}",
+            rec.source,
+            run.source,
+            a.reason.as_deref().unwrap_or("")
+        )
+    };
+    let r = super::run_on(cfg, rec, &su, &run, &frame, (lo, hi), &base, &refused)?;
+    Ok(if decreasing {
+        let mut r = mirror_back(r, opts);
+        if let Some(e) = &mut r.external {
+            (e.chainage_from_m, e.chainage_to_m) = (-e.chainage_to_m, -e.chainage_from_m);
+        }
+        r
+    } else {
+        r
+    })
+}
+
+fn trim(x: f64) -> String {
+    let s = format!("{x:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+impl Simulated for ExternalRun {
+    fn covers(&self, from_m: f64, to_m: f64) -> Result<(), String> {
+        let (lo, hi) = self.span_m();
+        if self.covers(from_m, to_m) {
+            Ok(())
+        } else {
+            Err(format!(
+                "(axles from {from_m:.1} to {to_m:.1} m) is not covered by the simulation `{}`, \
+                 which runs from {lo:.1} to {hi:.1} m",
+                self.source
+            ))
+        }
+    }
+
+    fn on_line(&self, from_m: f64, to_m: f64) -> bool {
+        self.covers(from_m, to_m)
+    }
+
+    fn alignment_signals(
+        &self,
+        inp: &AlignInput,
+        filter: &BandPass,
+        l_max: usize,
+        pad: usize,
+    ) -> [Vec<f64>; 2] {
+        let (x_first, total) = align::extended_grid(inp, l_max, pad);
+        let x: Vec<f64> = (0..total).map(|j| x_first + j as f64 * STEP_M).collect();
+        let out = self.at_chainages(&x);
+        align::band_passed_on_grid(inp, filter, [out.axle1, out.axle2])
+    }
+
+    fn span(
+        &self,
+        positions: &Trajectory,
+        fs: f64,
+        i0: usize,
+        n: usize,
+    ) -> Result<PerChannel<Vec<f64>>, DeterministicError> {
+        Ok(self.at_chainages(&positions(i0 as f64 / fs, fs, n)))
+    }
+}
 
 /// The other model's run, as functions of axle 1's chainage.
 #[derive(Debug, Clone)]

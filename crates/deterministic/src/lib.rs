@@ -198,6 +198,10 @@ pub struct DeterministicResult {
     pub alignment: Alignment,
     /// How the model was run.
     pub simulation: SimulationInfo,
+    /// Another model's output read from a file (`validate --simulated`) in place of the
+    /// built-in model over a geometry; `None` for the built-in model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub external: Option<external::ExternalInfo>,
     /// The verdict's thresholds.
     pub thresholds: DeterministicThresholds,
     /// The compared sequences.
@@ -253,13 +257,51 @@ pub fn run(
         return direction::run_decreasing(cfg, rec, geometry, opts);
     }
     let fs = rec.sample_rate_hz;
-    let su = Setup::new(cfg, geometry, opts, &rec.source)?;
+    let (su, profile) = Setup::new(cfg, geometry, opts, &rec.source)?;
+    let sim = simulate::ModelOverGeometry {
+        cfg,
+        sys: &su.sys,
+        profile: &profile,
+    };
+    let line = (profile.x0_m, profile.end_m());
+    let base = |alignment: Alignment| {
+        let mut r = route::base_result(
+            cfg,
+            &su,
+            &profile,
+            &rec.source,
+            geometry,
+            opts,
+            fs,
+            alignment,
+        );
+        r.warnings = profile.warnings.clone();
+        r
+    };
+    let refused = |a: &Alignment| refused_reason(&rec.source, geometry, a);
+    run_on(cfg, rec, &su, &sim, opts, line, &base, &refused)
+}
+
+/// The whole-recording route against any simulated side `sim` on the stretch of line
+/// `line` (m): `base` makes the result before any sequence is compared (geometry or file,
+/// alignment, simulation, notes, the simulated side's own warnings), `refused` says why an
+/// alignment that is not credible refuses the comparison.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run_on(
+    cfg: &Config,
+    rec: &Recording,
+    su: &Setup,
+    sim: &dyn simulate::Simulated,
+    opts: &DeterministicOptions,
+    line: (f64, f64),
+    base: &dyn Fn(Alignment) -> DeterministicResult,
+    refused: &dyn Fn(&Alignment) -> String,
+) -> Result<DeterministicResult, DeterministicError> {
+    let fs = rec.sample_rate_hz;
     let seg = segment::segment(rec, cfg);
     let (track, _) = segment::speed::build_track(&rec.speed, &cfg.segmentation);
     let chainage = Chainage::from_speed(&track.samples, opts.chainage_start_m)
         .ok_or(DeterministicError::NoSpeed)?;
-    let mut warnings = su.profile.warnings.clone();
-    warnings.extend(route::gps_gap_warnings(&track));
     let groups = Groups::of(&seg.sequences, cfg);
     let view = View {
         base: 0,
@@ -268,12 +310,12 @@ pub fn run(
     let seqs = &seg.sequences;
     let filters: Vec<BandPass> = seqs
         .par_iter()
-        .map(|s| route::sequence_filter(&su, cfg, s, fs))
+        .map(|s| route::sequence_filter(su, cfg, s, fs))
         .collect::<Result<_, _>>()?;
     let sums: Vec<Option<SequenceSums>> = seqs
         .par_iter()
         .zip(filters.par_iter())
-        .map(|(s, f)| route::sequence_sums(&su, &view, s, f, &chainage, fs))
+        .map(|(s, f)| route::sequence_sums(su, sim, &view, s, f, &chainage, fs))
         .collect::<Result<_, _>>()?;
     let mut total = align::SumsTotal::new(su.l_max);
     sums.iter().flatten().for_each(|s| total.add(s));
@@ -283,36 +325,33 @@ pub fn run(
             chainage.at(seqs[seqs.len() - 1].t_end_s),
         )
     });
-    let alignment = route::alignment(&total, cfg, &su, opts, seqs.len(), span);
-    let mut result =
-        route::base_result(cfg, &su, &rec.source, geometry, opts, fs, alignment.clone());
-    result.warnings = warnings;
-    let spectra: Vec<[Option<CrossSpectra>; 2]> = seqs
-        .par_iter()
-        .map(|s| route::window_spectra(&view, s, fs))
-        .collect();
-    let mut pooled = Pooled::new(&groups, seqs.len());
-    for (i, s) in spectra.into_iter().enumerate() {
-        pooled.add(i, s)?;
+    let alignment = route::alignment(&total, cfg, su, opts, seqs.len(), span, line);
+    let mut result = base(alignment.clone());
+    result.warnings.extend(route::gps_gap_warnings(&track));
+    if !su.external {
+        // The transmissibility is set against the built-in model's frequency response.
+        let spectra: Vec<[Option<CrossSpectra>; 2]> = seqs
+            .par_iter()
+            .map(|s| route::window_spectra(&view, s, fs))
+            .collect();
+        let mut pooled = Pooled::new(&groups, seqs.len());
+        for (i, s) in spectra.into_iter().enumerate() {
+            pooled.add(i, s)?;
+        }
+        result.transmissibility = pooled.finish(su, &groups, seqs);
     }
-    result.transmissibility = pooled.finish(&su, &groups, seqs);
     if !alignment.credible {
-        result.verdict.refused_reason = Some(refused_reason(&rec.source, geometry, &alignment));
+        result.verdict.refused_reason = Some(refused(&alignment));
         return Ok(result);
     }
 
     // Compare every sequence at its refined offset.
-    let sim = simulate::ModelOverGeometry {
-        cfg,
-        sys: &su.sys,
-        profile: &su.profile,
-    };
     let outcomes: Vec<route::Outcome> = (0..seqs.len())
         .into_par_iter()
         .map(|i| {
             route::compare_sequence(
                 cfg,
-                &su,
+                su,
                 &view,
                 &seqs[i],
                 &groups.group_of[i],
@@ -320,7 +359,7 @@ pub fn run(
                 sums[i].as_ref(),
                 &alignment,
                 &chainage,
-                &sim,
+                sim,
                 fs,
             )
         })

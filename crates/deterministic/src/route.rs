@@ -28,8 +28,6 @@ use std::ops::Range;
 pub(crate) struct Setup {
     /// The bogie model.
     pub sys: BogieSystem,
-    /// The geometry on its uniform grid.
-    pub profile: Profile,
     /// The band compared, shortest and longest wavelength, m.
     pub lam: (f64, f64),
     /// The channels the verdict judges.
@@ -42,6 +40,8 @@ pub(crate) struct Setup {
     pub pad: usize,
     /// Half-width of the per-sequence refinement, grid steps.
     pub refine: usize,
+    /// Whether the simulated side is another model's run read from a file (for wording).
+    pub external: bool,
 }
 
 impl Setup {
@@ -51,18 +51,9 @@ impl Setup {
         geometry: &TrackGeometry,
         opts: &DeterministicOptions,
         source: &str,
-    ) -> Result<Setup, DeterministicError> {
-        let d = &cfg.deterministic;
-        let sys = BogieSystem::new(&cfg.vehicle)?;
-        let profile = Profile::from_geometry(geometry, d.max_bridged_gap_m)?;
-        let (lam_lo, lam_hi) = opts
-            .band
-            .comparison_band(cfg.filter.wavelength_min_m, cfg.filter.wavelength_max_m)
-            .ok_or_else(|| DeterministicError::NoCommonBand {
-                geometry: opts.band.describe(),
-                lo: cfg.filter.wavelength_min_m,
-                hi: cfg.filter.wavelength_max_m,
-            })?;
+    ) -> Result<(Setup, Profile), DeterministicError> {
+        let profile = Profile::from_geometry(geometry, cfg.deterministic.max_bridged_gap_m)?;
+        let (lam_lo, lam_hi) = comparison_band(cfg, opts)?;
         let judged = judged_channels(geometry, source);
         let mut notes = Vec::new();
         if let Some(src) = geometry.estimated_from() {
@@ -90,17 +81,44 @@ impl Setup {
                 opts.band.describe()
             ));
         }
+        Ok((Setup::with(cfg, (lam_lo, lam_hi), judged, notes)?, profile))
+    }
+
+    /// What every simulated side shares: the bogie, the band `lam` (m), the channels judged,
+    /// the notes, the alignment's grid sizes.
+    pub fn with(
+        cfg: &Config,
+        lam: (f64, f64),
+        judged: Vec<Channel>,
+        notes: Vec<String>,
+    ) -> Result<Setup, DeterministicError> {
+        let d = &cfg.deterministic;
         Ok(Setup {
-            sys,
-            profile,
-            lam: (lam_lo, lam_hi),
+            sys: BogieSystem::new(&cfg.vehicle)?,
+            lam,
             judged,
             notes,
             l_max: (d.alignment_window_m / STEP_M).round() as usize,
-            pad: (2.0 * lam_hi / STEP_M).ceil() as usize,
+            pad: (2.0 * lam.1 / STEP_M).ceil() as usize,
             refine: (d.refine_window_m / STEP_M).round() as usize,
+            external: false,
         })
     }
+}
+
+/// The band of wavelengths compared, m: the measurement band, within the geometry's own
+/// band when it was filtered.
+pub(crate) fn comparison_band(
+    cfg: &Config,
+    opts: &DeterministicOptions,
+) -> Result<(f64, f64), DeterministicError> {
+    opts.band
+        .comparison_band(cfg.filter.wavelength_min_m, cfg.filter.wavelength_max_m)
+        .ok_or_else(|| DeterministicError::NoCommonBand {
+            geometry: opts.band.describe(),
+            lo: cfg.filter.wavelength_min_m,
+            hi: cfg.filter.wavelength_max_m,
+        })
 }
 
 /// The samples `base..base + len` of the four channels, m/s^2.
@@ -199,8 +217,10 @@ pub(crate) fn sequence_filter(
 /// signals on the chainage grid of its window against the model's response to the geometry
 /// around it; `None` when the window is not on the geometry. Needs the sequence's context in
 /// `view` and the chainage over its window.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn sequence_sums(
     su: &Setup,
+    sim: &dyn Simulated,
     view: &View,
     s: &Sequence,
     filter: &BandPass,
@@ -210,8 +230,7 @@ pub(crate) fn sequence_sums(
     let (t0, t1) = (s.t_start_s, s.t_end_s);
     let speed_mps = chainage.mean_speed_mps(t0, t1);
     let (xa, xb) = (chainage.at(t0), chainage.at(t1));
-    let on_profile = xa - 2.0 * su.sys.a_b >= su.profile.x0_m && xb <= su.profile.end_m();
-    if !(on_profile && speed_mps > 0.0) {
+    if !(sim.on_line(xa - 2.0 * su.sys.a_b, xb) && speed_mps > 0.0) {
         return Ok(None);
     }
     let lanes = view.lanes(s.context.clone(), filter, fs)?;
@@ -235,14 +254,8 @@ pub(crate) fn sequence_sums(
         x_start_m: xa,
         measured: m,
     };
-    Ok(Some(align::sequence_sums(
-        &input,
-        &su.profile,
-        &su.sys,
-        filter,
-        su.l_max,
-        su.pad,
-    )))
+    let simulated = sim.alignment_signals(&input, filter, su.l_max, su.pad);
+    Ok(Some(align::sums(&input, &simulated, su.l_max, su.pad)))
 }
 
 /// The alignment from the sums of every sequence used (`total`), with the reason when there
@@ -255,7 +268,13 @@ pub(crate) fn alignment(
     opts: &DeterministicOptions,
     sequences: usize,
     span: Option<(f64, f64)>,
+    line_m: (f64, f64),
 ) -> Alignment {
+    let sim_name = if su.external {
+        "simulation"
+    } else {
+        "geometry"
+    };
     let d = &cfg.deterministic;
     let crit = align::Credibility {
         min_correlation: d.min_alignment_correlation,
@@ -270,11 +289,13 @@ pub(crate) fn alignment(
     } else if total.count() == 0 {
         let (x0, x1) = span.unwrap_or((f64::NAN, f64::NAN));
         a.reason = Some(format!(
-            "no sequence lies on the geometry: the recording's GPS chainage runs {} (start \
-             {:.1} m, --chainage-start), the geometry {}",
+            "no sequence lies on the {}: the recording's GPS chainage runs {} (start \
+             {:.1} m, --chainage-start), the {} {}",
+            sim_name,
             span_m(x0, x1, 1),
             opts.chainage_start_m,
-            span_m(su.profile.x0_m, su.profile.end_m(), 1)
+            sim_name,
+            span_m(line_m.0, line_m.1, 1)
         ));
     }
     a
@@ -282,9 +303,11 @@ pub(crate) fn alignment(
 
 /// The result before any sequence is compared: geometry, alignment, simulation, notes (the
 /// warnings are the caller's to fill).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn base_result(
     cfg: &Config,
     su: &Setup,
+    profile: &Profile,
     source: &str,
     geometry: &TrackGeometry,
     opts: &DeterministicOptions,
@@ -295,16 +318,16 @@ pub(crate) fn base_result(
         recording: source.to_string(),
         geometry: GeometryInfo {
             file: geometry.source.clone(),
-            spacing_m: su.profile.dx_m,
-            chainage_from_m: su.profile.x0_m,
-            chainage_to_m: su.profile.end_m(),
+            spacing_m: profile.dx_m,
+            chainage_from_m: profile.x0_m,
+            chainage_to_m: profile.end_m(),
             sides_averaged: geometry.sides_averaged,
             columns: geometry.columns.clone(),
             chainage_direction: ChainageDirection::Increasing,
-            resampled: su.profile.resampled,
+            resampled: profile.resampled,
             band: opts.band.clone(),
             estimated_from: geometry.estimated_from().map(str::to_string),
-            gaps: su.profile.gaps.clone(),
+            gaps: profile.gaps.clone(),
         },
         wavelength_min_m: su.lam.0,
         wavelength_max_m: su.lam.1,
@@ -319,6 +342,7 @@ pub(crate) fn base_result(
             output_rate_hz: fs,
             lead_in_s: cfg.deterministic.lead_in_s,
         },
+        external: None,
         thresholds: cfg.comparison.deterministic.clone(),
         sequences: Vec::new(),
         not_compared: Vec::new(),

@@ -138,6 +138,20 @@ pub trait Simulated: Sync {
     /// aligned), else why not (a sentence that follows "its filter context").
     fn covers(&self, from_m: f64, to_m: f64) -> Result<(), String>;
 
+    /// Whether a sequence whose axles run from `from_m` to `to_m` (GPS chainage, m, before
+    /// alignment) lies on the simulated side's stretch of line, and so enters the alignment.
+    fn on_line(&self, from_m: f64, to_m: f64) -> bool;
+
+    /// The band-passed axle-box signals (axle1, axle2) on a sequence's extended alignment
+    /// grid ([`super::align::extended_grid`]).
+    fn alignment_signals(
+        &self,
+        inp: &super::align::AlignInput,
+        filter: &bogieval_signal::BandPass,
+        l_max: usize,
+        pad: usize,
+    ) -> [Vec<f64>; 2];
+
     /// The four outputs (m/s^2) at output samples `i0..i0 + n` at rate `fs`, axle 1 along
     /// `positions` (aligned chainage).
     fn span(
@@ -162,6 +176,20 @@ pub struct ModelOverGeometry<'a> {
 impl Simulated for ModelOverGeometry<'_> {
     fn covers(&self, from_m: f64, to_m: f64) -> Result<(), String> {
         self.profile.check_covers(from_m, to_m)
+    }
+
+    fn on_line(&self, from_m: f64, to_m: f64) -> bool {
+        from_m >= self.profile.x0_m && to_m <= self.profile.end_m()
+    }
+
+    fn alignment_signals(
+        &self,
+        inp: &super::align::AlignInput,
+        filter: &bogieval_signal::BandPass,
+        l_max: usize,
+        pad: usize,
+    ) -> [Vec<f64>; 2] {
+        super::align::model_signals(inp, self.profile, self.sys, filter, l_max, pad)
     }
 
     fn span(

@@ -97,13 +97,18 @@ fn run_increasing(
     opts: &DeterministicOptions,
 ) -> Option<Result<Streamed, DeterministicError>> {
     let source = path.display().to_string();
-    let su = match Setup::new(cfg, geometry, opts, &source) {
+    let (su, profile) = match Setup::new(cfg, geometry, opts, &source) {
         Ok(su) => su,
         Err(e) => return Some(Err(e)),
     };
+    let sim = ModelOverGeometry {
+        cfg,
+        sys: &su.sys,
+        profile: &profile,
+    };
 
     // 1. The alignment.
-    let mut first = AlignPass::new(cfg, &su, opts.chainage_start_m);
+    let mut first = AlignPass::new(cfg, &su, &sim, opts.chainage_start_m);
     let end = ingest::stream_recording(path, cfg, read, &mut first).ok()?;
     let fs = first.fs;
     let done = match first.finish(end.len)? {
@@ -112,7 +117,7 @@ fn run_increasing(
     };
     let seqs = &done.sequences;
     let chainage = &done.chainage;
-    let mut warnings = su.profile.warnings.clone();
+    let mut warnings = profile.warnings.clone();
     warnings.extend(route::gps_gap_warnings(&done.track));
     let span = (!seqs.is_empty()).then(|| {
         (
@@ -120,18 +125,23 @@ fn run_increasing(
             chainage.at(seqs[seqs.len() - 1].t_end_s),
         )
     });
-    let alignment = route::alignment(&done.total, cfg, &su, opts, seqs.len(), span);
-    let mut result = route::base_result(cfg, &su, &source, geometry, opts, fs, alignment.clone());
+    let line = (profile.x0_m, profile.end_m());
+    let alignment = route::alignment(&done.total, cfg, &su, opts, seqs.len(), span, line);
+    let mut result = route::base_result(
+        cfg,
+        &su,
+        &profile,
+        &source,
+        geometry,
+        opts,
+        fs,
+        alignment.clone(),
+    );
     result.warnings = warnings;
     let groups = Groups::of(seqs, cfg);
     let mut peak = done.peak_held;
 
     // 2. The comparison and the spectra (not read again when there is nothing to do).
-    let sim = ModelOverGeometry {
-        cfg,
-        sys: &su.sys,
-        profile: &su.profile,
-    };
     if !seqs.is_empty() {
         let mut second = ComparePass {
             cfg,
@@ -188,6 +198,7 @@ struct AlignDone {
 struct AlignPass<'a> {
     cfg: &'a Config,
     su: &'a Setup,
+    sim: &'a dyn Simulated,
     start_m: f64,
     fs: f64,
     seg: Option<Segmenter<'a>>,
@@ -204,10 +215,11 @@ struct AlignPass<'a> {
 }
 
 impl<'a> AlignPass<'a> {
-    fn new(cfg: &'a Config, su: &'a Setup, start_m: f64) -> AlignPass<'a> {
+    fn new(cfg: &'a Config, su: &'a Setup, sim: &'a dyn Simulated, start_m: f64) -> AlignPass<'a> {
         AlignPass {
             cfg,
             su,
+            sim,
             start_m,
             fs: 0.0,
             seg: None,
@@ -263,13 +275,13 @@ impl<'a> AlignPass<'a> {
                     base: self.base,
                     accel: PerChannel::from_fn(|c| self.buf.get(c).as_slice()),
                 };
-                let (cfg, su) = (self.cfg, self.su);
+                let (cfg, su, sim) = (self.cfg, self.su, self.sim);
                 let sums: Result<Vec<Option<SequenceSums>>, DeterministicError> = self.pending
                     [..ready]
                     .par_iter()
                     .map(|s| {
                         let filter = route::sequence_filter(su, cfg, s, fs)?;
-                        route::sequence_sums(su, &view, s, &filter, chainage, fs)
+                        route::sequence_sums(su, sim, &view, s, &filter, chainage, fs)
                     })
                     .collect();
                 match sums {
@@ -312,13 +324,13 @@ impl<'a> AlignPass<'a> {
             base: self.base,
             accel: PerChannel::from_fn(|c| self.buf.get(c).as_slice()),
         };
-        let (cfg, su) = (self.cfg, self.su);
+        let (cfg, su, sim) = (self.cfg, self.su, self.sim);
         let sums: Result<Vec<Option<SequenceSums>>, DeterministicError> = self
             .pending
             .par_iter()
             .map(|s| {
                 let filter = route::sequence_filter(su, cfg, s, fs)?;
-                route::sequence_sums(su, &view, s, &filter, &chainage, fs)
+                route::sequence_sums(su, sim, &view, s, &filter, &chainage, fs)
             })
             .collect();
         if let Some(e) = self.error {
@@ -418,7 +430,8 @@ impl ComparePass<'_, '_> {
                         return Ok((spectra, None));
                     };
                     let filter = route::sequence_filter(su, cfg, s, fs)?;
-                    let sums = route::sequence_sums(su, &view, s, &filter, self.chainage, fs)?;
+                    let sums =
+                        route::sequence_sums(su, self.sim, &view, s, &filter, self.chainage, fs)?;
                     let outcome = route::compare_sequence(
                         cfg,
                         su,
