@@ -26,6 +26,8 @@ pub fn group(label: &str, speed_kmh: f64, rms: &[[f64; 4]]) -> MeasuredGroup {
                 rms_mps2: PerChannel::from_array(*r),
             })
             .collect(),
+        channels: Default::default(),
+        not_recorded: Vec::new(),
     }
 }
 

@@ -145,6 +145,8 @@ fn cases(n117: usize, n137: usize) -> (Vec<GroupCase>, Vec<SequenceRow>) {
                 speed_max_kmh: s.speed_kmh + 0.4,
                 band,
                 sequences: seqs,
+                channels: Default::default(),
+                not_recorded: Vec::new(),
             },
             simulated: vec![level(Quality::QN1, 0.6), level(Quality::QN2, 1.0)],
         });
@@ -357,6 +359,7 @@ pub fn build_report(n117: usize, n137: usize, plot_points: usize) -> ValidationR
                 n_sequences: n117 + n137,
                 damage: None,
                 warnings: vec![],
+                not_recorded: vec![],
             },
             InputFile {
                 path: NASTY_FILE.into(),
@@ -370,6 +373,7 @@ pub fn build_report(n117: usize, n137: usize, plot_points: usize) -> ValidationR
                     message: "file ends inside a row".into(),
                 }),
                 warnings: vec!["12 GPS speed jumps over 2 m/s² dropped".into()],
+                not_recorded: vec![],
             },
         ],
         sequences,
@@ -389,6 +393,7 @@ pub fn build_report(n117: usize, n137: usize, plot_points: usize) -> ValidationR
                 reason: "sample gap of 0.500 s at t = 81.0 s".into(),
             },
         ],
+        not_recorded: vec![],
         comparison,
         warnings: vec![
             "sequence 3 skipped: GPS gap of 4.2 s at t = 312.0 s (limit 3 s); raise `segmentation.max_gps_gap_s`".into(),

@@ -3,7 +3,7 @@
 //! on ([`super::interval`] has the formulas).
 
 use super::{
-    CHANNELS, CompareError, ComparisonConfig, Coverage, GroupCase, GroupComparison, PerChannel,
+    CompareError, ComparisonConfig, Coverage, GroupCase, GroupComparison, PerChannel,
     Predictive, heterogeneity, interval, rule, select_levels,
 };
 
@@ -67,7 +67,9 @@ pub(super) fn attach_intervals(
             distance_m: pg.distance_m,
             sections: pg.sections,
         });
-        let (mut het, studs) = heterogeneity::assess(&g.sequences, &pg.blocks, cfg.track_spread);
+        let judged = bogieval_core::channel::ChannelSet::of(g.channels.iter().map(|c| c.channel));
+        let (mut het, studs) =
+            heterogeneity::assess(&g.sequences, &pg.blocks, cfg.track_spread, judged);
         // The measured side's replicates: the model's, then each studentised level's.
         let mut ysets: Vec<Vec<PerChannel<f64>>> = vec![pg.relative_means.clone()];
         for st in &studs {
@@ -136,24 +138,27 @@ pub(super) fn attach_intervals(
                     .iter()
                     .map(|ch| ch.measured.mean_mps2 / ch.levels[li].simulated.mean_mps2)
                     .collect();
+                // `pivots` and `ratios` are in `g.channels` order: the channels judged.
+                let k = g.channels.len() as f64;
                 let per = PerChannel::from_fn(|c| {
+                    let Some(j) = g.channels.iter().position(|ch| ch.channel == c) else {
+                        return [f64::NAN; 2];
+                    };
                     let [lo, hi] = heterogeneity::hull(
-                        pivots[c.index()]
-                            .iter()
-                            .map(|s| s.two_sided(rule::CHECK_TAIL)),
+                        pivots[j].iter().map(|s| s.two_sided(rule::CHECK_TAIL)),
                     );
                     [
-                        e.eta_adm_ref_mm * ratios[c.index()] / hi,
-                        e.eta_adm_ref_mm * ratios[c.index()] / lo,
+                        e.eta_adm_ref_mm * ratios[j] / hi,
+                        e.eta_adm_ref_mm * ratios[j] / lo,
                     ]
                 });
                 let [lo, hi] = heterogeneity::hull((0..ysets.len()).map(|set| {
                     let mean_v: Vec<f64> = (0..b)
-                        .map(|i| pivots.iter().map(|pv| pv[set].values[i]).sum::<f64>() / 4.0)
+                        .map(|i| pivots.iter().map(|pv| pv[set].values[i]).sum::<f64>() / k)
                         .collect();
                     PivotSample::new(mean_v).two_sided(rule::CHECK_TAIL)
                 }));
-                let mean_ratio = ratios.iter().sum::<f64>() / 4.0;
+                let mean_ratio = ratios.iter().sum::<f64>() / k;
                 e.eta_eq_ci95_mm = Some(per);
                 e.eta_eq_mean_ci95_mm = Some([
                     e.eta_adm_ref_mm * mean_ratio / hi,
@@ -163,7 +168,8 @@ pub(super) fn attach_intervals(
                     e.sigma_ref_mm * mean_ratio / hi,
                     e.sigma_ref_mm * mean_ratio / lo,
                 ]);
-                for (c, (sets, ln_z)) in CHANNELS.iter().zip(pivots.drain(..).zip(&ln_zs)) {
+                let judged: Vec<_> = g.channels.iter().map(|ch| ch.channel).collect();
+                for (c, (sets, ln_z)) in judged.iter().zip(pivots.drain(..).zip(&ln_zs)) {
                     group_ev.push(rule::Evidence {
                         pivots: sets,
                         log_sd_sim: sd(ln_z),

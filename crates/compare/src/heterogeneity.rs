@@ -37,7 +37,7 @@
 
 use super::input::MeasuredSequence;
 use super::interval::{quantile_sorted, sorted};
-use bogieval_core::channel::{CHANNELS, PerChannel};
+use bogieval_core::channel::{CHANNELS, ChannelSet, PerChannel};
 use bogieval_core::config::TrackSpread;
 use serde::{Deserialize, Serialize};
 
@@ -84,6 +84,16 @@ pub struct BlockReplicates {
 /// per channel, and of the mean over the channels of the log block means. Blocks without a
 /// value are left out.
 pub fn block_spread(sums: &[[f64; 4]], counts: &[usize]) -> ([f64; 4], f64) {
+    block_spread_over(sums, counts, ChannelSet::ALL)
+}
+
+/// [`block_spread`] with the channel mean taken over `channels` only (a group that judges a
+/// subset of the four); the per-channel spreads are all four's.
+pub fn block_spread_over(
+    sums: &[[f64; 4]],
+    counts: &[usize],
+    channels: ChannelSet,
+) -> ([f64; 4], f64) {
     let n: usize = counts.iter().sum();
     if n == 0 {
         return ([0.0; 4], 0.0);
@@ -104,7 +114,12 @@ pub fn block_spread(sums: &[[f64; 4]], counts: &[usize]) -> ([f64; 4], f64) {
             .sum::<f64>()
     };
     let per = std::array::from_fn(|c| spread(&|y| y[c]));
-    let mean = spread(&|y| 0.25 * y.iter().sum::<f64>());
+    let mean = if channels.is_all() {
+        spread(&|y| 0.25 * y.iter().sum::<f64>())
+    } else {
+        let k = channels.len().max(1) as f64;
+        spread(&|y| channels.iter().map(|c| y[c.index()]).sum::<f64>() / k)
+    };
     (per, mean)
 }
 
@@ -189,6 +204,7 @@ pub(super) fn assess(
     sequences: &[MeasuredSequence],
     blocks: &[BlockReplicates],
     mode: TrackSpread,
+    channels: ChannelSet,
 ) -> (Heterogeneity, Vec<Studentised>) {
     let mut tests = Vec::new();
     let mut studs = Vec::new();
@@ -196,14 +212,21 @@ pub(super) fn assess(
         if br.n_blocks < 2 || br.spread.is_empty() || br.block_of.len() != sequences.len() {
             continue;
         }
+        // A channel the group does not judge enters as a constant (no spread), never NaN.
         let (sums, counts) = sums_by_block(
-            sequences
-                .iter()
-                .map(|s| CHANNELS.map(|c| *s.rms_mps2.get(c))),
+            sequences.iter().map(|s| {
+                CHANNELS.map(|c| {
+                    if channels.contains(c) {
+                        *s.rms_mps2.get(c)
+                    } else {
+                        1.0
+                    }
+                })
+            }),
             &br.block_of,
             br.n_blocks,
         );
-        let (q_obs, q_obs_mean) = block_spread(&sums, &counts);
+        let (q_obs, q_obs_mean) = block_spread_over(&sums, &counts, channels);
         let b = br.spread.len() as f64;
         let e0 = PerChannel::from_fn(|c| br.spread.iter().map(|q| *q.get(c)).sum::<f64>() / b);
         let e0_mean = br.spread_mean.iter().sum::<f64>() / b;

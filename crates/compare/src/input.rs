@@ -1,7 +1,7 @@
 //! The plain structs the comparison takes: filled from `pipeline::measure` (measured side) and
 //! `model::simulate` (simulated side) by a few lines of glue, so `compare` depends on neither.
 
-use bogieval_core::channel::PerChannel;
+use bogieval_core::channel::{Channel, ChannelSet, PerChannel};
 use bogieval_signal::Band;
 use bogieval_simulate::SimulatedLevel;
 use serde::{Deserialize, Serialize};
@@ -18,7 +18,8 @@ pub struct MeasuredSequence {
     pub t_end_s: f64,
     /// Time-weighted mean speed, km/h.
     pub speed_kmh: f64,
-    /// Band-passed RMS acceleration per channel, m/s^2.
+    /// Band-passed RMS acceleration per channel, m/s^2 (NaN for a channel its recording does
+    /// not carry).
     pub rms_mps2: PerChannel<f64>,
 }
 
@@ -35,6 +36,14 @@ pub struct MeasuredGroup {
     /// The band the sequences were filtered to (at `speed_kmh`).
     pub band: Band,
     pub sequences: Vec<MeasuredSequence>,
+    /// The channels this group judges: every one of its sequences carries them (all four
+    /// for recordings of all four).
+    #[serde(default)]
+    pub channels: ChannelSet,
+    /// The channels none of the speed group's recordings carry: named in the reports as not
+    /// recorded, never judged.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub not_recorded: Vec<Channel>,
 }
 
 /// One group's measurement with the simulations of every configured level at its speed.

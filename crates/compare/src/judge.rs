@@ -4,9 +4,10 @@
 
 use crate::predictive::{self, GroupLayout, Odometer, PredictiveOptions, SequencePlace, TrackPool};
 use crate::{Comparison, GroupCase, MeasuredGroup, MeasuredSequence};
+use bogieval_core::channel::{Channel, ChannelSet};
 use bogieval_core::config::Config;
 use bogieval_core::progress::Progress;
-use bogieval_measure::{CampaignError, FileMeasurement, Pool};
+use bogieval_measure::{CampaignError, FileMeasurement, Pool, Pooled};
 use bogieval_signal::BandFilter;
 use bogieval_simulate::SimulatedGroup;
 
@@ -35,61 +36,65 @@ pub fn judge(
 
     let mut cases = Vec::new();
     let mut layouts = Vec::new();
+    let mut filter_refs: Vec<Option<&dyn BandFilter>> = Vec::new();
     for (g, sim) in pool.groups.iter().zip(sims) {
-        layouts.push(GroupLayout {
-            speed_kmh: g.speed_kmh,
-            places: g
+        for part in channel_parts(&g.members, pooled) {
+            let place = |i: usize| {
+                let p = &pooled[i];
+                let route = file_index[p.file];
+                let duration = p.seq.t_end_s - p.seq.t_start_s;
+                SequencePlace {
+                    route,
+                    x_start_m: odometers[route]
+                        .as_ref()
+                        .map_or(p.seq.t_start_s * p.seq.speed_kmh / 3.6, |o| {
+                            o.at(p.seq.t_start_s)
+                        }),
+                    length_m: p.seq.speed_kmh / 3.6 * duration,
+                }
+            };
+            layouts.push(GroupLayout {
+                speed_kmh: g.speed_kmh,
+                places: part.members.iter().map(|&i| place(i)).collect(),
+                channels: part.channels,
+            });
+            filter_refs.push(Some(&sim.filter as &dyn BandFilter));
+            let sequences = part
                 .members
                 .iter()
                 .map(|&i| {
                     let p = &pooled[i];
-                    let route = file_index[p.file];
-                    let duration = p.seq.t_end_s - p.seq.t_start_s;
-                    SequencePlace {
-                        route,
-                        x_start_m: odometers[route]
-                            .as_ref()
-                            .map_or(p.seq.t_start_s * p.seq.speed_kmh / 3.6, |o| {
-                                o.at(p.seq.t_start_s)
-                            }),
-                        length_m: p.seq.speed_kmh / 3.6 * duration,
+                    MeasuredSequence {
+                        source: p.file.to_string(),
+                        index: p.seq.index,
+                        t_start_s: p.seq.t_start_s,
+                        t_end_s: p.seq.t_end_s,
+                        speed_kmh: p.seq.speed_kmh,
+                        rms_mps2: p.seq.rms,
                     }
                 })
-                .collect(),
-        });
-        let sequences = g
-            .members
-            .iter()
-            .map(|&i| {
-                let p = &pooled[i];
-                MeasuredSequence {
-                    source: p.file.to_string(),
-                    index: p.seq.index,
-                    t_start_s: p.seq.t_start_s,
-                    t_end_s: p.seq.t_end_s,
-                    speed_kmh: p.seq.speed_kmh,
-                    rms_mps2: p.seq.rms,
-                }
-            })
-            .collect();
-        let sp = &g.speeds_kmh;
-        cases.push(GroupCase {
-            measured: MeasuredGroup {
-                label: g.label.clone(),
-                speed_kmh: g.speed_kmh,
-                speed_min_kmh: sp.iter().copied().fold(f64::INFINITY, f64::min),
-                speed_max_kmh: sp.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                band: sim.band,
-                sequences,
-            },
-            simulated: sim.levels.clone(),
-        });
+                .collect();
+            let sp: Vec<f64> = part.members.iter().map(|&i| pooled[i].seq.speed_kmh).collect();
+            cases.push(GroupCase {
+                measured: MeasuredGroup {
+                    label: if part.split {
+                        format!("{} ({})", g.label, part.channels.names())
+                    } else {
+                        g.label.clone()
+                    },
+                    speed_kmh: g.speed_kmh,
+                    speed_min_kmh: sp.iter().copied().fold(f64::INFINITY, f64::min),
+                    speed_max_kmh: sp.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                    band: sim.band,
+                    sequences,
+                    channels: part.channels,
+                    not_recorded: part.not_recorded.clone(),
+                },
+                simulated: sim.levels.clone(),
+            });
+        }
     }
     progress.stage("predictive check", 1);
-    let filter_refs: Vec<Option<&dyn BandFilter>> = sims
-        .iter()
-        .map(|s| Some(&s.filter as &dyn BandFilter))
-        .collect();
     let prediction = predictive::predict(
         cfg,
         &layouts,
@@ -102,6 +107,51 @@ pub fn judge(
     progress.finish();
     crate::compare_with(&cases, Some(&prediction), &cfg.comparison, &cfg.track)
         .map_err(|e| CampaignError::Compare(e.to_string()))
+}
+
+/// The channels of one speed group that are judged on the same sequences.
+struct ChannelPart {
+    /// The channels.
+    channels: ChannelSet,
+    /// The group's members (indices into the pool) that carry them, in group order.
+    members: Vec<usize>,
+    /// True when the group has more than one part (its recordings carry different subsets).
+    split: bool,
+    /// The channels none of the group's members carry.
+    not_recorded: Vec<Channel>,
+}
+
+/// Split a speed group by the channels its recordings carry: each channel is judged on the
+/// sequences that carry it, and channels carried by the same sequences are judged together
+/// (one part, one predictive layout). A campaign whose recordings all carry the same
+/// channels gives one part with every member.
+fn channel_parts(members: &[usize], pooled: &[Pooled]) -> Vec<ChannelPart> {
+    let union = members
+        .iter()
+        .fold(ChannelSet::EMPTY, |a, &i| a.union(pooled[i].recorded));
+    let not_recorded: Vec<Channel> = union.missing().collect();
+    let mut parts: Vec<(ChannelSet, Vec<usize>)> = Vec::new();
+    for c in union.iter() {
+        let carriers: Vec<usize> = members
+            .iter()
+            .copied()
+            .filter(|&i| pooled[i].recorded.contains(c))
+            .collect();
+        match parts.iter_mut().find(|p| p.1 == carriers) {
+            Some(p) => p.0.insert(c),
+            None => parts.push((ChannelSet::of([c]), carriers)),
+        }
+    }
+    let split = parts.len() > 1;
+    parts
+        .into_iter()
+        .map(|(channels, members)| ChannelPart {
+            channels,
+            members,
+            split,
+            not_recorded: not_recorded.clone(),
+        })
+        .collect()
 }
 
 /// The predictive check's track pool for a config ([`TrackPool`]: the reference level,

@@ -57,7 +57,7 @@ pub use verdict::{
     threshold_pct,
 };
 
-use bogieval_core::channel::{CHANNELS, Channel, PerChannel};
+use bogieval_core::channel::{Channel, PerChannel};
 use bogieval_core::config::{ComparisonConfig, Quality, Scaling, TrackConfig, VerdictRule};
 use bogieval_signal::Band;
 use serde::{Deserialize, Serialize};
@@ -241,9 +241,10 @@ pub struct EquivalentTrack {
     pub class_label: String,
     /// eta_adm of the reference level used in the simulation, mm.
     pub eta_adm_ref_mm: f64,
-    /// eta_adm(ref) * measured mean / simulated mean, per channel, mm.
+    /// eta_adm(ref) * measured mean / simulated mean, per channel, mm (NaN for a channel the
+    /// group does not judge).
     pub eta_eq_mm: PerChannel<f64>,
-    /// Mean of `eta_eq_mm` over the four channels, mm.
+    /// Mean of `eta_eq_mm` over the channels judged (all four for full recordings), mm.
     pub eta_eq_mean_mm: f64,
     /// UIC isolated-defect limits of the class, QN1 and QN2, mm.
     pub eta_limit_qn1_mm: f64,
@@ -294,8 +295,12 @@ pub struct GroupComparison {
     pub n_sequences: usize,
     /// Judged or not, and why not.
     pub judgement: Judgement,
-    /// One entry per channel, in [`CHANNELS`] order.
+    /// One entry per channel judged, in [`bogieval_core::CHANNELS`] order (all four unless the recordings
+    /// carry fewer).
     pub channels: Vec<ChannelComparison>,
+    /// The channels the group's recordings do not carry: not judged, named in the reports.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub not_recorded: Vec<Channel>,
     /// The level that fits best.
     pub best_fit: BestFit,
     /// The equivalent track amplitude against the reference level.
@@ -322,9 +327,16 @@ pub struct Coverage {
 }
 
 impl GroupComparison {
-    /// The comparison of one channel.
+    /// The comparison of one channel. Panics when the group does not judge `c` (see
+    /// [`GroupComparison::try_channel`]).
     pub fn channel(&self, c: Channel) -> &ChannelComparison {
-        &self.channels[c.index()]
+        self.try_channel(c)
+            .unwrap_or_else(|| panic!("group `{}` does not judge {c}", self.label))
+    }
+
+    /// The comparison of one channel, `None` when the group does not judge it.
+    pub fn try_channel(&self, c: Channel) -> Option<&ChannelComparison> {
+        self.channels.iter().find(|ch| ch.channel == c)
     }
 
     /// True when the group's checks count for the verdict.
@@ -487,8 +499,12 @@ fn compare_group(
     if g.sequences.is_empty() {
         return Err(CompareError::EmptyGroup { group: name });
     }
+    if g.channels.is_empty() {
+        return Err(CompareError::EmptyGroup { group: name });
+    }
     for s in &g.sequences {
-        for (c, &v) in s.rms_mps2.iter() {
+        for c in g.channels.iter() {
+            let v = *s.rms_mps2.get(c);
             if !(v.is_finite() && v >= 0.0) {
                 return Err(CompareError::BadMeasured {
                     group: name,
@@ -530,7 +546,10 @@ fn compare_group(
             let v: Vec<f64> = lvl.per_realization.iter().map(|p| *p.get(c)).collect();
             RmsStats::of(&v).expect("non-empty")
         });
-        if let Some((c, _)) = st.iter().find(|(_, s)| s.mean_mps2 <= 0.0) {
+        if let Some((c, _)) = st
+            .iter()
+            .find(|(c, s)| g.channels.contains(*c) && s.mean_mps2 <= 0.0)
+        {
             return Err(CompareError::ZeroSimulatedMean {
                 group: name,
                 quality: lvl.quality,
@@ -548,7 +567,7 @@ fn compare_group(
     }
 
     let mut channels = Vec::with_capacity(4);
-    for c in CHANNELS {
+    for c in g.channels.iter() {
         let vals: Vec<f64> = g.sequences.iter().map(|s| *s.rms_mps2.get(c)).collect();
         let measured = RmsStats::of(&vals).expect("non-empty group");
         if measured.mean_mps2 <= 0.0 {
@@ -631,6 +650,7 @@ fn compare_group(
         n_sequences: n,
         judgement,
         channels,
+        not_recorded: g.not_recorded.clone(),
         best_fit,
         equivalent,
         simulations: levels
@@ -731,9 +751,18 @@ fn equivalent_track(
     sim: &PerChannel<RmsStats>,
     track: &TrackConfig,
 ) -> EquivalentTrack {
-    let ratio =
-        PerChannel::from_fn(|c| channels[c.index()].measured.mean_mps2 / sim.get(c).mean_mps2);
-    let mean_ratio = ratio.iter().map(|(_, r)| r).sum::<f64>() / 4.0;
+    // NaN for a channel not judged; the means are over the judged ones.
+    let ratio = PerChannel::from_fn(|c| {
+        channels
+            .iter()
+            .find(|ch| ch.channel == c)
+            .map_or(f64::NAN, |ch| ch.measured.mean_mps2 / sim.get(c).mean_mps2)
+    });
+    let mean_ratio = channels
+        .iter()
+        .map(|ch| ratio.get(ch.channel))
+        .sum::<f64>()
+        / channels.len() as f64;
     let eta_eq = ratio.map(|_, r| reference.eta_adm_mm * r);
     let eta_mean = reference.eta_adm_mm * mean_ratio;
     let sigma_mean = reference.sigma_uic_mm * mean_ratio;

@@ -146,7 +146,15 @@ pub(super) fn judge_interval(
 ) -> (Vec<Check>, f64) {
     let evs: Vec<&Evidence> = judged
         .iter()
-        .map(|(gi, _, ch, _)| &evidence[*gi][ch.channel.index()])
+        .map(|(gi, g, ch, _)| {
+            // Evidence comes in the group's `channels` order (the channels it judges).
+            let j = g
+                .channels
+                .iter()
+                .position(|x| x.channel == ch.channel)
+                .expect("a judged channel of its group");
+            &evidence[*gi][j]
+        })
         .collect();
     let n_sets = evs.iter().map(|e| e.pivots.len()).max().unwrap_or(1);
     let tails: Vec<f64> = (0..n_sets)

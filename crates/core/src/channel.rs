@@ -128,3 +128,136 @@ impl<T> PerChannel<T> {
         CHANNELS.into_iter().map(move |c| (c, self.get(c)))
     }
 }
+
+/// A set of channels: which of the four a recording carries. Most campaigns record all four
+/// (the default, [`ChannelSet::ALL`]); many instrument one axle-box and the frame above it
+/// only. Serialised as the list of its channels' names, in [`CHANNELS`] order.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ChannelSet(u8);
+
+impl ChannelSet {
+    /// All four channels.
+    pub const ALL: ChannelSet = ChannelSet(0b1111);
+    /// No channel.
+    pub const EMPTY: ChannelSet = ChannelSet(0);
+
+    /// The set holding `channels`.
+    pub fn of(channels: impl IntoIterator<Item = Channel>) -> ChannelSet {
+        let mut s = ChannelSet::EMPTY;
+        for c in channels {
+            s.insert(c);
+        }
+        s
+    }
+
+    /// True when `c` is in the set.
+    #[inline]
+    pub fn contains(self, c: Channel) -> bool {
+        self.0 & (1 << c.index()) != 0
+    }
+
+    /// Add `c`.
+    pub fn insert(&mut self, c: Channel) {
+        self.0 |= 1 << c.index();
+    }
+
+    /// Take `c` out.
+    pub fn remove(&mut self, c: Channel) {
+        self.0 &= !(1 << c.index());
+    }
+
+    /// True when all four channels are in the set.
+    pub fn is_all(self) -> bool {
+        self == ChannelSet::ALL
+    }
+
+    /// True when no channel is in the set.
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    /// Number of channels in the set.
+    pub fn len(self) -> usize {
+        self.0.count_ones() as usize
+    }
+
+    /// The channels in the set, in [`CHANNELS`] order.
+    pub fn iter(self) -> impl Iterator<Item = Channel> {
+        CHANNELS.into_iter().filter(move |&c| self.contains(c))
+    }
+
+    /// The channels not in the set, in [`CHANNELS`] order.
+    pub fn missing(self) -> impl Iterator<Item = Channel> {
+        CHANNELS.into_iter().filter(move |&c| !self.contains(c))
+    }
+
+    /// The channels in both sets.
+    pub fn intersection(self, other: ChannelSet) -> ChannelSet {
+        ChannelSet(self.0 & other.0)
+    }
+
+    /// The channels in either set.
+    pub fn union(self, other: ChannelSet) -> ChannelSet {
+        ChannelSet(self.0 | other.0)
+    }
+
+    /// True when the set holds an axle-box channel (`estimate-track` needs one).
+    pub fn has_axle(self) -> bool {
+        self.iter().any(Channel::is_axle)
+    }
+
+    /// Names of the channels in the set, comma-separated (`axle1, frame1`), for messages.
+    pub fn names(self) -> String {
+        self.iter()
+            .map(Channel::name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+impl Default for ChannelSet {
+    /// All four: a recording carries every channel unless its map says otherwise.
+    fn default() -> Self {
+        ChannelSet::ALL
+    }
+}
+
+impl fmt::Debug for ChannelSet {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+impl Serialize for ChannelSet {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
+}
+
+impl<'de> Deserialize<'de> for ChannelSet {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(ChannelSet::of(Vec::<Channel>::deserialize(d)?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn channel_set_holds_what_was_put_in() {
+        let s = ChannelSet::of([Channel::Frame1, Channel::Axle1]);
+        assert_eq!(s.iter().collect::<Vec<_>>(), [Channel::Axle1, Channel::Frame1]);
+        assert_eq!(
+            s.missing().collect::<Vec<_>>(),
+            [Channel::Axle2, Channel::Frame2]
+        );
+        assert_eq!((s.len(), s.is_all(), s.has_axle()), (2, false, true));
+        assert_eq!(s.names(), "axle1, frame1");
+        assert!(ChannelSet::default().is_all());
+        assert!(!ChannelSet::of([Channel::Frame2]).has_axle());
+        let json = serde_json::to_string(&s).unwrap();
+        assert_eq!(json, r#"["axle1","frame1"]"#);
+        assert_eq!(serde_json::from_str::<ChannelSet>(&json).unwrap(), s);
+    }
+}

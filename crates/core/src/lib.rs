@@ -14,6 +14,6 @@ pub mod progress;
 pub mod recording;
 pub mod units;
 
-pub use channel::{CHANNELS, Channel, PerChannel};
+pub use channel::{CHANNELS, Channel, ChannelSet, PerChannel};
 pub use config::Config;
 pub use recording::Recording;

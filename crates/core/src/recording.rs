@@ -6,7 +6,7 @@
 //! where the logger did not deliver data (block gaps) are filled with NaN and listed in
 //! `flags`, so the grid stays uniform and nothing is silently bridged.
 
-use crate::channel::{Channel, PerChannel};
+use crate::channel::{Channel, ChannelSet, PerChannel};
 use serde::Serialize;
 
 /// Highest sample rate accepted, Hz: far above any accelerometer logger, low enough that a gap
@@ -47,7 +47,8 @@ pub struct Damage {
     pub message: String,
 }
 
-/// One recording: four vertical accelerations on a common uniform time grid, plus GPS speed.
+/// One recording: up to four vertical accelerations on a common uniform time grid, plus GPS
+/// speed.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Recording {
     /// The file it came from, as the user named it.
@@ -58,9 +59,14 @@ pub struct Recording {
     /// format has only relative time.
     pub t0_abs_ns: u64,
     /// Accelerations in m/s^2, one vector per channel, all the same length. NaN marks samples
-    /// the logger did not deliver.
+    /// the logger did not deliver. A channel not in [`Recording::recorded`] holds zeros (its
+    /// vector keeps the common length, so every array of four keeps its shape); nothing may
+    /// judge it.
     #[serde(skip)]
     pub accel: PerChannel<Vec<f32>>,
+    /// The channels the recording carries (all four unless the channel map says otherwise,
+    /// `[channels] not_recorded`); at least one.
+    pub recorded: ChannelSet,
     /// GPS speed samples in time order.
     pub speed: Vec<SpeedSample>,
     /// Stretches no sequence may use.
@@ -74,7 +80,13 @@ pub struct Recording {
 impl Recording {
     /// Number of samples per channel.
     pub fn len(&self) -> usize {
-        self.accel.axle1.len()
+        let c = self.recorded.iter().next().unwrap_or(Channel::Axle1);
+        self.accel.get(c).len()
+    }
+
+    /// The channels the recording does not carry, in [`crate::CHANNELS`] order.
+    pub fn not_recorded(&self) -> Vec<Channel> {
+        self.recorded.missing().collect()
     }
 
     /// True when the recording holds no acceleration samples.
@@ -98,6 +110,9 @@ impl Recording {
 pub trait RecordingSink: Send {
     /// The shared sample rate of the four channels, Hz, before the first sample.
     fn begin(&mut self, sample_rate_hz: f64);
+    /// The channels the recording carries, before `begin`; not called for a recording of all
+    /// four. The samples of the others are zeros and must not be judged.
+    fn recorded(&mut self, _channels: ChannelSet) {}
     /// The next samples of the four channels, m/s^2, all equally long, sample 0 at t = 0.
     fn samples(&mut self, x: &PerChannel<&[f32]>);
     /// A stretch no sequence may use.

@@ -175,7 +175,9 @@ const ROUTE_SCAN_MESSAGES: usize = 20_000;
 ///   message, a message encoding other than `json`, or a payload that is not one of our blocks
 ///   (`{"t0_ns","rate_hz","values"}` / `{"value"}`) or speeds (`{"speed_kmh"}` /
 ///   `{"speed_mps"}`), or
-/// - no topic the map names is in the file and some topic's encoding is not `json`.
+/// - no topic the map names is in the file and some topic's encoding is not `json`, or
+/// - `channels.not_recorded` lists a channel, or a custom map's acceleration topic is not
+///   among the first messages (the assembler handles a subset of the channels).
 ///
 /// The first messages of the file are read to decide (at most 20 000, fewer
 /// once every named topic was seen); a file whose start is damaged takes the JSON-block path,
@@ -194,6 +196,10 @@ fn route_with(bytes: &[u8], cfg: &ChannelsConfig, generic: Option<OpenFn>) -> Mc
     }) {
         // A `field`, or a channel as the mean of several topics: signals by the schema,
         // through the assembler.
+        return McapRoute::Signals(open);
+    }
+    if !cfg.not_recorded.is_empty() {
+        // A subset of the channels: the assembler knows channels not recorded.
         return McapRoute::Signals(open);
     }
     let named: Vec<(Quantity, String)> = Quantity::ALL
@@ -236,7 +242,9 @@ fn route_with(bytes: &[u8], cfg: &ChannelsConfig, generic: Option<OpenFn>) -> Mc
             break;
         }
     }
-    if foreign || (!seen.iter().any(|&s| s) && any_not_json) {
+    // A custom map may leave an acceleration out (see `ChannelsConfig::not_recorded`).
+    let accel_missing = cfg.is_custom_map() && !seen[..4].iter().all(|&s| s);
+    if foreign || accel_missing || (!seen.iter().any(|&s| s) && any_not_json) {
         McapRoute::Signals(open)
     } else {
         McapRoute::Blocks

@@ -4,6 +4,7 @@
 use crate::files::FileMeasurement;
 use crate::pipeline::SequenceResult;
 use crate::segment;
+use bogieval_core::channel::ChannelSet;
 use bogieval_core::config::Config;
 
 /// A pooled sequence: which file, and its result.
@@ -13,6 +14,8 @@ pub struct Pooled<'a> {
     pub file: &'a str,
     /// Its measurement.
     pub seq: &'a SequenceResult,
+    /// The channels its recording carries.
+    pub recorded: ChannelSet,
 }
 
 /// One speed group of the pooled sequences.
@@ -45,10 +48,12 @@ pub fn pool<'a>(cfg: &Config, measured: &'a [FileMeasurement]) -> Pool<'a> {
     let sequences: Vec<Pooled> = measured
         .iter()
         .flat_map(|f| {
-            f.measurement
-                .sequences
-                .iter()
-                .map(move |seq| Pooled { file: &f.path, seq })
+            let recorded = f.measurement.recorded();
+            f.measurement.sequences.iter().map(move |seq| Pooled {
+                file: &f.path,
+                seq,
+                recorded,
+            })
         })
         .collect();
     let speeds: Vec<f64> = sequences.iter().map(|p| p.seq.speed_kmh).collect();

@@ -6,6 +6,7 @@ use crate::{
     InputFile, PlotData, RejectedWindow, RunInfo, SequenceRow, SpeedProfile, ValidationReport,
 };
 use bogieval_compare::Comparison;
+use bogieval_core::channel::ChannelSet;
 use bogieval_core::config::Config;
 use bogieval_measure::{FileFailure, FileMeasurement, Pool};
 use bogieval_simulate::{GroupPsd, RmsCurve};
@@ -88,8 +89,17 @@ pub fn validation_report(cfg: &Config, parts: Parts) -> ValidationReport {
             n_sequences: m.measurement.sequences.len(),
             damage: m.damage.clone(),
             warnings: m.measurement.warnings.clone(),
+            not_recorded: m.measurement.not_recorded.clone(),
         })
         .collect();
+    let carried = measured.iter().fold(ChannelSet::EMPTY, |a, m| {
+        a.union(m.measurement.recorded())
+    });
+    let not_recorded = if measured.is_empty() {
+        Vec::new()
+    } else {
+        carried.missing().collect()
+    };
     let sequences = pooled
         .iter()
         .zip(&group_of)
@@ -132,6 +142,7 @@ pub fn validation_report(cfg: &Config, parts: Parts) -> ValidationReport {
         inputs,
         sequences,
         rejected,
+        not_recorded,
         comparison,
         warnings,
         plots: PlotData {

@@ -75,6 +75,10 @@ pub struct InputFile {
     pub damage: Option<Damage>,
     /// What the reader noted.
     pub warnings: Vec<String>,
+    /// The channels this recording does not carry (its channel map left them out); absent
+    /// from report.json for a recording of all four.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub not_recorded: Vec<Channel>,
 }
 
 /// One row of the `sequences` listing.
@@ -155,6 +159,10 @@ pub struct ValidationReport {
     pub inputs: Vec<InputFile>,
     pub sequences: Vec<SequenceRow>,
     pub rejected: Vec<RejectedWindow>,
+    /// The channels no recording of the campaign carries: not judged, the verdict is over the
+    /// others; absent from report.json when every channel is recorded somewhere.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub not_recorded: Vec<Channel>,
     /// The groups with their comparisons and the verdict.
     pub comparison: Comparison,
     /// Warnings of the run (the comparison's own are in `comparison.warnings`).

@@ -140,7 +140,51 @@ pub fn verdict_sentence(r: &ValidationReport) -> String {
         },
         if judged == 1 { "" } else { "s" },
         v.unjudged.len(),
-    )
+    ) + &not_recorded_words(r)
+}
+
+/// " Not recorded: axle2, frame2 (...)." for a campaign that leaves channels out, else "".
+fn not_recorded_words(r: &ValidationReport) -> String {
+    if r.not_recorded.is_empty() && r.inputs.iter().all(|f| f.not_recorded.is_empty()) {
+        return String::new();
+    }
+    let names = |v: &[bogieval_core::Channel]| {
+        v.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+    };
+    let mut s = String::new();
+    if !r.not_recorded.is_empty() {
+        let kept = bogieval_core::ChannelSet::ALL.iter().filter(|c| !r.not_recorded.contains(c));
+        s.push_str(&format!(
+            " Not recorded: {} (no recording carries {}; not judged, the verdict is over {}).",
+            names(&r.not_recorded),
+            if r.not_recorded.len() == 1 { "it" } else { "them" },
+            kept.map(|c| c.name()).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    // Recordings that leave out a channel others carry (a mixed campaign).
+    let per: Vec<String> = r
+        .inputs
+        .iter()
+        .filter(|f| f.not_recorded.iter().any(|c| !r.not_recorded.contains(c)))
+        .map(|f| format!("{} does not carry {}", f.path, names(&f.not_recorded)))
+        .collect();
+    if !per.is_empty() {
+        s.push_str(&format!(
+            " Recordings with fewer channels: {}; each channel is judged on the recordings \
+             that carry it.",
+            per.join("; ")
+        ));
+    }
+    s
+}
+
+/// An RMS or amplitude cell: "n/r" (not recorded) for NaN, the value otherwise.
+fn fix_or_nr(v: f64, decimals: usize) -> String {
+    if v.is_nan() {
+        "n/r".to_string()
+    } else {
+        fix(v, decimals)
+    }
 }
 
 /// "PASS", "FAIL" or "INCONCLUSIVE".
@@ -355,7 +399,7 @@ pub fn sequences_table(r: &ValidationReport) -> Option<Table> {
                 Cell::range(q.band_lo_hz, q.band_hi_hz, 2),
             ];
             for c in bogieval_core::channel::CHANNELS {
-                row.push(Cell::Lit(fix(*q.rms_mps2.get(c), 3)));
+                row.push(Cell::Lit(fix_or_nr(*q.rms_mps2.get(c), 3)));
             }
             row.push(
                 q.group
@@ -642,10 +686,10 @@ pub fn equivalent_sentence(g: &GroupComparison, n: &Notation) -> String {
         fix(e.sigma_ref_mm, 2),
         e.scaling.name(),
         n.eta_eq,
-        fix(e.eta_eq_mm.axle1, 2),
-        fix(e.eta_eq_mm.axle2, 2),
-        fix(e.eta_eq_mm.frame1, 2),
-        fix(e.eta_eq_mm.frame2, 2),
+        fix_or_nr(e.eta_eq_mm.axle1, 2),
+        fix_or_nr(e.eta_eq_mm.axle2, 2),
+        fix_or_nr(e.eta_eq_mm.frame1, 2),
+        fix_or_nr(e.eta_eq_mm.frame2, 2),
         n.strong.0,
         fix(e.eta_eq_mean_mm, 2),
         n.strong.1,

@@ -187,7 +187,7 @@ fn verdict_box(s: &mut String, r: &ValidationReport) -> std::fmt::Result {
         s,
         "<span class=\"word\">{}</span> &nbsp; {}",
         doc::verdict_word(v),
-        doc::verdict_sentence(r)
+        esc(&doc::verdict_sentence(r))
     )?;
     let mut items = doc::failed_items(v);
     items.extend(doc::inconclusive_items(v));

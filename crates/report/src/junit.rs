@@ -7,7 +7,9 @@
 //! decide it); the channels of a group left unjudged are skipped with the reason. When no
 //! group could be judged, one more test case, `campaign / judged groups`, says so: a failure
 //! under the paper's rule, skipped (inconclusive) under the interval rule, so a CI run cannot
-//! go green on nothing. With a track geometry the deterministic comparison's suite (one case
+//! go green on nothing. A channel the recordings do not carry is a skipped test case of its
+//! group (`117 km/h / axle2`) with the message `not recorded: ...` and the property
+//! `not_recorded`. With a track geometry the deterministic comparison's suite (one case
 //! per compared sequence and channel) decides, and a statistical failure is skipped as
 //! context, with its reason.
 
@@ -86,6 +88,20 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
             tc.set_classname(format!("bogieval.{}", g.label));
             suite.add_test_case(tc);
         }
+        for c in &g.not_recorded {
+            let mut tc = TestCase::new(format!("{} / {c}", g.label), not_recorded_status(*c));
+            tc.set_classname(format!("bogieval.{}", g.label));
+            tc.add_property(quick_junit::Property::new("not_recorded", c.name()));
+            suite.add_test_case(tc);
+        }
+    }
+    if r.comparison.groups.is_empty() {
+        for c in &r.not_recorded {
+            let mut tc = TestCase::new(format!("campaign / {c}"), not_recorded_status(*c));
+            tc.set_classname("bogieval.campaign");
+            tc.add_property(quick_junit::Property::new("not_recorded", c.name()));
+            suite.add_test_case(tc);
+        }
     }
     if v.checks.is_empty() {
         let s = if v.outcome == Outcome::Fail {
@@ -117,6 +133,15 @@ pub fn render_junit(r: &ValidationReport) -> Result<String, ReportError> {
     report
         .to_string()
         .map_err(|e| ReportError::render("JUnit report", e))
+}
+
+/// A channel no recording carries: skipped, with the reason.
+fn not_recorded_status(c: bogieval_core::Channel) -> TestCaseStatus {
+    let mut s = TestCaseStatus::skipped();
+    s.set_message(format!(
+        "not recorded: no recording carries {c} (its channel map leaves it out); not judged"
+    ));
+    s
 }
 
 /// With a track geometry the deterministic suite decides and the statistical checks are

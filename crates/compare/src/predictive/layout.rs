@@ -1,5 +1,6 @@
 //! Where a campaign's sequences lie along the track: the layout the predictive check replays.
 
+use bogieval_core::channel::ChannelSet;
 use bogieval_core::recording::SpeedSample;
 use bogieval_measure::segment::chainage::Chainage;
 
@@ -23,6 +24,9 @@ pub struct GroupLayout {
     pub speed_kmh: f64,
     /// The group's sequences.
     pub places: Vec<SequencePlace>,
+    /// The channels the group judges (its sequences all carry them): the test of the track
+    /// assumption averages these channels' log block means.
+    pub channels: ChannelSet,
 }
 
 impl GroupLayout {
@@ -31,6 +35,7 @@ impl GroupLayout {
     pub fn contiguous(speed_kmh: f64, n: usize, length_m: f64) -> GroupLayout {
         GroupLayout {
             speed_kmh,
+            channels: ChannelSet::ALL,
             places: (0..n)
                 .map(|i| SequencePlace {
                     route: 0,

@@ -60,7 +60,7 @@ mod replay;
 pub use layout::{GroupLayout, Odometer, SequencePlace};
 pub use replay::TrackPool;
 
-use crate::heterogeneity::{BlockLevel, BlockReplicates, block_spread};
+use crate::heterogeneity::{BlockLevel, BlockReplicates, block_spread_over};
 use crate::{Growth, PredictedGroup, Predictive};
 use bogieval_core::channel::PerChannel;
 use bogieval_core::config::Config;
@@ -180,7 +180,7 @@ pub fn predict(
                 })
             })
             .collect();
-        let blocks = cut.replicates(&by_block);
+        let blocks = cut.replicates(&by_block, g.channels);
         drop(by_block);
         let n_own = own.len();
         let mu = own.expected_rms;
@@ -331,7 +331,11 @@ impl BlockCut {
 
     /// The block levels with at least two blocks (recordings, then sections when they cut
     /// finer), with every replicate's between-block spread.
-    fn replicates(&self, by_block: &[Vec<[f64; 4]>]) -> Vec<BlockReplicates> {
+    fn replicates(
+        &self,
+        by_block: &[Vec<[f64; 4]>],
+        channels: bogieval_core::channel::ChannelSet,
+    ) -> Vec<BlockReplicates> {
         let counts_sec = {
             let mut c = vec![0usize; self.n_sections()];
             for &j in &self.section_of {
@@ -366,7 +370,8 @@ impl BlockCut {
         };
         let mut out = Vec::new();
         if self.n_routes >= 2 {
-            let (spread, spread_mean) = spreads(&|b| block_spread(&to_routes(b), &counts_route));
+            let (spread, spread_mean) =
+                spreads(&|b| block_spread_over(&to_routes(b), &counts_route, channels));
             out.push(BlockReplicates {
                 level: BlockLevel::Recordings,
                 n_blocks: self.n_routes,
@@ -380,7 +385,8 @@ impl BlockCut {
             });
         }
         if self.n_sections() >= 2 && self.n_sections() > self.n_routes {
-            let (spread, spread_mean) = spreads(&|b| block_spread(b, &counts_sec));
+            let (spread, spread_mean) =
+                spreads(&|b| block_spread_over(b, &counts_sec, channels));
             out.push(BlockReplicates {
                 level: BlockLevel::Sections,
                 n_blocks: self.n_sections(),

@@ -445,6 +445,14 @@ pub struct ChannelsConfig {
     /// (`distance_column`). Unset: `distance_column` alone.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub distance_km_column: Option<String>,
+    /// The acceleration channels the recordings do not carry (`not_recorded = ["axle2",
+    /// "frame2"]`, for a campaign that instrumented one axle-box and the frame above it):
+    /// they are not looked for and not judged, and the reports name them. Empty: all four are
+    /// recorded, except that under a custom map (a `[channels.<accel>]` table for some
+    /// acceleration) a channel without a table whose default names are not in the file is
+    /// taken as not recorded too, with a warning. At least one acceleration must remain.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub not_recorded: Vec<Channel>,
     /// Channel map of axle-box 1 (`[channels.axle1]`); overrides the shorthand keys.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub axle1: Option<ChannelMap>,
@@ -596,6 +604,20 @@ impl From<ChannelMap> for RawChannelMap {
 }
 
 impl ChannelsConfig {
+    /// True when the config names `c` in `not_recorded`.
+    pub fn is_not_recorded(&self, c: Channel) -> bool {
+        self.not_recorded.contains(&c)
+    }
+
+    /// True when the config has a `[channels.<accel>]` table for some acceleration: a custom
+    /// map, under which a channel without a table and without a signal of its default names
+    /// is not recorded (see [`ChannelsConfig::not_recorded`]).
+    pub fn is_custom_map(&self) -> bool {
+        crate::CHANNELS
+            .iter()
+            .any(|&c| self.map(Quantity::Accel(c)).is_some())
+    }
+
     /// The `[channels.<name>]` table of a quantity, if the config has one.
     pub fn map(&self, q: Quantity) -> Option<&ChannelMap> {
         match q {
@@ -662,6 +684,7 @@ impl Default for ChannelsConfig {
             time_step_unit: None,
             distance_column: None,
             distance_km_column: None,
+            not_recorded: Vec::new(),
             axle1: None,
             axle2: None,
             frame1: None,

@@ -379,6 +379,26 @@ impl Config {
                 validate_map(q, m)?;
             }
         }
+        let missing = &self.channels.not_recorded;
+        if crate::CHANNELS.iter().all(|c| missing.contains(c)) {
+            return Err(invalid(
+                "channels.not_recorded",
+                format!("{missing:?}"),
+                "at most three of the four accelerations: a recording without acceleration has nothing to judge",
+            ));
+        }
+        if let Some(c) = missing
+            .iter()
+            .find(|&&c| self.channels.map(super::Quantity::Accel(c)).is_some())
+        {
+            return Err(invalid(
+                "channels.not_recorded",
+                format!("{missing:?}"),
+                &format!(
+                    "no channel that also has a [channels.{c}] table: is `{c}` recorded or not?"
+                ),
+            ));
+        }
 
         let g = &self.segmentation;
         positive("segmentation.sequence_s", g.sequence_s)?;

@@ -1,7 +1,7 @@
 //! A [`RecordingSink`] that keeps everything: what a whole-file read builds its
 //! [`Recording`] with, and what a test compares a streaming read with.
 
-use bogieval_core::channel::{CHANNELS, PerChannel};
+use bogieval_core::channel::{CHANNELS, ChannelSet, PerChannel};
 use bogieval_core::recording::{Flag, Recording, RecordingSink, SpeedSample, StreamEnd};
 
 /// Collects what a reader delivers into a [`Recording`].
@@ -9,6 +9,8 @@ use bogieval_core::recording::{Flag, Recording, RecordingSink, SpeedSample, Stre
 pub struct Collector {
     rate_hz: f64,
     accel: PerChannel<Vec<f32>>,
+    /// The channels the reader said the recording carries (all four unless told).
+    recorded: Option<ChannelSet>,
     flags: Vec<Flag>,
     speed: Vec<SpeedSample>,
     /// Samples per channel expected (a hint, so the vectors need not grow by doubling).
@@ -35,9 +37,16 @@ impl Collector {
     pub fn into_recording(mut self, source: &str, t0_abs_ns: u64, end: StreamEnd) -> Recording {
         let len = end.len;
         let rate = self.rate_hz;
+        let recorded = self.recorded.unwrap_or(ChannelSet::ALL);
         for c in CHANNELS {
             self.accel.get_mut(c).truncate(len);
         }
+        // A channel not recorded holds zeros whatever lane the reader aligned it with.
+        for c in recorded.missing() {
+            self.accel.get_mut(c).fill(0.0);
+        }
+        self.flags
+            .retain(|f| f.channel.is_none_or(|c| recorded.contains(c)));
         let dur = if rate > 0.0 { len as f64 / rate } else { 0.0 };
         self.flags.retain(|f| f.t_start_s < dur);
         for f in &mut self.flags {
@@ -51,6 +60,7 @@ impl Collector {
             sample_rate_hz: rate,
             t0_abs_ns,
             accel: self.accel,
+            recorded,
             speed: self.speed,
             flags: self.flags,
             warnings: end.warnings,
@@ -66,6 +76,10 @@ impl RecordingSink for Collector {
         for c in CHANNELS {
             self.accel.get_mut(c).reserve_exact(n);
         }
+    }
+
+    fn recorded(&mut self, channels: ChannelSet) {
+        self.recorded = Some(channels);
     }
 
     fn samples(&mut self, x: &PerChannel<&[f32]>) {

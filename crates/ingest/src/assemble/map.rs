@@ -17,7 +17,7 @@
 
 use crate::IngestError;
 use crate::source::SignalInfo;
-use bogieval_core::channel::{CHANNELS, PerChannel};
+use bogieval_core::channel::{CHANNELS, ChannelSet, PerChannel};
 use bogieval_core::config::{ChannelMap, ChannelsConfig, Quantity, edit_distance};
 use bogieval_core::units;
 
@@ -47,9 +47,17 @@ pub struct Resolved {
 /// The whole map, resolved against one file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
+    /// Each acceleration's signal. A channel not in `recorded` is fed from the first recorded
+    /// channel's signal times 0, so the assembler's four lanes keep one grid without a case
+    /// of their own; its samples are zeroed and its flags and warnings dropped.
     pub accel: PerChannel<Resolved>,
     /// `None` when the file has no speed signal and no table asked for one.
     pub speed: Option<Resolved>,
+    /// The accelerations the file carries (all four unless `channels.not_recorded` or a
+    /// custom map leaves some out).
+    pub recorded: ChannelSet,
+    /// What the user should know about the channels left out (custom map only).
+    pub notes: Vec<String>,
 }
 
 /// How a signal is named in messages: `` `name` `` or `` `name` field `path` ``.
@@ -422,7 +430,36 @@ pub fn resolve(
 ) -> Result<Plan, IngestError> {
     let mut accel: [Option<Resolved>; 4] = Default::default();
     let mut speed = None;
+    let mut recorded = ChannelSet::ALL;
+    let mut notes = Vec::new();
+    let custom = cfg.is_custom_map();
     for q in Quantity::ALL {
+        if let Quantity::Accel(c) = q {
+            if cfg.is_not_recorded(c) {
+                recorded.remove(c);
+                continue;
+            }
+            // Under a custom map a channel without a table is looked for by its default
+            // names; absent, it is not recorded (and said so), not an error.
+            if custom
+                && cfg.map(q).is_none()
+                && default_names(cfg, q)
+                    .iter()
+                    .all(|n| matches!(find(signals, n, None), Found::None))
+            {
+                recorded.remove(c);
+                notes.push(format!(
+                    "{source}: `{c}` is not recorded: the channel map has no {} table and the file has no signal named {}; it is not judged (list it in `channels.not_recorded` to say so, or add the table)",
+                    table(q),
+                    default_names(cfg, q)
+                        .iter()
+                        .map(|n| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(" or ")
+                ));
+                continue;
+            }
+        }
         let Some(i) = lookup(signals, cfg, q, source)? else {
             continue;
         };
@@ -440,10 +477,24 @@ pub fn resolve(
             Quantity::Speed => speed = Some(r),
         }
     }
-    let [a, b, c, d] = accel.map(|r| r.expect("every acceleration resolved or an error"));
+    let Some(first) = accel.iter().flatten().next().cloned() else {
+        return Err(IngestError::format(
+            source,
+            "the channel map leaves every acceleration out (`channels.not_recorded`, or a custom map whose channels are not in the file): a recording needs at least one of axle1, axle2, frame1, frame2".to_string(),
+        ));
+    };
+    // The channels not recorded ride on the first recorded one's signal, times 0.
+    let [a, b, c, d] = accel.map(|r| {
+        r.unwrap_or(Resolved {
+            factor: 0.0,
+            ..first.clone()
+        })
+    });
     Ok(Plan {
         accel: PerChannel::from_array([a, b, c, d]),
         speed,
+        recorded,
+        notes,
     })
 }
 

@@ -43,7 +43,7 @@ use crate::IngestError;
 use crate::grid::{ChannelGrid, damage_warning, grid_error, hand_over, lead_flag, trim_warning};
 use crate::mcap::NotStreamed;
 use crate::source::{Piece, PieceSink, ReadEnd, SignalFile};
-use bogieval_core::channel::{CHANNELS, Channel, PerChannel};
+use bogieval_core::channel::{CHANNELS, Channel, ChannelSet, PerChannel};
 use bogieval_core::config::{Config, Quantity};
 use bogieval_core::recording::{Damage, Flag, Recording, RecordingSink, SpeedSample, StreamEnd};
 use map::{Plan, describe, trim_rate};
@@ -199,6 +199,9 @@ struct Engine<'a> {
     release: Option<&'a dyn Fn()>,
     released_at: usize,
     sink: &'a mut dyn RecordingSink,
+    /// The channels the file carries; the others ride on a recorded one's signal (see
+    /// [`Plan::accel`]) and their flags and warnings are not handed over.
+    recorded: ChannelSet,
     grids: PerChannel<ChannelGrid>,
     /// Time of the first acceleration sample read, ns (for messages before the grid exists).
     first_ns: Option<i128>,
@@ -237,6 +240,7 @@ fn run(
         release,
         released_at: 0,
         sink,
+        recorded: plan.recorded,
         grids: PerChannel::from_fn(|_| ChannelGrid::new()),
         first_ns: None,
         started: None,
@@ -466,8 +470,11 @@ impl Engine<'_> {
                 half_s,
             }
         });
+        if !self.recorded.is_all() {
+            self.sink.recorded(self.recorded);
+        }
         self.sink.begin(rate);
-        for c in CHANNELS {
+        for c in self.recorded.iter() {
             let lead = leads[c.index()];
             if lead > 0 {
                 self.sink.flag(&lead_flag(c, lead, rate));
@@ -521,7 +528,11 @@ impl Engine<'_> {
             } else {
                 g.settled_flags(st.flags_sent[i])
             };
+            let keep = self.recorded.contains(c);
             for k in st.flags_sent[i]..upto {
+                if !keep {
+                    continue;
+                }
                 let f = match &st.lanes[i] {
                     Lane::Direct => g.flag(k, c, st.leads[i], st.rate),
                     Lane::Resampled {
@@ -594,7 +605,9 @@ impl Engine<'_> {
             })
             .collect();
         for f in flags.iter().flatten() {
-            self.sink.flag(f);
+            if f.channel.is_none_or(|c| self.recorded.contains(c)) {
+                self.sink.flag(f);
+            }
         }
     }
 
@@ -711,6 +724,7 @@ impl Engine<'_> {
             .iter()
             .map(|w| format!("{source}: {w}"))
             .collect();
+        warnings.extend(plan.notes.iter().cloned());
         let mut tail = 0usize;
         for c in CHANNELS {
             let i = c.index();
@@ -728,9 +742,11 @@ impl Engine<'_> {
                     g.warnings(c, lead_in, *rate_in)
                 }
             };
-            warnings.extend(w.into_iter().map(|w| format!("{source}: {w}")));
+            if self.recorded.contains(c) {
+                warnings.extend(w.into_iter().map(|w| format!("{source}: {w}")));
+            }
         }
-        for c in CHANNELS {
+        for c in self.recorded.iter() {
             let i = c.index();
             let total = st.leads[i]
                 + match &st.lanes[i] {
@@ -816,7 +832,7 @@ fn resampling_note(
 ) -> Option<String> {
     let mut moved = Vec::new();
     let mut half_ms: f64 = 0.0;
-    for c in CHANNELS {
+    for c in plan.recorded.iter() {
         if let Lane::Resampled {
             rate_in, half_s, ..
         } = &st.lanes[c.index()]

@@ -620,6 +620,7 @@ pub fn read(
         sample_rate_hz: rate,
         t0_abs_ns: t0.max(0) as u64,
         accel: asm.accel,
+        recorded: bogieval_core::channel::ChannelSet::ALL,
         speed,
         flags: asm.flags,
         warnings,

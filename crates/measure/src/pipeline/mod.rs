@@ -12,7 +12,7 @@
 //! ([`group_stats`] does). Sequences are independent and measured in parallel (rayon).
 
 use crate::segment::{self, RejectKind, Rejected, SpeedTrack};
-use bogieval_core::channel::{CHANNELS, PerChannel};
+use bogieval_core::channel::{CHANNELS, Channel, ChannelSet, PerChannel};
 use bogieval_core::config::{Config, FilterConfig};
 use bogieval_core::recording::Recording;
 use bogieval_ingest::grid::{damage_warning, says_damage};
@@ -46,10 +46,11 @@ pub struct SequenceResult {
     pub speed_spread_kmh: f64,
     /// The band the sequence was filtered to, Hz.
     pub band: Band,
-    /// RMS of the band-passed acceleration over the window, m/s^2.
+    /// RMS of the band-passed acceleration over the window, m/s^2; NaN for a channel the
+    /// recording does not carry ([`Measurement::not_recorded`]).
     pub rms: PerChannel<f64>,
     /// Welch PSD of the unfiltered window, (m/s^2)^2/Hz, up to [`PSD_MAX_HZ`]; `None` when the
-    /// window is too short for one segment.
+    /// window is too short for one segment. A channel not recorded has a PSD of zeros.
     pub psd: Option<PerChannel<Psd>>,
 }
 
@@ -64,6 +65,10 @@ pub struct Measurement {
     pub duration_s: f64,
     /// The filter settings used.
     pub filter: FilterConfig,
+    /// The channels the recording does not carry (its channel map left them out): not
+    /// measured, not judged; empty for a recording of all four.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub not_recorded: Vec<Channel>,
     /// One result per usable sequence, in time order.
     pub sequences: Vec<SequenceResult>,
     /// Everything not used, in time order, with the reason.
@@ -107,6 +112,7 @@ pub fn measure(rec: &Recording, cfg: &Config) -> Result<Measurement, SignalError
     let view = Samples {
         base: 0,
         accel: PerChannel::from_fn(|c| rec.accel.get(c).as_slice()),
+        recorded: rec.recorded,
     };
     let outcomes = measure_sequences(&view, &seg.sequences, fs, cfg);
     Ok(finish(
@@ -118,13 +124,26 @@ pub fn measure(rec: &Recording, cfg: &Config) -> Result<Measurement, SignalError
         outcomes,
         rec.warnings.clone(),
         rec.damage.as_ref(),
+        rec.recorded,
     ))
 }
 
-/// Samples `base..base + len` of the four channels.
+impl Measurement {
+    /// The channels the recording carries.
+    pub fn recorded(&self) -> ChannelSet {
+        let mut s = ChannelSet::ALL;
+        for &c in &self.not_recorded {
+            s.remove(c);
+        }
+        s
+    }
+}
+
+/// Samples `base..base + len` of the four channels, and which of them were recorded.
 struct Samples<'a> {
     base: usize,
     accel: PerChannel<&'a [f32]>,
+    recorded: ChannelSet,
 }
 
 /// Measure `seqs` from `view` (which holds their contexts), in parallel.
@@ -151,6 +170,7 @@ fn finish(
     outcomes: Vec<Result<SequenceResult, Rejected>>,
     mut warnings: Vec<String>,
     damage: Option<&bogieval_core::recording::Damage>,
+    recorded: ChannelSet,
 ) -> Measurement {
     let mut sequences = Vec::with_capacity(outcomes.len());
     let mut rejected = seg.rejected;
@@ -180,6 +200,7 @@ fn finish(
         sample_rate_hz: fs,
         duration_s: len as f64 / fs,
         filter: cfg.filter.clone(),
+        not_recorded: recorded.missing().collect(),
         sequences,
         rejected,
         warnings,
@@ -260,7 +281,13 @@ fn measure_sequence(
         speed_kmh: s.speed_kmh,
         speed_spread_kmh: s.speed_spread_kmh,
         band,
-        rms: PerChannel::from_array(rms_out),
+        rms: PerChannel::from_fn(|c| {
+            if view.recorded.contains(c) {
+                rms_out[c.index()]
+            } else {
+                f64::NAN
+            }
+        }),
         psd,
     })
 }

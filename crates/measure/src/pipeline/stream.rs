@@ -8,7 +8,7 @@
 
 use super::{Measurement, Samples, SequenceResult, finish, measure_sequences};
 use crate::segment::{Rejected, Segmenter, Sequence};
-use bogieval_core::channel::{CHANNELS, PerChannel};
+use bogieval_core::channel::{CHANNELS, ChannelSet, PerChannel};
 use bogieval_core::config::Config;
 use bogieval_core::recording::{Damage, Flag, RecordingSink, SpeedSample, StreamEnd};
 use bogieval_ingest::{self as ingest, ReadOptions};
@@ -29,6 +29,8 @@ pub struct Streamer<'c> {
     outcomes: Vec<Result<SequenceResult, Rejected>>,
     /// Most samples per channel held at once.
     peak_held: usize,
+    /// The channels the recording carries (the reader says so when not all four).
+    recorded: ChannelSet,
 }
 
 impl<'c> Streamer<'c> {
@@ -43,6 +45,7 @@ impl<'c> Streamer<'c> {
             queued: Vec::new(),
             outcomes: Vec::new(),
             peak_held: 0,
+            recorded: ChannelSet::ALL,
         }
     }
 
@@ -82,6 +85,7 @@ impl<'c> Streamer<'c> {
         let view = Samples {
             base: self.base,
             accel: PerChannel::from_fn(|c| self.buf.get(c).as_slice()),
+            recorded: self.recorded,
         };
         let out = measure_sequences(&view, &self.queued, self.fs, self.cfg);
         self.outcomes.extend(out);
@@ -106,6 +110,7 @@ impl<'c> Streamer<'c> {
             self.outcomes,
             end.warnings,
             end.damage.as_ref(),
+            self.recorded,
         ))
     }
 }
@@ -114,14 +119,26 @@ impl RecordingSink for Streamer<'_> {
     fn begin(&mut self, sample_rate_hz: f64) {
         self.fs = sample_rate_hz;
         if sample_rate_hz.is_finite() && sample_rate_hz > 0.0 {
-            self.seg = Some(Segmenter::new(sample_rate_hz, self.cfg));
+            let mut seg = Segmenter::new(sample_rate_hz, self.cfg);
+            seg.set_recorded(self.recorded);
+            self.seg = Some(seg);
         }
+    }
+
+    fn recorded(&mut self, channels: ChannelSet) {
+        self.recorded = channels;
     }
 
     fn samples(&mut self, x: &PerChannel<&[f32]>) {
         // Only kept here; scanned in `work`, while the reader parses the next batch.
         for c in CHANNELS {
-            self.buf.get_mut(c).extend_from_slice(x.get(c));
+            let b = self.buf.get_mut(c);
+            if self.recorded.contains(c) {
+                b.extend_from_slice(x.get(c));
+            } else {
+                // Zeros, as a whole read holds them (see `Recording::accel`).
+                b.resize(b.len() + x.get(c).len(), 0.0);
+            }
         }
         self.peak_held = self.peak_held.max(self.buf.axle1.len());
     }

@@ -121,6 +121,7 @@ pub fn segment(rec: &Recording, cfg: &Config) -> Segmentation {
         return out;
     }
     let mut seg = Segmenter::new(fs, cfg);
+    seg.set_recorded(rec.recorded);
     seg.push_samples(&PerChannel::from_fn(|c| &rec.accel.get(c)[..len]));
     for f in &rec.flags {
         seg.push_flag(f);

@@ -1,10 +1,11 @@
 //! Stretches of the recording no sequence may use: the reader's flags, NaN (or infinite)
-//! samples, clipping and flat lines, on any channel.
+//! samples, clipping and flat lines, on any recorded channel (a channel the recording does not
+//! carry holds zeros, which would be a flat line everywhere: it is not scanned).
 //!
 //! Found per channel in one pass each (in parallel), then merged into a sorted list of disjoint
 //! sample ranges, each with the causes that made it, worded for the user.
 
-use bogieval_core::channel::{CHANNELS, Channel, PerChannel};
+use bogieval_core::channel::{CHANNELS, Channel, ChannelSet, PerChannel};
 use bogieval_core::config::SegmentationConfig;
 use bogieval_core::recording::{Flag, Recording};
 use rayon::prelude::*;
@@ -28,6 +29,7 @@ struct Cause {
 /// All unusable stretches of `rec`'s first `len` samples, merged, in order.
 pub fn bad_stretches(rec: &Recording, len: usize, cfg: &SegmentationConfig) -> Vec<Bad> {
     let mut finder = BadFinder::new(rec.sample_rate_hz, cfg);
+    finder.set_recorded(rec.recorded);
     finder.push_samples(&PerChannel::from_fn(|c| &rec.accel.get(c)[..len]));
     for f in &rec.flags {
         finder.push_flag(f);
@@ -44,6 +46,8 @@ pub struct BadFinder {
     fs: f64,
     cfg: SegmentationConfig,
     scans: [RunScan; 4],
+    /// The channels scanned (and whose flags count): the recorded ones.
+    recorded: ChannelSet,
     /// The reader's flags as causes, with the flag's channel index (4 for all channels) and its
     /// start time, s, for a chunking-independent order.
     flags: Vec<(f64, usize, Cause)>,
@@ -60,10 +64,17 @@ impl BadFinder {
             fs,
             cfg: cfg.clone(),
             scans: CHANNELS.map(|c| RunScan::new(c, fs, flat_min, cfg)),
+            recorded: ChannelSet::ALL,
             flags: Vec::new(),
             len: 0,
             finished: false,
         }
+    }
+
+    /// Scan only `channels` (the recording's [`Recording::recorded`]), before any push; all
+    /// four by default.
+    pub fn set_recorded(&mut self, channels: ChannelSet) {
+        self.recorded = channels;
     }
 
     /// The next samples of all four channels (equally long slices, continuing the previous
@@ -72,14 +83,20 @@ impl BadFinder {
         let n = x.axle1.len();
         debug_assert!(CHANNELS.iter().all(|&c| x.get(c).len() == n));
         let cfg = &self.cfg;
+        let recorded = self.recorded;
         self.scans
             .par_iter_mut()
+            .filter(|s| recorded.contains(s.ch))
             .for_each(|s| s.push(x.get(s.ch), cfg));
         self.len += n;
     }
 
-    /// One of the reader's flags (times in s from the first sample).
+    /// One of the reader's flags (times in s from the first sample); a flag on a channel not
+    /// recorded is left out.
     pub fn push_flag(&mut self, f: &Flag) {
+        if f.channel.is_some_and(|c| !self.recorded.contains(c)) {
+            return;
+        }
         let fs = self.fs;
         let a = (f.t_start_s * fs).floor().max(0.0) as usize;
         let b = ((f.t_end_s * fs).ceil().max(0.0) as usize).max(a + 1);
@@ -99,7 +116,9 @@ impl BadFinder {
         if !self.finished {
             let cfg = &self.cfg;
             for s in &mut self.scans {
-                s.finish(len, cfg);
+                if self.recorded.contains(s.ch) {
+                    s.finish(len, cfg);
+                }
             }
             self.finished = true;
         }

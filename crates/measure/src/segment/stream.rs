@@ -75,6 +75,12 @@ impl<'c> Segmenter<'c> {
         }
     }
 
+    /// Judge only `channels` (the recording's recorded ones), before any push; all four by
+    /// default.
+    pub fn set_recorded(&mut self, channels: bogieval_core::channel::ChannelSet) {
+        self.finder.set_recorded(channels);
+    }
+
     /// The next samples of the four channels (equally long, continuing the previous push).
     pub fn push_samples(&mut self, x: &PerChannel<&[f32]>) {
         self.finder.push_samples(x);
