@@ -10,7 +10,9 @@
 //! `{"recording", "sample_rate_hz", "duration_s", "sequences": [{"index", "t_start_s",
 //! "t_end_s", "speed_kmh", "speed_spread_kmh", "band_hz": [lo, hi], "rms": {"axle1", ..}}],
 //! "rejected": [{"t_start_s", "t_end_s", "reason"}], "groups": [{"speed_kmh", "speed_min_kmh",
-//! "speed_max_kmh", "n", "rms": {"axle1": {"mean", "min", "max", "sd"}, ..}}], "warnings"}`.
+//! "speed_max_kmh", "n", "rms": {"axle1": {"mean", "min", "max", "sd"}, ..}}], "warnings"}`,
+//! and `"not_recorded": ["axle2", ..]` for a recording without all four channels (their RMS
+//! are then `null`).
 //! Times in s from the recording's first sample, speeds in km/h, RMS in m/s^2 (band-passed to
 //! the band of each sequence's own speed), sequence indices 1-based in time order.
 
@@ -56,6 +58,9 @@ struct ListingOut<'a> {
     rejected: Vec<RejOut<'a>>,
     groups: Vec<GroupOut>,
     warnings: &'a [String],
+    /// The channels the recording does not carry (their RMS are null).
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    not_recorded: &'a [bogieval_core::Channel],
 }
 
 /// The listing as pretty JSON.
@@ -97,6 +102,7 @@ pub fn json(m: &Measurement, groups: &[GroupStats]) -> String {
             })
             .collect(),
         warnings: &m.warnings,
+        not_recorded: &m.not_recorded,
     };
     serde_json::to_string_pretty(&out).expect("listing serialises") + "\n"
 }
@@ -157,6 +163,23 @@ pub fn table(m: &Measurement, groups: &[GroupStats]) -> String {
         m.sequences.len(),
         m.rejected.len()
     );
+    if !m.not_recorded.is_empty() {
+        let names: Vec<&str> = m.not_recorded.iter().map(|c| c.name()).collect();
+        let _ = writeln!(
+            s,
+            "not recorded: {} (the channel map leaves {} out; not measured, not judged)",
+            names.join(", "),
+            if names.len() == 1 { "it" } else { "them" }
+        );
+    }
+    // "n/r" (not recorded) where a channel has no value.
+    let v3 = |v: f64| {
+        if v.is_nan() {
+            "n/r".to_string()
+        } else {
+            format!("{v:.3}")
+        }
+    };
     if !m.sequences.is_empty() {
         let _ = writeln!(
             s,
@@ -176,7 +199,7 @@ pub fn table(m: &Measurement, groups: &[GroupStats]) -> String {
         for q in &m.sequences {
             let _ = writeln!(
                 s,
-                "{:>4} {:>9.2} {:>9.2} {:>8.2} {:>7.2} {:>6.2}-{:<7.2} {:>7.3} {:>7.3} {:>7.3} {:>7.3}",
+                "{:>4} {:>9.2} {:>9.2} {:>8.2} {:>7.2} {:>6.2}-{:<7.2} {:>7} {:>7} {:>7} {:>7}",
                 q.index,
                 q.t_start_s,
                 q.t_end_s,
@@ -184,10 +207,10 @@ pub fn table(m: &Measurement, groups: &[GroupStats]) -> String {
                 q.speed_spread_kmh,
                 q.band.lo_hz,
                 q.band.hi_hz,
-                q.rms.axle1,
-                q.rms.axle2,
-                q.rms.frame1,
-                q.rms.frame2
+                v3(q.rms.axle1),
+                v3(q.rms.axle2),
+                v3(q.rms.frame1),
+                v3(q.rms.frame2)
             );
         }
     }
@@ -208,7 +231,13 @@ pub fn table(m: &Measurement, groups: &[GroupStats]) -> String {
             "speed km/h", "n", "axle1", "axle2", "frame1", "frame2"
         );
         for g in groups {
-            let cell = |st: &Stats| format!("{:.3} [{:.3}-{:.3}]", st.mean, st.min, st.max);
+            let cell = |st: &Stats| {
+                if st.mean.is_nan() {
+                    "not recorded".to_string()
+                } else {
+                    format!("{:.3} [{:.3}-{:.3}]", st.mean, st.min, st.max)
+                }
+            };
             let _ = writeln!(
                 s,
                 "{:>6.1} ({:.1}-{:.1}) {:>3} {:>20} {:>20} {:>20} {:>20}",

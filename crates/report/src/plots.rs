@@ -218,8 +218,10 @@ pub fn figures(r: &ValidationReport) -> Result<Vec<Figure>, ReportError> {
 }
 
 fn rms_bars(i: usize, g: &GroupComparison) -> Result<Figure, ReportError> {
+    // The channels the group judges (a channel not recorded has no bars).
     let charts: Vec<Chart> = CHANNELS
         .iter()
+        .filter(|&&c| g.try_channel(c).is_some())
         .map(|&c| {
             let ch = g.channel(c);
             let bars = g
@@ -294,6 +296,7 @@ fn psd_figure(
     let psds: Vec<_> = r.plots.psds.iter().filter(|p| p.group == g.label).collect();
     let charts: Vec<Chart> = CHANNELS
         .iter()
+        .filter(|c| !g.not_recorded.contains(c))
         .filter_map(|&c| psds.iter().find(|p| p.channel == c).map(|p| (c, p)))
         .map(|(c, p)| {
             let pts = |s: &super::Spectrum| -> Vec<(f64, f64)> {
@@ -375,7 +378,9 @@ fn rms_vs_speed(r: &ValidationReport) -> Result<Option<Figure>, ReportError> {
                 );
             }
             for g in groups {
-                let ch = g.channel(c);
+                let Some(ch) = g.try_channel(c) else {
+                    continue;
+                };
                 let m = &ch.measured;
                 let has_ci = ch.mean_ci95_mps2.is_some();
                 chart = chart.with_error_bar(ErrorBar {

@@ -31,6 +31,10 @@ formatting (not bogieval's writer):
   117 km/h, 130 Hz): a Blackman-windowed sinc low-pass at 45 Hz, 129 taps at 500 Hz,
   evaluated at each row's time. Its map (`car_export.toml`) reads it by distance, each axle
   as the mean of its right and left axle-box.
+- `two_channel.csv`, a campaign that instrumented one axle-box and the frame above it: the
+  plain CSV layout with only `time_s, axle1, frame1, speed_kmh` (the fixture's axle 1, frame 1
+  and speed cells as written). Its map (`two_channel.toml`) says `not_recorded = ["axle2",
+  "frame2"]`; the tests also read it under a custom map that leaves the two out.
 """
 import math
 import os
@@ -190,6 +194,18 @@ source = "Nopeus [km/h]"
 """)
 
 
+def two_channel(rows):
+    out = ["time_s,axle1,frame1,speed_kmh"]
+    for r in rows:
+        out.append(",".join([r[0], r[1], r[3], r[5]]))
+    write("two_channel.csv", "\n".join(out) + "\n")
+    write("two_channel.toml", """# two_channel.csv: one axle-box and the frame above it, the plain CSV layout; the other two
+# channels are not recorded (not judged; the reports name them).
+[channels]
+not_recorded = ["axle2", "frame2"]
+""")
+
+
 def main():
     binary = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "target/release/bogieval")
     with tempfile.TemporaryDirectory() as tmp:
@@ -197,6 +213,7 @@ def main():
     logger_xyz(rows)
     phone_headerless(rows)
     car_export(rows)
+    two_channel(rows)
 
 
 if __name__ == "__main__":

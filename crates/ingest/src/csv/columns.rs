@@ -595,6 +595,13 @@ impl<'a> CsvColumns<'a> {
     pub fn check(&self, cfg: &ChannelsConfig) -> Result<(), IngestError> {
         let names = &self.layout.names;
         for q in Quantity::ALL {
+            // A channel not recorded, by the map's word or left out of a custom map: the
+            // channel map's resolution says so (`assemble::map::resolve`).
+            if let Quantity::Accel(c) = q
+                && (cfg.is_not_recorded(c) || (cfg.is_custom_map() && cfg.map(q).is_none()))
+            {
+                continue;
+            }
             let found = map::lookup(&self.signals, cfg, q, &self.source);
             let tried = names_tried(cfg, q);
             if let Quantity::Accel(_) = q
