@@ -30,6 +30,8 @@
 //! `passed` (the outcome is a pass), `decided_by` (`"statistical"`, or `"deterministic"` when
 //! a track geometry was given: the statistical verdict in `comparison` is then context), `units`, `run` (with `config`: the effective config as an object,
 //! besides `config_toml` and `config_digest`), `inputs`, `sequences`, `rejected`,
+//! `not_recorded` (the channels no recording carries, when some are left out; each input and
+//! each group has its own list too),
 //! `comparison` (groups, verdict, intervals, settings), `warnings`, `plots`, when the
 //! validation failed `explanation` (the single-parameter hints of
 //! [`bogieval_calibrate::explain`]), and `deterministic` when a track geometry was given
@@ -107,6 +109,9 @@ struct Document<'a> {
     inputs: &'a [super::InputFile],
     sequences: &'a [super::SequenceRow],
     rejected: &'a [super::RejectedWindow],
+    /// The channels no recording carries (absent when all four are recorded somewhere).
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    not_recorded: &'a [bogieval_core::Channel],
     comparison: &'a bogieval_compare::Comparison,
     warnings: &'a [String],
     plots: &'a super::PlotData,
@@ -141,6 +146,7 @@ pub fn render_json(r: &ValidationReport) -> Result<String, ReportError> {
         inputs: &r.inputs,
         sequences: &r.sequences,
         rejected: &r.rejected,
+        not_recorded: &r.not_recorded,
         comparison: &r.comparison,
         warnings: &r.warnings,
         plots: &r.plots,
