@@ -275,3 +275,63 @@ fn a_campaign_with_different_subsets_judges_each_channel_where_it_is_recorded() 
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
     assert!(md.contains("does not carry axle2, frame2"), "{md}");
 }
+
+#[test]
+fn sensitivity_calibrate_and_estimate_track_use_the_recorded_channels() {
+    // Two copies of the recording: four sequences at 117 km/h, enough for a group.
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a.csv"), tmp.path().join("b.csv"));
+    std::fs::copy(file(), &a).unwrap();
+    std::fs::copy(file(), &b).unwrap();
+    let cfg = tmp.path().join("c.toml");
+    std::fs::write(
+        &cfg,
+        "[channels]\nnot_recorded = [\"axle2\", \"frame2\"]\n\
+         [comparison]\nreplicates = 200\npool_tracks = 16\n",
+    )
+    .unwrap();
+    let (a, b, cfg) = (
+        a.display().to_string(),
+        b.display().to_string(),
+        cfg.display().to_string(),
+    );
+    let (code, out, err) = run(&["sensitivity", &a, &b, "--config", &cfg]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("117 km/h"), "{out}");
+    let fitted = tmp.path().join("fit.toml").display().to_string();
+    let (code, out, err) = run(&[
+        "calibrate",
+        &a,
+        &b,
+        "--config",
+        &cfg,
+        "--params",
+        "vehicle.suspension_damping_n_s_per_m",
+        "--out",
+        &fitted,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // Two channels of one group: two residuals, one degree of freedom.
+    assert!(out.contains("2 residuals, 1 degrees of freedom"), "{out}");
+    let rows: Vec<&str> = out.lines().filter(|l| l.contains("117 km/h  ")).collect();
+    assert!(rows.iter().any(|l| l.contains("axle1")), "{out}");
+    assert!(
+        rows.iter().all(|l| !l.contains("axle2") && !l.contains("frame2")),
+        "{out}"
+    );
+    assert!(out.contains("axle2, frame2 not recorded"), "{out}");
+    // The track estimate needs both axle-boxes.
+    let (code, _, err) = run(&[
+        "estimate-track",
+        &a,
+        "--config",
+        &cfg,
+        "--out",
+        &tmp.path().join("t.csv").display().to_string(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("needs both axle-box channels") && err.contains("one axle-box only"),
+        "{err}"
+    );
+}

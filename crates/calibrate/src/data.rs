@@ -68,7 +68,10 @@ pub struct GroupData {
     pub speed_kmh: f64,
     /// The measurement band at that speed, Hz.
     pub band: Band,
-    /// Its sequences' per-channel RMS statistics, m/s^2.
+    /// The channels every one of its sequences carries: only these are fitted (a channel
+    /// not recorded has a residual of 0 and no PSD shape is compared).
+    pub recorded: bogieval_core::channel::ChannelSet,
+    /// Its sequences' per-channel RMS statistics, m/s^2 (NaN for a channel not recorded).
     pub rms: PerChannel<RmsStats>,
     /// ln of the mean RMS per channel, with its covariance.
     pub rms_block: Block,
@@ -127,12 +130,32 @@ fn group_data(
         let v: Vec<f64> = seqs.iter().map(|s| *s.seq.rms.get(c)).collect();
         RmsStats::of(&v).expect("a group has sequences")
     });
-    let means: [f64; 4] = CHANNELS.map(|c| rms.get(c).mean_mps2);
+    // A channel some sequence does not carry enters as ln 1 with no spread: its residual is
+    // held at 0 (see `objective`), so it adds nothing to the fit.
+    let recorded = seqs.iter().fold(bogieval_core::channel::ChannelSet::ALL, |a, s| {
+        a.intersection(s.recorded)
+    });
+    let means: [f64; 4] = CHANNELS.map(|c| {
+        if recorded.contains(c) {
+            rms.get(c).mean_mps2
+        } else {
+            1.0
+        }
+    });
     let dev: Vec<[f64; 4]> = seqs
         .iter()
-        .map(|s| std::array::from_fn(|i| s.seq.rms.get(CHANNELS[i]) / means[i] - 1.0))
+        .map(|s| {
+            std::array::from_fn(|i| {
+                if recorded.contains(CHANNELS[i]) {
+                    s.seq.rms.get(CHANNELS[i]) / means[i] - 1.0
+                } else {
+                    0.0
+                }
+            })
+        })
         .collect();
-    let common: Vec<f64> = dev.iter().map(|d| d.iter().sum::<f64>() / 4.0).collect();
+    let k = recorded.len().max(1) as f64;
+    let common: Vec<f64> = dev.iter().map(|d| d.iter().sum::<f64>() / k).collect();
     let rms_rho = lag1(&[common]);
     let mut cov = covariance_of_mean(&dev, n);
     cov *= (1.0 + rms_rho) / (1.0 - rms_rho);
@@ -145,6 +168,7 @@ fn group_data(
         label: label.to_string(),
         speed_kmh,
         band,
+        recorded,
         rms,
         rms_block,
         rms_rho,
@@ -165,7 +189,15 @@ fn group_data(
         lo_hz: band.lo_hz.max(track.lo_hz),
         hi_hz: band.hi_hz.min(track.hi_hz),
     };
-    match shape_data(seqs, psd_band) {
+    let shape = if recorded.is_all() {
+        shape_data(seqs, psd_band)
+    } else {
+        Err(format!(
+            "{} not recorded",
+            bogieval_core::channel::ChannelSet::of(recorded.missing()).names()
+        ))
+    };
+    match shape {
         Ok((freqs, mean, shape, rho)) => {
             let df = freqs.get(1).zip(freqs.first()).map_or(0.0, |(b, a)| b - a);
             out.psd_nfft = (df > 0.0).then(|| (fs / df).round() as usize);

@@ -554,7 +554,7 @@ pub fn fit(
     // Uncertainty at the fitted point.
     let fit_out = ev.eval(&values)?;
     let chi2_fit = obj.chi2(&fit_out);
-    let m = obj.len();
+    let m = obj.n_informative();
     let n = fit_params.len();
     let dof = m.saturating_sub(n).max(1);
     let variance_factor = (chi2_fit / dof as f64).max(1.0);

@@ -134,6 +134,16 @@ impl<'a> Objective<'a> {
         self.data.groups.iter().map(|g| 4 + 4 * g.shape.len()).sum()
     }
 
+    /// Number of residuals that carry information: those of channels not recorded are held
+    /// at 0 and do not count towards the degrees of freedom.
+    pub fn n_informative(&self) -> usize {
+        self.data
+            .groups
+            .iter()
+            .map(|g| g.recorded.len() + 4 * g.shape.len())
+            .sum()
+    }
+
     /// True when there is no residual (never for data from [`CampaignData`]).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
@@ -143,7 +153,14 @@ impl<'a> Objective<'a> {
     pub fn residuals(&self, outputs: &[Output]) -> Vec<f64> {
         let mut r = Vec::with_capacity(self.len());
         for ((g, w), out) in self.data.groups.iter().zip(&self.whitening).zip(outputs) {
-            let d = Vector4::from_fn(|i, _| out.rms_mps2.get(CHANNELS[i]).ln()) - g.rms_block.value;
+            // A channel the group's recordings do not carry: residual 0 (no information).
+            let d = Vector4::from_fn(|i, _| {
+                if g.recorded.contains(CHANNELS[i]) {
+                    out.rms_mps2.get(CHANNELS[i]).ln() - g.rms_block.value[i]
+                } else {
+                    0.0
+                }
+            });
             r.extend((w.rms * d).iter());
             if g.shape.is_empty() {
                 continue;
@@ -182,7 +199,11 @@ impl<'a> Objective<'a> {
                     group: g.label.clone(),
                     speed_kmh: g.speed_kmh,
                     psd_bins: g.shape.len(),
-                    channels: CHANNELS.iter().map(|&c| channel_fit(g, out, c)).collect(),
+                    channels: CHANNELS
+                        .iter()
+                        .filter(|&&c| g.recorded.contains(c))
+                        .map(|&c| channel_fit(g, out, c))
+                        .collect(),
                     chi2_rms,
                     chi2_shape,
                 }

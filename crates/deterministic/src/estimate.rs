@@ -310,6 +310,24 @@ pub fn estimate_track(
     rec: &Recording,
     chainage_start_m: f64,
 ) -> Result<EstimatedTrack, DeterministicError> {
+    if !(rec.recorded.contains(Channel::Axle1) && rec.recorded.contains(Channel::Axle2)) {
+        let has = rec.recorded.has_axle();
+        return Err(DeterministicError::Recording {
+            source_name: rec.source.clone(),
+            message: format!(
+                "the track estimate needs both axle-box channels (axle1 and axle2): it inverts \
+                 the model's 2 x 2 wheel-to-track transfer of the two axles; the recording \
+                 carries {}{}",
+                rec.recorded.names(),
+                if has {
+                    ", one axle-box only, which cannot separate the two axles' inputs: give a \
+                     measured track geometry (`validate --track-geometry`) instead"
+                } else {
+                    ", no axle-box at all"
+                }
+            ),
+        });
+    }
     let fs = rec.sample_rate_hz;
     let d = &cfg.deterministic;
     let sys = BogieSystem::new(&cfg.vehicle)?;

@@ -274,8 +274,18 @@ pub fn run(
             w[0].t_end_s, w[1].t_start_s
         ));
     }
-    let judged = judged_channels(geometry, &rec.source);
+    // Only the channels the recording carries are judged.
+    let judged: Vec<Channel> = judged_channels(geometry, &rec.source)
+        .into_iter()
+        .filter(|&c| rec.recorded.contains(c))
+        .collect();
     let mut notes = Vec::new();
+    if !rec.recorded.is_all() {
+        notes.push(format!(
+            "The recording does not carry {}: not judged.",
+            bogieval_core::channel::ChannelSet::of(rec.recorded.missing()).names()
+        ));
+    }
     if let Some(src) = geometry.estimated_from() {
         notes.push(if judged.len() == 2 {
             format!(
