@@ -45,7 +45,11 @@ fn gives_the_truth(cfg: &Config) {
         assert!(rec.accel.get(c).iter().all(|&v| v == 0.0));
         assert_eq!(rec.accel.get(c).len(), rec.len());
     }
-    assert!(rec.flags.iter().all(|f| f.channel.is_none_or(|c| rec.recorded.contains(c))));
+    assert!(
+        rec.flags
+            .iter()
+            .all(|f| f.channel.is_none_or(|c| rec.recorded.contains(c)))
+    );
     let m = measure(&rec, cfg).unwrap();
     assert_eq!(m.not_recorded, LEFT_OUT);
     let t = truth();
@@ -93,7 +97,10 @@ fn the_default_map_still_needs_every_channel() {
     let e = read_recording(&file(), &Config::default(), &ReadOptions::default())
         .unwrap_err()
         .to_string();
-    assert!(e.contains("channel `axle2`") && e.contains("not found"), "{e}");
+    assert!(
+        e.contains("channel `axle2`") && e.contains("not found"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -123,9 +130,8 @@ fn the_streamed_measurement_is_the_whole_reads() {
     let cfg = map();
     let rec = read_recording(&file(), &cfg, &ReadOptions::default()).unwrap();
     let whole = measure(&rec, &cfg).unwrap();
-    let (streamed, _, _) =
-        bogieval::pipeline::measure_path(&file(), &cfg, &ReadOptions::default())
-            .expect("a CSV streams");
+    let (streamed, _, _) = bogieval::pipeline::measure_path(&file(), &cfg, &ReadOptions::default())
+        .expect("a CSV streams");
     assert_eq!(streamed.not_recorded, whole.not_recorded);
     assert_eq!(streamed.sequences.len(), whole.sequences.len());
     for (a, b) in streamed.sequences.iter().zip(&whole.sequences) {
@@ -243,7 +249,10 @@ fn a_campaign_with_different_subsets_judges_each_channel_where_it_is_recorded() 
     assert!((0..=3).contains(&code) && code != 2, "exit {code}: {err}");
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(rep.join("report.json")).unwrap()).unwrap();
-    assert!(j.get("not_recorded").is_none(), "every channel is recorded somewhere");
+    assert!(
+        j.get("not_recorded").is_none(),
+        "every channel is recorded somewhere"
+    );
     assert!(j["inputs"][0].get("not_recorded").is_none());
     assert_eq!(
         j["inputs"][1]["not_recorded"],
@@ -268,8 +277,16 @@ fn a_campaign_with_different_subsets_judges_each_channel_where_it_is_recorded() 
     assert_eq!(
         summary,
         [
-            ("117 km/h (axle1, frame1)".to_string(), 4, vec!["axle1".into(), "frame1".into()]),
-            ("117 km/h (axle2, frame2)".to_string(), 2, vec!["axle2".into(), "frame2".into()]),
+            (
+                "117 km/h (axle1, frame1)".to_string(),
+                4,
+                vec!["axle1".into(), "frame1".into()]
+            ),
+            (
+                "117 km/h (axle2, frame2)".to_string(),
+                2,
+                vec!["axle2".into(), "frame2".into()]
+            ),
         ]
     );
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
@@ -316,7 +333,8 @@ fn sensitivity_calibrate_and_estimate_track_use_the_recorded_channels() {
     let rows: Vec<&str> = out.lines().filter(|l| l.contains("117 km/h  ")).collect();
     assert!(rows.iter().any(|l| l.contains("axle1")), "{out}");
     assert!(
-        rows.iter().all(|l| !l.contains("axle2") && !l.contains("frame2")),
+        rows.iter()
+            .all(|l| !l.contains("axle2") && !l.contains("frame2")),
         "{out}"
     );
     assert!(out.contains("axle2, frame2 not recorded"), "{out}");

@@ -132,9 +132,11 @@ fn group_data(
     });
     // A channel some sequence does not carry enters as ln 1 with no spread: its residual is
     // held at 0 (see `objective`), so it adds nothing to the fit.
-    let recorded = seqs.iter().fold(bogieval_core::channel::ChannelSet::ALL, |a, s| {
-        a.intersection(s.recorded)
-    });
+    let recorded = seqs
+        .iter()
+        .fold(bogieval_core::channel::ChannelSet::ALL, |a, s| {
+            a.intersection(s.recorded)
+        });
     let means: [f64; 4] = CHANNELS.map(|c| {
         if recorded.contains(c) {
             rms.get(c).mean_mps2

@@ -3,8 +3,8 @@
 //! on ([`super::interval`] has the formulas).
 
 use super::{
-    CompareError, ComparisonConfig, Coverage, GroupCase, GroupComparison, PerChannel,
-    Predictive, heterogeneity, interval, rule, select_levels,
+    CompareError, ComparisonConfig, Coverage, GroupCase, GroupComparison, PerChannel, Predictive,
+    heterogeneity, interval, rule, select_levels,
 };
 
 /// How the simulated means' uncertainty enters the intervals, in words.

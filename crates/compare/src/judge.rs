@@ -74,7 +74,11 @@ pub fn judge(
                     }
                 })
                 .collect();
-            let sp: Vec<f64> = part.members.iter().map(|&i| pooled[i].seq.speed_kmh).collect();
+            let sp: Vec<f64> = part
+                .members
+                .iter()
+                .map(|&i| pooled[i].seq.speed_kmh)
+                .collect();
             cases.push(GroupCase {
                 measured: MeasuredGroup {
                     label: if part.split {

@@ -758,11 +758,8 @@ fn equivalent_track(
             .find(|ch| ch.channel == c)
             .map_or(f64::NAN, |ch| ch.measured.mean_mps2 / sim.get(c).mean_mps2)
     });
-    let mean_ratio = channels
-        .iter()
-        .map(|ch| ratio.get(ch.channel))
-        .sum::<f64>()
-        / channels.len() as f64;
+    let mean_ratio =
+        channels.iter().map(|ch| ratio.get(ch.channel)).sum::<f64>() / channels.len() as f64;
     let eta_eq = ratio.map(|_, r| reference.eta_adm_mm * r);
     let eta_mean = reference.eta_adm_mm * mean_ratio;
     let sigma_mean = reference.sigma_uic_mm * mean_ratio;

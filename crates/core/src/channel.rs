@@ -247,7 +247,10 @@ mod tests {
     #[test]
     fn channel_set_holds_what_was_put_in() {
         let s = ChannelSet::of([Channel::Frame1, Channel::Axle1]);
-        assert_eq!(s.iter().collect::<Vec<_>>(), [Channel::Axle1, Channel::Frame1]);
+        assert_eq!(
+            s.iter().collect::<Vec<_>>(),
+            [Channel::Axle1, Channel::Frame1]
+        );
         assert_eq!(
             s.missing().collect::<Vec<_>>(),
             [Channel::Axle2, Channel::Frame2]

@@ -92,9 +92,9 @@ pub fn validation_report(cfg: &Config, parts: Parts) -> ValidationReport {
             not_recorded: m.measurement.not_recorded.clone(),
         })
         .collect();
-    let carried = measured.iter().fold(ChannelSet::EMPTY, |a, m| {
-        a.union(m.measurement.recorded())
-    });
+    let carried = measured
+        .iter()
+        .fold(ChannelSet::EMPTY, |a, m| a.union(m.measurement.recorded()));
     let not_recorded = if measured.is_empty() {
         Vec::new()
     } else {

@@ -148,16 +148,21 @@ fn not_recorded_words(r: &ValidationReport) -> String {
     if r.not_recorded.is_empty() && r.inputs.iter().all(|f| f.not_recorded.is_empty()) {
         return String::new();
     }
-    let names = |v: &[bogieval_core::Channel]| {
-        v.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
-    };
+    let names =
+        |v: &[bogieval_core::Channel]| v.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ");
     let mut s = String::new();
     if !r.not_recorded.is_empty() {
-        let kept = bogieval_core::ChannelSet::ALL.iter().filter(|c| !r.not_recorded.contains(c));
+        let kept = bogieval_core::ChannelSet::ALL
+            .iter()
+            .filter(|c| !r.not_recorded.contains(c));
         s.push_str(&format!(
             " Not recorded: {} (no recording carries {}; not judged, the verdict is over {}).",
             names(&r.not_recorded),
-            if r.not_recorded.len() == 1 { "it" } else { "them" },
+            if r.not_recorded.len() == 1 {
+                "it"
+            } else {
+                "them"
+            },
             kept.map(|c| c.name()).collect::<Vec<_>>().join(", ")
         ));
     }

@@ -24,10 +24,9 @@ formatting (not bogieval's writer):
   `km+m` (`130+0663.25`), latitude and longitude with `° N` / `° E`, the speed in km/h on
   every row, the right and left axle-box of axle 1 (C1: the fixture's axle 1 plus and minus
   a tenth of its axle 2, so their mean is axle 1), the bogie (C2: the fixture's frame 1),
-  the car body (C3: a fifth of frame 2, `NaN` over 50 m where the channel was off), and,
-  since a reading needs all four of bogieval's channels until a subset is accepted, the
+  the car body (C3: a fifth of frame 2, `NaN` over 50 m where the channel was off), and the
   right and left axle-box of axle 2 (C4, the same way) and the bogie over axle 2 (C5: frame
-  2). The fixture's signals are anti-aliased before they are sampled at 0.25 m (7.69 ms at
+  2), so that its test compares all four channels (a subset is `two_channel.csv`'s case). The fixture's signals are anti-aliased before they are sampled at 0.25 m (7.69 ms at
   117 km/h, 130 Hz): a Blackman-windowed sinc low-pass at 45 Hz, 129 taps at 500 Hz,
   evaluated at each row's time. Its map (`car_export.toml`) reads it by distance, each axle
   as the mean of its right and left axle-box.

@@ -385,8 +385,7 @@ impl BlockCut {
             });
         }
         if self.n_sections() >= 2 && self.n_sections() > self.n_routes {
-            let (spread, spread_mean) =
-                spreads(&|b| block_spread_over(b, &counts_sec, channels));
+            let (spread, spread_mean) = spreads(&|b| block_spread_over(b, &counts_sec, channels));
             out.push(BlockReplicates {
                 level: BlockLevel::Sections,
                 n_blocks: self.n_sections(),
