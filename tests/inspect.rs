@@ -185,12 +185,17 @@ fn ties_and_unknown_units_are_left_to_the_user_with_the_reason() {
         .to_string();
     assert!(e.contains("\"V\"") && e.contains("[channels.axle2]"), "{e}");
     cfg.channels.axle2.as_mut().unwrap().unit = Some("g".into());
-    let e = assemble::read(&f, "daq.sig", &cfg, false)
-        .unwrap_err()
-        .to_string();
+    // A custom map that leaves frame1 out (the tie was not settled): frame1 is not recorded,
+    // and the read says so and why.
+    let rec = assemble::read(&f, "daq.sig", &cfg, false).unwrap();
+    assert!(!rec.recorded.contains(bogieval::Channel::Frame1));
     assert!(
-        e.contains("channel `frame1`") && e.contains("no [channels.frame1] table"),
-        "{e}"
+        rec.warnings
+            .iter()
+            .any(|w| w.contains("`frame1` is not recorded")
+                && w.contains("no [channels.frame1] table")),
+        "{:?}",
+        rec.warnings
     );
     cfg.channels.frame1 = cfg.channels.frame2.clone();
     cfg.channels.frame1.as_mut().unwrap().source = "Right/BF1_Z".into();

@@ -402,7 +402,10 @@ mod tests {
         );
         // A custom map whose other accelerations are not in the file leaves them not recorded:
         // the assembler's route, which knows a subset.
-        assert_eq!(routes(&one_topic("/imu", "json", block), &mapped), "signals");
+        assert_eq!(
+            routes(&one_topic("/imu", "json", block), &mapped),
+            "signals"
+        );
         mapped.axle1.as_mut().unwrap().field = Some("values".into());
         assert_eq!(
             routes(&one_topic("/imu", "json", block), &mapped),
