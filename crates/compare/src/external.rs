@@ -29,9 +29,10 @@
 
 use super::verdict::Against;
 use super::{
-    CHANNELS, CompareError, Comparison, ComparisonConfig, GroupCase, PerChannel, Predictive,
-    TrackConfig, UnjudgedGroup, compare_against, evidence,
+    CompareError, Comparison, ComparisonConfig, GroupCase, PerChannel, Predictive, TrackConfig,
+    UnjudgedGroup, compare_against, evidence,
 };
+use bogieval_core::channel::CHANNELS;
 use bogieval_model::seeds;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

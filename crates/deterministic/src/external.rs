@@ -107,6 +107,7 @@ pub fn run_external(
     }
     let mut su = Setup::with(cfg, lam, CHANNELS.to_vec(), notes)?;
     su.external = true;
+    route::judge_recorded(&mut su, rec.recorded);
     let (lo, hi) = run.span_m();
     let info = ExternalInfo {
         file: run.source.clone(),
@@ -411,6 +412,7 @@ mod tests {
             flags: Vec::new(),
             warnings: Vec::new(),
             damage: None,
+            recorded: bogieval_core::channel::ChannelSet::ALL,
         }
     }
 

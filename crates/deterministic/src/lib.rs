@@ -257,7 +257,8 @@ pub fn run(
         return direction::run_decreasing(cfg, rec, geometry, opts);
     }
     let fs = rec.sample_rate_hz;
-    let (su, profile) = Setup::new(cfg, geometry, opts, &rec.source)?;
+    let (mut su, profile) = Setup::new(cfg, geometry, opts, &rec.source)?;
+    route::judge_recorded(&mut su, rec.recorded);
     let sim = simulate::ModelOverGeometry {
         cfg,
         sys: &su.sys,

@@ -13,7 +13,7 @@ use super::{
     ChainageDirection, DeterministicError, DeterministicOptions, DeterministicResult, GeometryBand,
     GeometryInfo, Overlay, SimulationInfo, judged_channels, overlay, simulate,
 };
-use bogieval_core::channel::{Channel, PerChannel};
+use bogieval_core::channel::{Channel, ChannelSet, PerChannel};
 use bogieval_core::config::Config;
 use bogieval_ingest::geometry::TrackGeometry;
 use bogieval_measure::pipeline::{filter_lanes, psd_nfft};
@@ -25,6 +25,7 @@ use bogieval_signal::{Band, BandPass, CrossSpectra, welch_cross};
 use std::ops::Range;
 
 /// What the route needs of the geometry, the options and the config, made once per run.
+#[derive(Clone)]
 pub(crate) struct Setup {
     /// The bogie model.
     pub sys: BogieSystem,
@@ -104,6 +105,19 @@ impl Setup {
             external: false,
         })
     }
+}
+
+/// Judge only the channels in `recorded` (a recording that carries a subset of the four), and
+/// say which are left out.
+pub(crate) fn judge_recorded(su: &mut Setup, recorded: ChannelSet) {
+    if recorded.is_all() {
+        return;
+    }
+    su.judged.retain(|&c| recorded.contains(c));
+    su.notes.push(format!(
+        "The recording does not carry {}: not judged.",
+        ChannelSet::of(recorded.missing()).names()
+    ));
 }
 
 /// The band of wavelengths compared, m: the measurement band, within the geometry's own

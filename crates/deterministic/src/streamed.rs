@@ -43,7 +43,7 @@ use super::{
     ChainageDirection, DeterministicError, DeterministicOptions, DeterministicResult, compare,
     refused_reason,
 };
-use bogieval_core::channel::{CHANNELS, PerChannel};
+use bogieval_core::channel::{CHANNELS, ChannelSet, PerChannel};
 use bogieval_core::config::Config;
 use bogieval_core::recording::{Flag, RecordingSink, SpeedSample};
 use bogieval_ingest::geometry::TrackGeometry;
@@ -111,6 +111,7 @@ fn run_increasing(
     let mut first = AlignPass::new(cfg, &su, &sim, opts.chainage_start_m);
     let end = ingest::stream_recording(path, cfg, read, &mut first).ok()?;
     let fs = first.fs;
+    let recorded = first.recorded;
     let done = match first.finish(end.len)? {
         Ok(done) => done,
         Err(e) => return Some(Err(e)),
@@ -127,6 +128,9 @@ fn run_increasing(
     });
     let line = (profile.x0_m, profile.end_m());
     let alignment = route::alignment(&done.total, cfg, &su, opts, seqs.len(), span, line);
+    // Only the channels the recording carries are judged.
+    let mut su = su.clone();
+    route::judge_recorded(&mut su, recorded);
     let mut result = route::base_result(
         cfg,
         &su,
@@ -212,6 +216,8 @@ struct AlignPass<'a> {
     total: SumsTotal,
     error: Option<DeterministicError>,
     peak_held: usize,
+    /// The channels the recording carries (the reader says so before `begin`).
+    recorded: ChannelSet,
 }
 
 impl<'a> AlignPass<'a> {
@@ -230,6 +236,7 @@ impl<'a> AlignPass<'a> {
             total: SumsTotal::new(su.l_max),
             error: None,
             peak_held: 0,
+            recorded: ChannelSet::ALL,
         }
     }
 
@@ -354,8 +361,14 @@ impl RecordingSink for AlignPass<'_> {
     fn begin(&mut self, sample_rate_hz: f64) {
         self.fs = sample_rate_hz;
         if sample_rate_hz.is_finite() && sample_rate_hz > 0.0 {
-            self.seg = Some(Segmenter::new(sample_rate_hz, self.cfg));
+            let mut seg = Segmenter::new(sample_rate_hz, self.cfg);
+            seg.set_recorded(self.recorded);
+            self.seg = Some(seg);
         }
+    }
+
+    fn recorded(&mut self, channels: ChannelSet) {
+        self.recorded = channels;
     }
 
     fn samples(&mut self, x: &PerChannel<&[f32]>) {
