@@ -100,7 +100,7 @@ pub fn prepare(
 
 /// Where every sequence of every group of `pool` lies along its recording's route (start from
 /// the GPS speed integrated from the recording's first fix, length speed x duration): the
-/// layout the predictive check replays, one per part of each group ([`channel_parts`]: one
+/// layout the predictive check replays, one per part of each group (by the channels its recordings carry: one
 /// per group unless its recordings carry different channels).
 pub fn group_layouts(measured: &[FileMeasurement], pool: &Pool) -> Vec<GroupLayout> {
     let place = placer(measured, pool);

@@ -32,9 +32,45 @@ fn verdict_sentence(d: &DeterministicResult) -> String {
 /// How the comparison was made, in sentences (our words and numbers; file names as text).
 fn method_items(d: &DeterministicResult) -> Vec<Cell> {
     let g = &d.geometry;
+    let judged: Vec<&str> = d.verdict.judged_channels.iter().map(|c| c.name()).collect();
+    let mut items = base_items(d, &judged);
+    if let Some(e) = &d.external {
+        // Another model's output, not the built-in model over a geometry.
+        items[0] = Cell::Inline(vec![
+            Cell::lit("Simulated by another model: "),
+            Cell::Code(format!("external: {}", e.file)),
+            Cell::Lit(format!(
+                " at {} Hz, placed along the line by {}, axle 1 from {} to {} m; the \
+                 recording's chainage {} along the run.",
+                trim_num(e.rate_hz),
+                e.positions,
+                fix(e.chainage_from_m, 1),
+                fix(e.chainage_to_m, 1),
+                match g.chainage_direction {
+                    bogieval_deterministic::ChainageDirection::Increasing => "increases",
+                    bogieval_deterministic::ChainageDirection::Decreasing => "decreases",
+                }
+            )),
+        ]);
+        items[2] = Cell::Lit(format!(
+            "Simulation: {}; its signals and the measured ones band-passed alike to the \
+             wavelengths {}-{} m ([V / {} m, V / {} m] at each sequence's speed) over the same \
+             context, compared over its 20 s window.",
+            d.simulation.solver,
+            trim_num(d.wavelength_min_m),
+            trim_num(d.wavelength_max_m),
+            trim_num(d.wavelength_max_m),
+            trim_num(d.wavelength_min_m)
+        ));
+    }
+    items
+}
+
+/// The method sentences of the built-in model over a geometry.
+fn base_items(d: &DeterministicResult, judged: &[&str]) -> Vec<Cell> {
+    let g = &d.geometry;
     let a = &d.alignment;
     let t = &d.thresholds;
-    let judged: Vec<&str> = d.verdict.judged_channels.iter().map(|c| c.name()).collect();
     vec![
         Cell::Inline(vec![
             Cell::lit("Track geometry "),
@@ -368,10 +404,13 @@ pub fn html_section(s: &mut String, r: &ValidationReport, figures: &[Figure]) ->
 /// (not-judged channels skipped), or one failing case when the comparison was refused.
 pub fn junit_suite(d: &DeterministicResult) -> quick_junit::TestSuite {
     use quick_junit::{NonSuccessKind, TestCase, TestCaseStatus, TestSuite};
-    let mut suite = TestSuite::new(format!(
-        "bogieval deterministic comparison on {}",
-        d.geometry.file
-    ));
+    let mut suite = TestSuite::new(match &d.external {
+        Some(e) => format!(
+            "bogieval deterministic comparison with external: {}",
+            e.file
+        ),
+        None => format!("bogieval deterministic comparison on {}", d.geometry.file),
+    });
     for sq in &d.sequences {
         for c in CHANNELS {
             let m = sq.channels.get(c);
