@@ -323,3 +323,41 @@ fn plan_takes_the_spread_a_report_measured() {
         }
     }
 }
+
+#[test]
+fn plan_says_how_many_runs_of_another_model_a_group_needs() {
+    let out = Command::new(BIN)
+        .args(["plan", "--speed", "117", "--runs-spread", "0.044"])
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let runs = &p["runs"];
+    let n = runs["runs"].as_u64().unwrap();
+    let h = runs["measured_half_width_pct"].as_f64().unwrap();
+    let w = runs["runs_half_width_pct"].as_f64().unwrap();
+    // The runs' share is under a third of the measured half-width, and one run fewer is not.
+    assert!(w <= h / 3.0, "{runs}");
+    let t = |df: f64| {
+        // Student t 0.975 quantiles for the check (df 5..20 enough here).
+        [
+            2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131, 2.120,
+            2.110, 2.101, 2.093, 2.086,
+        ][(df as usize) - 5]
+    };
+    let share = |k: u64| 100.0 * ((t((k - 1) as f64) * 0.044 / (k as f64).sqrt()).exp() - 1.0);
+    assert!((share(n) - w).abs() < 0.01, "{runs}");
+    assert!(share(n - 1) > h / 3.0, "{runs}");
+    // Not a number of runs' scatter: refused.
+    let out = Command::new(BIN)
+        .args(["plan", "--speed", "117", "--runs-spread", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--runs-spread"));
+}

@@ -56,6 +56,13 @@ pub struct Args {
     /// 2000 m blocks of distance along one run [default: recordings].
     #[arg(long, value_enum)]
     between: Option<BetweenArg>,
+    /// Also say how many runs of another model (`validate --simulated-runs`) a group needs,
+    /// for runs whose RMS values scatter by S (sd of ln RMS between runs at the speed: about
+    /// 0.044 for 200 s runs at 117 km/h on QN2 track; a few runs of the model give it): the
+    /// fewest that keep their share of the deviation's 95 % interval under a third of the
+    /// measured side's half-width at the sequences a perfect model needs to pass.
+    #[arg(long, value_name = "S")]
+    pub runs_spread: Option<f64>,
     /// Sequences at the speed in each recording, with a spread between recordings (5: a
     /// recording of about 100 s at the speed).
     #[arg(long, value_name = "N", default_value_t = 5)]
@@ -186,7 +193,28 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--between needs --spread S or --from report.json");
     }
     let pool = bogieval::campaign::predictive_pool(&cfg)?;
-    let p = plan::plan(&cfg, &req, &pool, &TrackMemo::new())?;
+    let mut p = plan::plan(&cfg, &req, &pool, &TrackMemo::new())?;
+    if let Some(s) = args.runs_spread {
+        if !(s.is_finite() && s > 0.0 && s < 2.0) {
+            anyhow::bail!(
+                "--runs-spread {s}: expected the runs' sd of ln RMS, above 0 and below 2"
+            );
+        }
+        // The measured half-width where a perfect model passes (else the largest campaign
+        // planned), on the tighter channel.
+        let row = p
+            .to_pass
+            .and_then(|n| p.rows.iter().find(|r| r.sequences == n))
+            .or(p.rows.last());
+        if let Some(r) = row {
+            let h = r
+                .half_width_pct
+                .iter()
+                .map(|(_, &h)| h)
+                .fold(f64::INFINITY, f64::min);
+            p.runs = Some(plan::runs::runs_needed(s, h));
+        }
+    }
     if args.format == Format::Json {
         println!("{}", serde_json::to_string_pretty(&p)?);
         return Ok(ExitCode::SUCCESS);
@@ -264,6 +292,22 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         ),
         p.to_fail,
     );
+    if let Some(r) = &p.runs {
+        match (r.runs, r.runs_half_width_pct) {
+            (Some(n), Some(w)) => println!(
+                "  another model's runs scattering by {} (sd of ln RMS): {n} runs at the speed \
+                 (their mean +-{w:.1} %, under a third of the measured +-{:.1} %)",
+                r.spread, r.measured_half_width_pct
+            ),
+            _ => println!(
+                "  another model's runs scattering by {}: more than {} runs would be needed \
+                 against the measured +-{:.1} %",
+                r.spread,
+                plan::runs::MAX_RUNS,
+                r.measured_half_width_pct
+            ),
+        }
+    }
     println!();
     if p.spread.is_some() {
         println!(

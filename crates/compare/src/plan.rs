@@ -19,6 +19,7 @@
 //! by the blocks' track factor and judged on the interval `validate` widens for it, so the
 //! plan says how many recordings (or km of distinct track) are needed, not only sequences.
 
+pub mod runs;
 pub mod spread;
 
 use crate::interval::{
@@ -143,6 +144,9 @@ pub struct Plan {
     /// The extra track spread planned for (absent: track like the model's).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spread: Option<spread::Spread>,
+    /// How many runs of another model a group needs (`plan --runs-spread`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub runs: Option<runs::RunsPlan>,
 }
 
 /// The first count from which `p` stays at or above the target.
@@ -328,6 +332,7 @@ pub fn plan(
         to_pass,
         to_fail,
         spread: req.spread.clone(),
+        runs: None,
         method: format!(
             "{}{}; one speed group of four channels judged by the interval rule (a check passes \
              when |d| <= T and its 95 % interval lies within +-{} T, fails when its \
