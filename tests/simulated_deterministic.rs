@@ -90,6 +90,14 @@ fn another_implementation_of_the_model_passes_in_every_export_shape() {
             assert!(dev.abs() <= 3.0, "{file} {c}: RMS deviation {dev} %");
         }
         assert!(text.contains("external: "), "{file}: {text}");
+        // The frame / axle-box transmissibility against the other model's own outputs.
+        let t = d["transmissibility"].as_array().unwrap();
+        assert_eq!(t.len(), 2, "{file}: one group, two pairs");
+        for p in t {
+            assert!(p["bins_used"].as_u64().unwrap() > 10, "{file}: {p}");
+            let dev = p["magnitude_deviation_pct"].as_f64().unwrap();
+            assert!(dev < 2.0, "{file}: transmissibility {dev} %");
+        }
     }
 }
 

@@ -57,9 +57,8 @@ pub enum ExternalInput {
 
 /// The deterministic route with another model's output as the simulated side, on a recording
 /// held whole: the same alignment, band-pass, windows, metrics and verdict as against the
-/// built-in model over a geometry ([`super::run`]). The transmissibility is left out: it is
-/// set against the built-in model's frequency response, which says nothing of another
-/// model's.
+/// built-in model over a geometry ([`super::run`]); the transmissibility is set against the
+/// other model's own, from its outputs over the same windows.
 pub fn run_external(
     cfg: &Config,
     rec: &Recording,

@@ -329,17 +329,61 @@ pub(crate) fn run_on(
     let alignment = route::alignment(&total, cfg, su, opts, seqs.len(), span, line);
     let mut result = base(alignment.clone());
     result.warnings.extend(route::gps_gap_warnings(&track));
+    let spectra: Vec<[Option<CrossSpectra>; 2]> = seqs
+        .par_iter()
+        .map(|s| route::window_spectra(&view, s, fs))
+        .collect();
     if !su.external {
-        // The transmissibility is set against the built-in model's frequency response.
-        let spectra: Vec<[Option<CrossSpectra>; 2]> = seqs
-            .par_iter()
-            .map(|s| route::window_spectra(&view, s, fs))
-            .collect();
+        // Against the built-in model's frequency response.
         let mut pooled = Pooled::new(&groups, seqs.len());
         for (i, s) in spectra.into_iter().enumerate() {
             pooled.add(i, s)?;
         }
         result.transmissibility = pooled.finish(su, &groups, seqs);
+    } else if alignment.credible {
+        // Against another model's own outputs over the same windows, at the common offset
+        // (the sequences it does not cover are left out of both sides).
+        let covered: Vec<bool> = seqs
+            .iter()
+            .map(|s| {
+                let x0 = chainage.at(s.window.start as f64 / fs) + alignment.offset_m;
+                let x1 = chainage.at(s.window.end as f64 / fs) + alignment.offset_m;
+                sim.covers(x0 - 2.0 * su.sys.a_b, x1).is_ok()
+            })
+            .collect();
+        let sim_spectra: Vec<[Option<CrossSpectra>; 2]> = seqs
+            .par_iter()
+            .zip(&covered)
+            .map(|(s, &ok)| -> Result<_, DeterministicError> {
+                if !ok {
+                    return Ok([None, None]);
+                }
+                let positions = |t0: f64, r: f64, m: usize| {
+                    let mut x = chainage.positions(t0, r, m);
+                    x.iter_mut().for_each(|x| *x += alignment.offset_m);
+                    x
+                };
+                let out = sim.span(&positions, fs, s.window.start, s.window.len())?;
+                let lane =
+                    |c: Channel| -> Vec<f32> { out.get(c).iter().map(|&v| v as f32).collect() };
+                let lanes = PerChannel::from_fn(lane);
+                let v = View {
+                    base: s.window.start,
+                    accel: PerChannel::from_fn(|c| lanes.get(c).as_slice()),
+                };
+                Ok(route::window_spectra(&v, s, fs))
+            })
+            .collect::<Result<_, _>>()?;
+        let mut measured = Pooled::new(&groups, seqs.len());
+        let mut simulated = Pooled::new(&groups, seqs.len());
+        let pairs = spectra.into_iter().zip(sim_spectra).zip(&covered);
+        for (i, ((m, s), ok)) in pairs.enumerate() {
+            if *ok {
+                measured.add(i, m)?;
+                simulated.add(i, s)?;
+            }
+        }
+        result.transmissibility = measured.finish_against(simulated, su, &groups, seqs);
     }
     if !alignment.credible {
         result.verdict.refused_reason = Some(refused(&alignment));

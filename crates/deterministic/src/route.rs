@@ -535,6 +535,32 @@ impl Pooled {
         Ok(())
     }
 
+    /// The transmissibility of every group and pair against another model's, whose
+    /// spectra over the same windows are `simulated`.
+    pub fn finish_against(
+        self,
+        simulated: Pooled,
+        su: &Setup,
+        groups: &Groups,
+        seqs: &[Sequence],
+    ) -> Vec<Transmissibility> {
+        let mut out = Vec::new();
+        let all = groups.groups.iter().zip(&groups.labels);
+        for (((members, label), sums), sim) in all.zip(self.sums).zip(simulated.sums) {
+            let speed =
+                members.iter().map(|&i| seqs[i].speed_kmh).sum::<f64>() / members.len() as f64;
+            let band = Band::for_speed(speed, su.lam.0, su.lam.1);
+            for ((pair, pooled), sim) in PAIRS.into_iter().zip(sums).zip(sim) {
+                if let (Some(pooled), Some(sim)) = (pooled, sim) {
+                    out.push(transmissibility::transmissibility_against(
+                        label, speed, band, pair, &pooled, &sim,
+                    ));
+                }
+            }
+        }
+        out
+    }
+
     /// The transmissibility of every group and pair against the model's.
     pub fn finish(self, su: &Setup, groups: &Groups, seqs: &[Sequence]) -> Vec<Transmissibility> {
         let mut out = Vec::new();

@@ -11,6 +11,9 @@
 //! signals are clean. It needs no track: it checks the suspension between the axle-box and
 //! the frame on its own.
 //!
+//! Against another model's file (`validate --simulated`) the model's curve is the H1 of its own
+//! outputs over the same windows, pooled alike.
+//!
 //! The summary figure `magnitude_deviation_pct` is the RMS over the band's bins with coherence
 //! of at least [`MIN_COHERENCE`] of `100 (|H1| / |T| - 1)`.
 
@@ -18,6 +21,7 @@ use bogieval_core::channel::Channel;
 use bogieval_model::BogieSystem;
 use bogieval_model::freq::output_phasors;
 use bogieval_signal::{Band, CrossSpectra};
+use rustfft::num_complex::Complex64;
 use serde::Serialize;
 
 /// Bins with a lower coherence do not enter the summary deviation.
@@ -74,10 +78,47 @@ pub fn transmissibility(
     (input, output): (Channel, Channel),
     pooled: &CrossSpectra,
 ) -> Transmissibility {
-    let h1 = pooled.h1();
-    let coh = pooled.coherence();
     let v = speed_kmh / 3.6;
     let tau = 2.0 * sys.a_b / v;
+    let model = |_: usize, f: f64| {
+        output_phasors(sys, std::f64::consts::TAU * f, tau)
+            .map(|h| h[output.index()] / h[input.index()])
+            .unwrap_or(Complex64::new(f64::NAN, f64::NAN))
+    };
+    build(group, speed_kmh, band, (input, output), pooled, &model)
+}
+
+/// Measured against another model's simulated signals (`validate --simulated`): the model's
+/// curve is the H1 of its own outputs, pooled over the same windows (`simulated`, the same
+/// bins), since a file gives the responses and not the model's frequency response.
+pub fn transmissibility_against(
+    group: &str,
+    speed_kmh: f64,
+    band: Band,
+    pair: (Channel, Channel),
+    pooled: &CrossSpectra,
+    simulated: &CrossSpectra,
+) -> Transmissibility {
+    let h = simulated.h1();
+    let model = |k: usize, _: f64| {
+        h.get(k)
+            .copied()
+            .unwrap_or(Complex64::new(f64::NAN, f64::NAN))
+    };
+    build(group, speed_kmh, band, pair, pooled, &model)
+}
+
+/// The measured H1 of `pooled` against `model(bin, f)`.
+fn build(
+    group: &str,
+    speed_kmh: f64,
+    band: Band,
+    (input, output): (Channel, Channel),
+    pooled: &CrossSpectra,
+    model: &dyn Fn(usize, f64) -> Complex64,
+) -> Transmissibility {
+    let h1 = pooled.h1();
+    let coh = pooled.coherence();
     let keep: Vec<usize> = (0..pooled.freqs_hz.len())
         .filter(|&k| pooled.freqs_hz[k] > 0.0 && pooled.freqs_hz[k] <= KEEP_ABOVE_BAND * band.hi_hz)
         .collect();
@@ -100,9 +141,7 @@ pub fn transmissibility(
     let mut sq = 0.0;
     for k in keep {
         let f = pooled.freqs_hz[k];
-        let model = output_phasors(sys, std::f64::consts::TAU * f, tau)
-            .map(|h| h[output.index()] / h[input.index()])
-            .unwrap_or(rustfft::num_complex::Complex64::new(f64::NAN, f64::NAN));
+        let model = model(k, f);
         t.freq_hz.push(f);
         t.measured_magnitude.push(h1[k].norm());
         t.measured_phase_deg.push(h1[k].arg().to_degrees());
