@@ -40,6 +40,19 @@ fn validate(dir: &Path, args: &[&str]) -> (i32, serde_json::Value, String) {
     (code, json, text)
 }
 
+/// `validate` with `--config cfg --simulated sim`.
+fn with_simulated(dir: &Path, cfg: &Path, sim: &Path) -> (i32, serde_json::Value, String) {
+    validate(
+        dir,
+        &[
+            "--config",
+            cfg.to_str().unwrap(),
+            "--simulated",
+            sim.to_str().unwrap(),
+        ],
+    )
+}
+
 /// Every compared sequence's (correlation, RMS deviation %) per channel.
 fn metrics(report: &serde_json::Value) -> Vec<(String, f64, f64)> {
     let mut v = Vec::new();
@@ -66,15 +79,7 @@ fn another_implementation_of_the_model_passes_in_every_export_shape() {
         let dir = tempfile::tempdir().unwrap();
         let cfg = data(map);
         let sim = data(file);
-        let (code, report, text) = validate(
-            dir.path(),
-            &[
-                "--config",
-                cfg.to_str().unwrap(),
-                "--simulated",
-                sim.to_str().unwrap(),
-            ],
-        );
+        let (code, report, text) = with_simulated(dir.path(), &cfg, &sim);
         assert_eq!(code, 0, "{file}: {text}");
         let d = &report["deterministic"];
         assert_eq!(d["verdict"]["outcome"], "pass", "{file}: {text}");
@@ -138,15 +143,7 @@ fn the_same_run_at_seventy_percent_fails_by_about_thirty_percent() {
     let dir = tempfile::tempdir().unwrap();
     let sim = scaled_csv(dir.path(), 0.7, f64::INFINITY, true);
     let cfg = data("sim_simpack.toml");
-    let (code, report, text) = validate(
-        dir.path(),
-        &[
-            "--config",
-            cfg.to_str().unwrap(),
-            "--simulated",
-            sim.to_str().unwrap(),
-        ],
-    );
+    let (code, report, text) = with_simulated(dir.path(), &cfg, &sim);
     assert_eq!(code, 1, "{text}");
     assert_eq!(report["deterministic"]["verdict"]["outcome"], "fail");
     let mut devs: Vec<f64> = metrics(&report).iter().map(|m| m.2).collect();
@@ -166,15 +163,7 @@ fn sequences_the_simulation_does_not_cover_are_listed_not_compared() {
     // The simulation ends 40 s in: the recording's last sequence lies beyond it.
     let sim = scaled_csv(dir.path(), 1.0, 40.0, true);
     let cfg = data("sim_simpack.toml");
-    let (code, report, text) = validate(
-        dir.path(),
-        &[
-            "--config",
-            cfg.to_str().unwrap(),
-            "--simulated",
-            sim.to_str().unwrap(),
-        ],
-    );
+    let (code, report, text) = with_simulated(dir.path(), &cfg, &sim);
     let d = &report["deterministic"];
     let not = d["not_compared"].as_array().unwrap();
     assert!(!not.is_empty(), "{text}");
@@ -197,15 +186,7 @@ fn without_a_chainage_signal_the_files_time_is_the_recordings() {
         .replace("chainage = \"Distance [m]\"\n", "");
     let cfg = dir.path().join("map.toml");
     std::fs::write(&cfg, map).unwrap();
-    let (code, report, text) = validate(
-        dir.path(),
-        &[
-            "--config",
-            cfg.to_str().unwrap(),
-            "--simulated",
-            sim.to_str().unwrap(),
-        ],
-    );
+    let (code, report, text) = with_simulated(dir.path(), &cfg, &sim);
     assert_eq!(code, 0, "{text}");
     let offset = report["deterministic"]["alignment"]["offset_m"]
         .as_f64()
@@ -225,15 +206,7 @@ fn a_wrong_map_names_what_the_file_holds() {
     let cfg = dir.path().join("map.toml");
     std::fs::write(&cfg, map).unwrap();
     let sim = data("sim_simpack.csv");
-    let (code, _, text) = validate(
-        dir.path(),
-        &[
-            "--config",
-            cfg.to_str().unwrap(),
-            "--simulated",
-            sim.to_str().unwrap(),
-        ],
-    );
+    let (code, _, text) = with_simulated(dir.path(), &cfg, &sim);
     assert_eq!(code, 2, "{text}");
     assert!(
         text.contains("$Y_WS2_acc [g]") && text.contains("$Y_WS2_acc_z [g]"),
@@ -244,15 +217,7 @@ fn a_wrong_map_names_what_the_file_holds() {
         .unwrap()
         .replace("Distance [m]", "Distance");
     std::fs::write(&cfg, map).unwrap();
-    let (code, _, text) = validate(
-        dir.path(),
-        &[
-            "--config",
-            cfg.to_str().unwrap(),
-            "--simulated",
-            sim.to_str().unwrap(),
-        ],
-    );
+    let (code, _, text) = with_simulated(dir.path(), &cfg, &sim);
     assert_eq!(code, 2, "{text}");
     assert!(
         text.contains("[simulated] chainage") && text.contains("Distance [m]"),

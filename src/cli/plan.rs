@@ -309,45 +309,26 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         }
     }
     println!();
-    if p.spread.is_some() {
-        println!(
-            "{:>5} {:>5} {:>6} {:>6} {:>7} {:>11} {:>11} | {:>20} | {:>17} | {:>17}",
-            "recs",
-            "blks",
-            "seqs",
-            "min",
-            "km",
-            "±95% axle",
-            "±95% frame",
-            "perfect pass/inc/fail",
-            "low: fail / pass",
-            "high: fail / pass"
-        );
-        for r in &p.rows {
-            println!(
-                "{:>5} {:>5} {:>6} {:>6.1} {:>7.1} {:>10.1}% {:>10.1}% | {:>6.0}%{:>6.0}%{:>6.0}% | {:>8.0}%{:>7.0}% | {:>8.0}%{:>7.0}%",
-                r.recordings.map_or("-".to_string(), |j| j.to_string()),
-                r.blocks.map_or("-".to_string(), |j| j.to_string()),
-                r.sequences,
-                r.minutes,
-                r.km,
-                r.half_width_pct.axle1,
-                r.half_width_pct.frame1,
-                100.0 * r.perfect_pass,
-                100.0 * r.perfect_inconclusive,
-                100.0 * r.perfect_fail,
-                100.0 * r.low_fail,
-                100.0 * r.low_pass,
-                100.0 * r.high_fail,
-                100.0 * r.high_pass,
-            );
+    print_rows(&p);
+    println!();
+    println!("How: {}.", p.method);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One row per campaign size; with a spread, the recordings and blocks first.
+fn print_rows(p: &plan::Plan) {
+    let spread = p.spread.is_some();
+    let w = if spread { 6 } else { 5 };
+    let lead = |a: String, b: String| {
+        if spread {
+            format!("{a:>5} {b:>5} ")
+        } else {
+            String::new()
         }
-        println!();
-        println!("How: {}.", p.method);
-        return Ok(ExitCode::SUCCESS);
-    }
+    };
     println!(
-        "{:>5} {:>6} {:>7} {:>11} {:>11} | {:>20} | {:>17} | {:>17}",
+        "{}{:>w$} {:>6} {:>7} {:>11} {:>11} | {:>20} | {:>17} | {:>17}",
+        lead("recs".into(), "blks".into()),
         "seqs",
         "min",
         "km",
@@ -357,9 +338,11 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
         "low: fail / pass",
         "high: fail / pass"
     );
+    let or_dash = |v: Option<usize>| v.map_or("-".to_string(), |j| j.to_string());
     for r in &p.rows {
         println!(
-            "{:>5} {:>6.1} {:>7.1} {:>10.1}% {:>10.1}% | {:>6.0}%{:>6.0}%{:>6.0}% | {:>8.0}%{:>7.0}% | {:>8.0}%{:>7.0}%",
+            "{}{:>w$} {:>6.1} {:>7.1} {:>10.1}% {:>10.1}% | {:>6.0}%{:>6.0}%{:>6.0}% | {:>8.0}%{:>7.0}% | {:>8.0}%{:>7.0}%",
+            lead(or_dash(r.recordings), or_dash(r.blocks)),
             r.sequences,
             r.minutes,
             r.km,
@@ -374,7 +357,4 @@ pub fn run(args: Args, config: Option<&Path>) -> anyhow::Result<ExitCode> {
             100.0 * r.high_pass,
         );
     }
-    println!();
-    println!("How: {}.", p.method);
-    Ok(ExitCode::SUCCESS)
 }
