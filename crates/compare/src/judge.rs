@@ -45,21 +45,7 @@ pub fn prepare(
     for (g, sim) in pool.groups.iter().zip(sims) {
         for part in channel_parts(&g.members, pooled) {
             filter_refs.push(Some(&sim.filter as &dyn BandFilter));
-            let sequences = part
-                .members
-                .iter()
-                .map(|&i| {
-                    let p = &pooled[i];
-                    MeasuredSequence {
-                        source: p.file.to_string(),
-                        index: p.seq.index,
-                        t_start_s: p.seq.t_start_s,
-                        t_end_s: p.seq.t_end_s,
-                        speed_kmh: p.seq.speed_kmh,
-                        rms_mps2: p.seq.rms,
-                    }
-                })
-                .collect();
+            let sequences = measured_sequences(pool, &part.members);
             let sp: Vec<f64> = part
                 .members
                 .iter()

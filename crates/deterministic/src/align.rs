@@ -142,17 +142,25 @@ pub fn model_signals(
             };
         }
     }
-    out.map(|mut o| {
-        o[0].im = 0.0;
-        if let Some(last) = o.last_mut() {
-            last.im = 0.0;
-        }
-        let mut s = inv.make_output_vec();
-        inv.process(&mut o, &mut s)
-            .expect("buffers sized by the planner");
-        s.truncate(total);
-        s
-    })
+    out.map(|mut o| inverse(&*inv, &mut o, total))
+}
+
+/// The real signal of the half spectrum `spec` (its DC and Nyquist bins made real, as a real
+/// signal's are), its first `total` points.
+fn inverse(
+    inv: &dyn realfft::ComplexToReal<f64>,
+    spec: &mut [Complex64],
+    total: usize,
+) -> Vec<f64> {
+    spec[0].im = 0.0;
+    if let Some(last) = spec.last_mut() {
+        last.im = 0.0;
+    }
+    let mut s = inv.make_output_vec();
+    inv.process(spec, &mut s)
+        .expect("buffers sized by the planner");
+    s.truncate(total);
+    s
 }
 
 /// Signals already on a sequence's extended grid (`total` points from its first chainage),
@@ -188,15 +196,7 @@ pub fn band_passed_on_grid(
             };
             *z *= g / m as f64;
         }
-        spec[0].im = 0.0;
-        if let Some(last) = spec.last_mut() {
-            last.im = 0.0;
-        }
-        let mut s = inv.make_output_vec();
-        inv.process(&mut spec, &mut s)
-            .expect("buffers sized by the planner");
-        s.truncate(total);
-        s
+        inverse(&*inv, &mut spec, total)
     })
 }
 
