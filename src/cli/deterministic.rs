@@ -110,6 +110,12 @@ impl GeometryArgs {
                     .join(", ")
             );
         }
+        let mut opts = opts;
+        let own = own_chainage(&files[0], cfg, self)?;
+        if let Some((start, direction, _)) = &own {
+            opts.chainage_start_m = *start;
+            opts.direction = *direction;
+        }
         let side = match (&self.track_geometry, &self.simulated) {
             (Some(geometry), _) => {
                 Side::Geometry(read_geometry_file_with(geometry, cfg.geometry.as_ref())?)
@@ -121,8 +127,41 @@ impl GeometryArgs {
             recording: files[0].clone(),
             side,
             opts,
+            own_chainage: own.map(|(_, _, note)| note),
         }))
     }
+}
+
+/// A recording sampled by distance (`[channels] distance_column`) carries its own chainage:
+/// unless --chainage-start or --chainage-direction is given, the route starts where its first
+/// row is and runs the way its rows go. Returns the start (m), the direction and the note
+/// saying so.
+fn own_chainage(
+    recording: &Path,
+    cfg: &Config,
+    args: &GeometryArgs,
+) -> anyhow::Result<Option<(f64, ChainageDirection, String)>> {
+    let Some(column) = &cfg.channels.distance_column else {
+        return Ok(None);
+    };
+    if args.chainage_start.is_some() || args.chainage_direction.is_some() {
+        return Ok(None);
+    }
+    let Some((first, last)) = bogieval::ingest::extra::distance_ends(recording, cfg)? else {
+        return Ok(None);
+    };
+    let direction = if last < first {
+        ChainageDirection::Decreasing
+    } else {
+        ChainageDirection::Increasing
+    };
+    let note = format!(
+        "The recording was sampled by distance: its chainage is its own, the column `{column}` \
+         from {first:.2} to {last:.2} m (so --chainage-start {first:.2} and \
+         --chainage-direction {}); the alignment then refines it within its window.",
+        direction.name()
+    );
+    Ok(Some((first, direction, note)))
 }
 
 /// Read another model's output over the run: its four accelerations through
@@ -172,6 +211,8 @@ pub struct Prepared {
     recording: PathBuf,
     side: Side,
     opts: DeterministicOptions,
+    /// Said when the chainage came from the recording's own distance column.
+    own_chainage: Option<String>,
 }
 
 impl Prepared {
@@ -179,6 +220,14 @@ impl Prepared {
     /// length, `deterministic::streamed`), or read whole when it cannot be streamed; against
     /// another model's file on the recording read whole.
     pub fn run(&self, cfg: &Config, read: &ReadOptions) -> anyhow::Result<DeterministicResult> {
+        let mut r = self.run_route(cfg, read)?;
+        if let Some(n) = &self.own_chainage {
+            r.notes.insert(0, n.clone());
+        }
+        Ok(r)
+    }
+
+    fn run_route(&self, cfg: &Config, read: &ReadOptions) -> anyhow::Result<DeterministicResult> {
         let geometry = match &self.side {
             Side::Geometry(g) => g,
             Side::External(input) => {

@@ -63,24 +63,29 @@ pub fn read_recording_and_signal(
     Ok((rec, extra))
 }
 
-/// Signal `name` of `file` at the instants of `rec`'s grid, which starts at `origin_ns` on
-/// the file's clock.
-fn signal_on_grid(
-    file: &dyn SignalFile,
-    source: &str,
-    name: &str,
-    key: &str,
-    origin_ns: i128,
-    rec: &Recording,
-) -> Result<ExtraSignal, IngestError> {
+/// The distance of the first and the last row, m, of a CSV recording sampled by distance
+/// (`[channels] distance_column`; `None` for any other recording): where on the line it ran
+/// and which way, for the deterministic route.
+pub fn distance_ends(path: &Path, cfg: &Config) -> Result<Option<(f64, f64)>, IngestError> {
+    let source = path.display().to_string();
+    let opened = open(path, &source)?;
+    if !matches!(opened.format, Format::Csv) {
+        return Ok(None);
+    }
+    let map = opened.map(&source)?;
+    csv::open_for_read(&map, &source, cfg)?.distance_ends()
+}
+
+/// The index of signal `name` in `file`, or the error listing what the file holds.
+fn find(file: &dyn SignalFile, source: &str, name: &str, key: &str) -> Result<usize, IngestError> {
     let signals = file.signals();
     let want = name.trim();
-    let Some(index) = signals.iter().position(|s| s.name == want) else {
+    signals.iter().position(|s| s.name == want).ok_or_else(|| {
         let near: Vec<String> = map::nearest(signals, want, 3)
             .into_iter()
             .map(|i| map::describe(&signals[i]))
             .collect();
-        return Err(IngestError::MissingChannel {
+        IngestError::MissingChannel {
             file: source.to_string(),
             channel: key.to_string(),
             source_name: want.to_string(),
@@ -93,8 +98,23 @@ fn signal_on_grid(
                 },
                 map::holdings(signals, 24)
             ),
-        });
-    };
+        }
+    })
+}
+
+/// Signal `name` of `file` at the instants of `rec`'s grid, which starts at `origin_ns` on
+/// the file's clock.
+fn signal_on_grid(
+    file: &dyn SignalFile,
+    source: &str,
+    name: &str,
+    key: &str,
+    origin_ns: i128,
+    rec: &Recording,
+) -> Result<ExtraSignal, IngestError> {
+    let signals = file.signals();
+    let want = name.trim();
+    let index = find(file, source, name, key)?;
     let mut got = Collect::default();
     let end = file.read(&[index], &mut got)?;
     if let Some(d) = end.damage {

@@ -1230,6 +1230,26 @@ impl Feed<'_> {
     }
 }
 
+impl CsvColumns<'_> {
+    /// The distance of the first and of the last row, m, of a recording sampled by distance
+    /// (`None` for one sampled by time): where on the line it ran, and which way.
+    pub fn distance_ends(&self) -> Result<Option<(f64, f64)>, IngestError> {
+        let Timing::Distance { col, km } = self.timing else {
+            return Ok(None);
+        };
+        let mut cols = vec![col];
+        cols.extend(km);
+        let (_, v) = self.parse_all(&cols)?;
+        let at = |r: usize| v[0][r] + km.map_or(0.0, |_| v[1][r] * 1000.0);
+        let n = v[0].len();
+        let finite: Vec<usize> = (0..n).filter(|&r| at(r).is_finite()).collect();
+        Ok(match (finite.first(), finite.last()) {
+            (Some(&a), Some(&b)) => Some((at(a), at(b))),
+            _ => None,
+        })
+    }
+}
+
 impl SignalFile for CsvColumns<'_> {
     fn format_name(&self) -> String {
         format!(
