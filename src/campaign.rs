@@ -108,17 +108,7 @@ pub fn build_report(
     let sims = bogieval_simulate::simulate_groups(cfg, &pool, memo, progress)
         .into_iter()
         .collect::<Result<Vec<_>, _>>()?;
-    let mut psds = Vec::new();
-    for (g, sim) in pool.groups.iter().zip(&sims) {
-        psds.extend(bogieval_simulate::group_psds(
-            cfg,
-            &g.label,
-            g.speed_kmh,
-            &g.members,
-            &pool.sequences,
-            &sim.k_eta_sq,
-        )?);
-    }
+    let psds = bogieval_simulate::pool_psds(cfg, &pool, &sims)?;
     let comparison = bogieval_compare::judge(cfg, measured, &pool, &sims, track_pool, progress)?;
     let group_speeds: Vec<f64> = pool.groups.iter().map(|g| g.speed_kmh).collect();
     let rms_curves = bogieval_simulate::rms_curves(cfg, &group_speeds, pool.sample_rate_hz, memo)?;

@@ -103,17 +103,7 @@ pub fn run(
         let b =
             bogieval_compare::compare_with(&cases, Some(&prediction), &cfg.comparison, &cfg.track)
                 .map_err(compare_err)?;
-        let mut psds = Vec::new();
-        for (g, sim) in pool.groups.iter().zip(&sims) {
-            psds.extend(bogieval_simulate::group_psds(
-                cfg,
-                &g.label,
-                g.speed_kmh,
-                &g.members,
-                &pool.sequences,
-                &sim.k_eta_sq,
-            )?);
-        }
+        let psds = bogieval_simulate::pool_psds(cfg, &pool, &sims)?;
         let speeds: Vec<f64> = pool.groups.iter().map(|g| g.speed_kmh).collect();
         let curves = bogieval_simulate::rms_curves(cfg, &speeds, pool.sample_rate_hz, &memo)?;
         (Some(b), psds, curves)

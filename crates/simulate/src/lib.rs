@@ -16,4 +16,4 @@ pub use group::{
     SimulatedGroup, SimulatedLevel, band_pass, simulate_group, simulate_groups, simulate_level,
     simulate_through,
 };
-pub use spectra::{GroupPsd, LevelSpectrum, Spectrum, group_psds};
+pub use spectra::{GroupPsd, LevelSpectrum, Spectrum, group_psds, pool_psds};

@@ -34,6 +34,26 @@ pub struct GroupPsd {
 /// Highest frequency shown in the PSD plots, Hz: well above every band of interest.
 const PSD_PLOT_MAX_HZ: f64 = 40.0;
 
+/// The spectra of every speed group of `pool` (see [`group_psds`]), `sims` one per group.
+pub fn pool_psds(
+    cfg: &Config,
+    pool: &bogieval_measure::Pool,
+    sims: &[crate::SimulatedGroup],
+) -> Result<Vec<GroupPsd>, CampaignError> {
+    let mut out = Vec::new();
+    for (g, sim) in pool.groups.iter().zip(sims) {
+        out.extend(group_psds(
+            cfg,
+            &g.label,
+            g.speed_kmh,
+            &g.members,
+            &pool.sequences,
+            &sim.k_eta_sq,
+        )?);
+    }
+    Ok(out)
+}
+
 /// The measured (mean Welch PSD over the group's sequences) and simulated (expected response
 /// PSD of the model) acceleration spectra of one group, per channel, unfiltered.
 pub fn group_psds(
