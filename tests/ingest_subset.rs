@@ -338,18 +338,20 @@ fn sensitivity_calibrate_and_estimate_track_use_the_recorded_channels() {
         "{out}"
     );
     assert!(out.contains("axle2, frame2 not recorded"), "{out}");
-    // The track estimate needs both axle-boxes.
+    // The track estimate runs on the one axle-box (tests/estimate_one_axle.rs measures it).
+    let t = tmp.path().join("t.csv");
     let (code, _, err) = run(&[
         "estimate-track",
         &a,
         "--config",
         &cfg,
         "--out",
-        &tmp.path().join("t.csv").display().to_string(),
+        &t.display().to_string(),
     ]);
-    assert_eq!(code, 2, "{err}");
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&t).unwrap();
     assert!(
-        err.contains("needs both axle-box channels") && err.contains("one axle-box only"),
-        "{err}"
+        text.lines().filter(|l| !l.starts_with('#')).count() > 100,
+        "{text}"
     );
 }

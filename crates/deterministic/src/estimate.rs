@@ -4,7 +4,7 @@
 //! The wheel follows the rail, so in the 3-120 m band an axle-box acceleration is close to the
 //! second time derivative of the level under its wheel; the model says how close (the track's
 //! own deflection and the wheelset's dynamics, a few % at 10 Hz). Over each stretch of usable
-//! data (both axle-boxes clean, GPS speed known and at least `segmentation.min_speed_kmh`):
+//! data (the axle-boxes clean, GPS speed known and at least `segmentation.min_speed_kmh`):
 //!
 //! 1. **Inverting the model.** Both axles together: per frequency the 2 x 2 transfer
 //!    `G(w)` from the level under each axle to each axle-box (`model::freq::input_phasors`;
@@ -13,6 +13,9 @@
 //!    per matrix entry (designed on a 2 s grid, Tukey-windowed, run by FFT convolution),
 //!    tapered to zero by a raised cosine from `1.5 V_max / lambda_min` to twice that, where the
 //!    inverse would amplify the wheel-rail resonances and the rail corrugation.
+//!    A recording that carries one axle-box only (`[channels] not_recorded`) is inverted
+//!    through that axle's own transfer, `b = -w^2 a / G_cc(w)`, and step 3 takes that axle's
+//!    level alone.
 //! 2. **Integrating twice.** Trapezoid rule in time; before, between and after the two
 //!    integrations a zero-phase 4th-order Butterworth high-pass at `V_min / (3 lambda_max)`
 //!    keeps drift and the integration constants out (flat to 5e-4 over the band). Together
@@ -166,13 +169,7 @@ fn inverse_kernels(
     let (a1, a2) = (Channel::Axle1.index(), Channel::Axle2.index());
     let per_bin = |k: usize| -> Result<Matrix2<Complex64>, DeterministicError> {
         let f = k as f64 * fs / n as f64;
-        let taper = if f <= taper_hz.0 {
-            1.0
-        } else if f >= taper_hz.1 {
-            0.0
-        } else {
-            0.5 * (1.0 + (PI * (f - taper_hz.0) / (taper_hz.1 - taper_hz.0)).cos())
-        };
+        let taper = taper_at(f, taper_hz);
         if k == 0 {
             return Ok(Matrix2::identity().map(|x: f64| Complex64::new(x, 0.0)));
         }
@@ -191,33 +188,89 @@ fn inverse_kernels(
         Ok(inv * Complex64::new(-w * w * taper, 0.0))
     };
     let ms: Vec<Matrix2<Complex64>> = (0..bins).map(per_bin).collect::<Result<_, _>>()?;
-    let mut planner = RealFftPlanner::<f64>::new();
-    let inv = planner.plan_fft_inverse(n);
     let mut out: [[Vec<f64>; 2]; 2] = Default::default();
-    for i in 0..2 {
-        for j in 0..2 {
-            let mut s: Vec<Complex64> = ms.iter().map(|m| m[(i, j)]).collect();
-            s[0].im = 0.0;
-            s[bins - 1].im = 0.0;
-            let mut h = inv.make_output_vec();
-            inv.process(&mut s, &mut h)
-                .expect("buffers sized by the planner");
-            // Centre h[0] at n / 2 and taper the outer half (Tukey window, flat middle half).
-            let mut c = vec![0.0; n];
-            for (m, v) in h.iter().enumerate() {
-                let shifted = (m + n / 2) % n;
-                let d = (shifted as f64 - (n / 2) as f64).abs() / (n / 2) as f64;
-                let w = if d <= 0.5 {
-                    1.0
-                } else {
-                    0.5 * (1.0 + (PI * (d - 0.5) / 0.5).cos())
-                };
-                c[shifted] = v / n as f64 * w;
-            }
-            out[i][j] = c;
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, o) in row.iter_mut().enumerate() {
+            *o = fir_of(ms.iter().map(|m| m[(i, j)]).collect(), n);
         }
     }
     Ok(out)
+}
+
+/// The one-axle inverse `-w^2 / G_cc` (the track acceleration under axle `c` from its own
+/// axle-box) for a recording that carries one axle-box only: the other axle's level reaches
+/// this axle-box through the bogie frame only, whose suspension is 2 500 times softer than the
+/// wheel-rail contact (k_b against k_H), so leaving it out changes the estimate by well under
+/// a percent in the band (`tests/estimate_one_axle.rs` measures it against both axles').
+fn inverse_kernel_one(
+    sys: &BogieSystem,
+    fs: f64,
+    n: usize,
+    taper_hz: (f64, f64),
+    c: Channel,
+) -> Result<Vec<f64>, DeterministicError> {
+    let bins = n / 2 + 1;
+    let (ci, input) = (c.index(), usize::from(c == Channel::Axle2));
+    let per_bin = |k: usize| -> Result<Complex64, DeterministicError> {
+        let f = k as f64 * fs / n as f64;
+        let taper = taper_at(f, taper_hz);
+        if k == 0 {
+            return Ok(Complex64::new(1.0, 0.0));
+        }
+        if taper == 0.0 {
+            return Ok(Complex64::new(0.0, 0.0));
+        }
+        let w = TAU * f;
+        let g = input_phasors(sys, w)?[ci][input];
+        if g.norm() == 0.0 {
+            return Err(DeterministicError::Model(
+                bogieval_model::ModelError::IllPosed {
+                    what: format!("the axle-box transfer is zero at {f:.2} Hz"),
+                    parameters: "the vehicle parameters".into(),
+                },
+            ));
+        }
+        Ok(Complex64::new(-w * w * taper, 0.0) / g)
+    };
+    let spec: Vec<Complex64> = (0..bins).map(per_bin).collect::<Result<_, _>>()?;
+    Ok(fir_of(spec, n))
+}
+
+/// The raised-cosine taper of the inverse at `f`, Hz: 1 up to `taper_hz.0`, 0 from `.1`.
+fn taper_at(f: f64, taper_hz: (f64, f64)) -> f64 {
+    if f <= taper_hz.0 {
+        1.0
+    } else if f >= taper_hz.1 {
+        0.0
+    } else {
+        0.5 * (1.0 + (PI * (f - taper_hz.0) / (taper_hz.1 - taper_hz.0)).cos())
+    }
+}
+
+/// The real FIR kernel of length `n` (h[0] at `n / 2`, the outer half Tukey-tapered) of the
+/// half spectrum `s` on the design grid.
+fn fir_of(mut s: Vec<Complex64>, n: usize) -> Vec<f64> {
+    let bins = n / 2 + 1;
+    let mut planner = RealFftPlanner::<f64>::new();
+    let inv = planner.plan_fft_inverse(n);
+    s[0].im = 0.0;
+    s[bins - 1].im = 0.0;
+    let mut h = inv.make_output_vec();
+    inv.process(&mut s, &mut h)
+        .expect("buffers sized by the planner");
+    // Centre h[0] at n / 2 and taper the outer half (Tukey window, flat middle half).
+    let mut c = vec![0.0; n];
+    for (m, v) in h.iter().enumerate() {
+        let shifted = (m + n / 2) % n;
+        let d = (shifted as f64 - (n / 2) as f64).abs() / (n / 2) as f64;
+        let w = if d <= 0.5 {
+            1.0
+        } else {
+            0.5 * (1.0 + (PI * (d - 0.5) / 0.5).cos())
+        };
+        c[shifted] = v / n as f64 * w;
+    }
+    c
 }
 
 /// A zero-phase 4th-order Butterworth band-pass in the chainage domain, for wavelengths
@@ -256,7 +309,7 @@ fn integrate(x: &mut [f64], fs: f64) {
     }
 }
 
-/// The sample ranges usable for the estimate: both axle-boxes clean, speed known and at least
+/// The sample ranges usable for the estimate: the recorded axle-boxes clean, speed known and at least
 /// `min_speed_kmh`.
 fn usable_ranges(
     rec: &Recording,
@@ -310,21 +363,17 @@ pub fn estimate_track(
     rec: &Recording,
     chainage_start_m: f64,
 ) -> Result<EstimatedTrack, DeterministicError> {
-    if !(rec.recorded.contains(Channel::Axle1) && rec.recorded.contains(Channel::Axle2)) {
-        let has = rec.recorded.has_axle();
+    let axles: Vec<Channel> = [Channel::Axle1, Channel::Axle2]
+        .into_iter()
+        .filter(|&c| rec.recorded.contains(c))
+        .collect();
+    if axles.is_empty() {
         return Err(DeterministicError::Recording {
             source_name: rec.source.clone(),
             message: format!(
-                "the track estimate needs both axle-box channels (axle1 and axle2): it inverts \
-                 the model's 2 x 2 wheel-to-track transfer of the two axles; the recording \
-                 carries {}{}",
-                rec.recorded.names(),
-                if has {
-                    ", one axle-box only, which cannot separate the two axles' inputs: give a \
-                     measured track geometry (`validate --track-geometry`) instead"
-                } else {
-                    ", no axle-box at all"
-                }
+                "the track estimate needs an axle-box channel (axle1 or axle2): the recording \
+                 carries {} only",
+                rec.recorded.names()
             ),
         });
     }
@@ -381,25 +430,32 @@ pub fn estimate_track(
         }
         let taper = (TAPER_START * vmax / lam_min, TAPER_END * vmax / lam_min);
         let taper = (taper.0.min(0.45 * fs), taper.1.min(0.5 * fs));
-        let kern = inverse_kernels(&sys, fs, fir_n, taper)?;
-        let a: [Vec<f64>; 2] = [Channel::Axle1, Channel::Axle2].map(|c| {
+        let lane_of = |c: Channel| -> Vec<f64> {
             rec.accel.get(c)[r.clone()]
                 .iter()
                 .map(|&v| f64::from(v))
                 .collect()
-        });
-        // Track accelerations b_i = K_i1 * a1 + K_i2 * a2; then the accelerations are dropped.
-        let mut e: Vec<Vec<f64>> = kern
-            .iter()
-            .map(|kr| {
-                let mut b = vec![0.0; r.len()];
-                for (aj, kij) in a.iter().zip(kr) {
-                    convolve_centered_add(aj, kij, fir_n / 2, &mut b);
-                }
-                b
-            })
-            .collect();
-        drop(a);
+        };
+        // Track accelerations under each recorded axle: b_i = K_i1 * a1 + K_i2 * a2 with both
+        // axle-boxes, b = K * a with one; then the accelerations are dropped.
+        let mut e: Vec<Vec<f64>> = if axles.len() == 2 {
+            let kern = inverse_kernels(&sys, fs, fir_n, taper)?;
+            let a: [Vec<f64>; 2] = [Channel::Axle1, Channel::Axle2].map(lane_of);
+            kern.iter()
+                .map(|kr| {
+                    let mut b = vec![0.0; r.len()];
+                    for (aj, kij) in a.iter().zip(kr) {
+                        convolve_centered_add(aj, kij, fir_n / 2, &mut b);
+                    }
+                    b
+                })
+                .collect()
+        } else {
+            let kern = inverse_kernel_one(&sys, fs, fir_n, taper, axles[0])?;
+            let mut b = vec![0.0; r.len()];
+            convolve_centered_add(&lane_of(axles[0]), &kern, fir_n / 2, &mut b);
+            vec![b]
+        };
         let f_hp = HIGH_PASS_FRACTION * vmin / lam_max;
         for b in &mut e {
             high_pass_zero_phase(b, f_hp, 4, fs)?;
@@ -414,7 +470,11 @@ pub fn estimate_track(
                 let x = k as f64 * dx;
                 let t1 = chainage.time_at(x).unwrap_or(t0);
                 let t2 = chainage.time_at(x + wheelbase).unwrap_or(t0);
-                0.5 * (at(&e[0], t1) + at(&e[1], t2))
+                match axles.as_slice() {
+                    [Channel::Axle1] => at(&e[0], t1),
+                    [_] => at(&e[0], t2),
+                    _ => 0.5 * (at(&e[0], t1) + at(&e[1], t2)),
+                }
             })
             .collect();
         chainage_band.try_apply(&mut level, 1.0 / dx)?;
@@ -428,7 +488,7 @@ pub fn estimate_track(
         return Err(DeterministicError::Recording {
             source_name: rec.source.clone(),
             message: format!(
-                "no stretch of usable data long enough for the estimate: it needs both \
+                "no stretch of usable data long enough for the estimate: it needs its
                  axle-boxes clean, GPS speed of at least {} km/h, and more than 2 x {} m \
                  (deterministic.estimate_edge_m) of run",
                 cfg.segmentation.min_speed_kmh, d.estimate_edge_m
