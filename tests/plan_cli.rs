@@ -7,14 +7,20 @@ const BIN: &str = env!("CARGO_BIN_EXE_bogieval");
 
 /// `bogieval plan --speed 117 --tolerance PCT --format json`, parsed.
 fn plan_json(tolerance: &str) -> Value {
+    plan_with(&["--tolerance", tolerance])
+}
+
+/// `bogieval plan --speed 117 ARGS --format json`, parsed.
+fn plan_with(args: &[&str]) -> Value {
     let out = Command::new(BIN)
-        .args(["plan", "--speed", "117", "--tolerance", tolerance])
+        .args(["plan", "--speed", "117"])
+        .args(args)
         .args(["--format", "json"])
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "{}",
+        "{args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).unwrap()
@@ -180,20 +186,9 @@ fn plan_summary_of_one_sequence_reads_well() {
     );
 }
 
-/// `bogieval plan ARGS --format json`, parsed.
+/// `bogieval plan --tolerance 10 ARGS --format json`, parsed.
 fn plan_args_json(args: &[&str]) -> Value {
-    let out = Command::new(BIN)
-        .args(["plan", "--speed", "117", "--tolerance", "10"])
-        .args(args)
-        .args(["--format", "json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    plan_with(&[&["--tolerance", "10"], args].concat())
 }
 
 /// With track varying between recordings the plan counts recordings: more sequences in each
@@ -326,17 +321,7 @@ fn plan_takes_the_spread_a_report_measured() {
 
 #[test]
 fn plan_says_how_many_runs_of_another_model_a_group_needs() {
-    let out = Command::new(BIN)
-        .args(["plan", "--speed", "117", "--runs-spread", "0.044"])
-        .args(["--format", "json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let p = plan_with(&["--runs-spread", "0.044"]);
     let runs = &p["runs"];
     let n = runs["runs"].as_u64().unwrap();
     let h = runs["measured_half_width_pct"].as_f64().unwrap();
